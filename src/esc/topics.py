@@ -1,0 +1,174 @@
+"""The graph's topics, their types and their QoS, written down in one place.
+
+Every node, the launcher, the recorder and the docs read this table; nothing else hard-codes
+a topic name or a QoS. :mod:`esc.ros.qos` turns a :class:`QosSpec` into an rclpy profile.
+
+QoS rules of thumb used here (see ``docs/topics.md`` for the table with reasons):
+
+* Camera streams are *published* reliable with a short history and *subscribed* best effort
+  (rclpy's sensor-data profile). A best-effort subscriber matches reliable and best-effort
+  publishers alike, so the nodes also work with real camera drivers; a reliable publisher lets
+  the recorder (which subscribes reliable where the publisher offers it) lose nothing.
+* Latched state (maps, priors, goal, the chosen frontier) is reliable + transient local so a
+  late subscriber gets the latest value at once (navigation2's map convention).
+* Streams where every message matters (odometry, commands, detections) are reliable, volatile.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import StrEnum
+
+
+class Reliability(StrEnum):
+    """DDS reliability kind."""
+
+    RELIABLE = "reliable"
+    BEST_EFFORT = "best_effort"
+
+
+class Durability(StrEnum):
+    """DDS durability kind."""
+
+    VOLATILE = "volatile"
+    TRANSIENT_LOCAL = "transient_local"
+
+
+@dataclass(frozen=True)
+class QosSpec:
+    """A keep-last QoS profile.
+
+    :param reliability: reliable or best effort.
+    :param durability: volatile or transient local (latched).
+    :param depth: history depth (messages kept per writer/reader).
+    """
+
+    reliability: Reliability
+    durability: Durability
+    depth: int
+
+    def __post_init__(self) -> None:
+        if self.depth < 1:
+            raise ValueError(f"QoS depth must be >= 1, got {self.depth}")
+
+
+SENSOR_PUB = QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 5)
+SENSOR_SUB = QosSpec(Reliability.BEST_EFFORT, Durability.VOLATILE, 5)
+STREAM = QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 10)
+LATCHED = QosSpec(Reliability.RELIABLE, Durability.TRANSIENT_LOCAL, 1)
+# Two prior tables (object and room) share /esc/prior: keep both for late subscribers.
+LATCHED_PRIOR = QosSpec(Reliability.RELIABLE, Durability.TRANSIENT_LOCAL, 2)
+
+
+@dataclass(frozen=True)
+class TopicSpec:
+    """One topic of the graph.
+
+    :param name: absolute topic name.
+    :param type: ROS type name, ``pkg/msg/Name``.
+    :param publisher: QoS the graph's publishers offer.
+    :param subscriber: QoS the graph's subscribers request.
+    :param publishers: nodes (executable names) that publish it.
+    :param reason: why this QoS.
+    """
+
+    name: str
+    type: str
+    publisher: QosSpec
+    subscriber: QosSpec
+    publishers: tuple[str, ...]
+    reason: str
+
+    @property
+    def latched(self) -> bool:
+        """True when late subscribers get the last message (transient local)."""
+        return self.publisher.durability is Durability.TRANSIENT_LOCAL
+
+
+def _t(
+    name: str,
+    type_: str,
+    pub: QosSpec,
+    publishers: tuple[str, ...],
+    reason: str,
+    sub: QosSpec | None = None,
+) -> TopicSpec:
+    return TopicSpec(name, type_, pub, sub or pub, publishers, reason)
+
+
+SIM = ("sim_bridge_node",)
+TOPICS: tuple[TopicSpec, ...] = (
+    _t("/camera/color/image_raw", "sensor_msgs/msg/Image", SENSOR_PUB, SIM,
+       "Large and periodic: subscribers take the newest frame and may drop late ones; the "
+       "reliable publisher lets a reliable recorder keep every frame.", SENSOR_SUB),
+    _t("/camera/depth/image_raw", "sensor_msgs/msg/Image", SENSOR_PUB, SIM,
+       "Same as the colour image (32FC1, metres).", SENSOR_SUB),
+    _t("/camera/camera_info", "sensor_msgs/msg/CameraInfo", SENSOR_PUB, SIM,
+       "Sent with every frame, as camera drivers do.", SENSOR_SUB),
+    _t("/odom", "nav_msgs/msg/Odometry", STREAM, SIM,
+       "Every pose matters for mapping; small messages."),
+    _t("/clock", "rosgraph_msgs/msg/Clock", STREAM, ("sim_bridge_node", "esc bag play"),
+       "Simulated time; reliable so lockstep never misses a tick (best-effort subscribers, "
+       "as rclpy's time source uses, still match)."),
+    _t("/cmd_vel", "geometry_msgs/msg/Twist", STREAM, ("planner_node",),
+       "Every command is one control step in lockstep mode."),
+    _t("/esc/goal", "std_msgs/msg/String", LATCHED, ("esc launch", "user"),
+       "The current goal; a node that starts later must still get it."),
+    _t("/esc/detections/objects", "esc_interfaces/msg/Detection2DArray", STREAM,
+       ("perception_node",), "One array per frame; each feeds the semantic map."),
+    _t("/esc/detections/rooms", "esc_interfaces/msg/Detection2DArray", STREAM,
+       ("perception_node",), "One array per frame; each feeds the room map."),
+    _t("/esc/map", "nav_msgs/msg/OccupancyGrid", LATCHED, ("mapping_node",),
+       "Latest map for late subscribers (RViz, planner restarts), as nav2's map_server."),
+    _t("/esc/semantic_map", "esc_interfaces/msg/SemanticMap", LATCHED, ("mapping_node",),
+       "Latest semantic map, latched like the navigation map."),
+    _t("/esc/prior", "esc_interfaces/msg/PriorTable", LATCHED_PRIOR, ("reasoning_node",),
+       "Object and room tables of the current goal (depth 2: both) for a planner that starts "
+       "later."),
+    _t("/esc/frontiers", "esc_interfaces/msg/FrontierArray", LATCHED,
+       ("mapping_node", "planner_node"), "Latest frontiers and, from the planner, their scores."),
+    _t("/esc/frontiers/markers", "visualization_msgs/msg/MarkerArray", LATCHED,
+       ("mapping_node", "planner_node"), "RViz view of the latest frontiers."),
+    _t("/esc/frontier", "geometry_msgs/msg/PoseStamped", LATCHED, ("planner_node",),
+       "The frontier the planner chose; other stacks that subscribe late get the current one."),
+    _t("/esc/status", "esc_interfaces/msg/Status", STREAM,
+       ("perception_node", "mapping_node", "reasoning_node", "planner_node", "sim_bridge_node"),
+       "Health and phase lines from every node; none may be lost."),
+)
+
+_BY_NAME = {t.name: t for t in TOPICS}
+
+
+def topic(name: str) -> TopicSpec:
+    """Return the spec of a graph topic.
+
+    :param name: absolute topic name, e.g. ``/esc/map``.
+    :raises KeyError: when the topic is not part of the graph.
+    """
+    try:
+        return _BY_NAME[name]
+    except KeyError:
+        raise KeyError(f"{name!r} is not a topic of the esc graph") from None
+
+
+def graph_topic_names() -> list[str]:
+    """All topic names of the graph, in table order."""
+    return [t.name for t in TOPICS]
+
+
+def markdown_table() -> str:
+    """The topic table in Markdown, as it appears in ``docs/topics.md``."""
+
+    def fmt(q: QosSpec) -> str:
+        return f"{q.reliability.value}, {q.durability.value}, depth {q.depth}"
+
+    rows = [
+        "| topic | type | publisher QoS | subscriber QoS | published by | why |",
+        "|---|---|---|---|---|---|",
+    ]
+    for t in TOPICS:
+        rows.append(
+            f"| `{t.name}` | `{t.type}` | {fmt(t.publisher)} | {fmt(t.subscriber)} | "
+            f"{', '.join(t.publishers)} | {t.reason} |"
+        )
+    return "\n".join(rows)
