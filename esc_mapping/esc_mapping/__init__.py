@@ -1,0 +1,1 @@
+"""Navigation map, semantic map and frontiers from depth, pose and detections."""

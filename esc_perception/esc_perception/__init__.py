@@ -1,0 +1,1 @@
+"""Open-vocabulary grounding of object and room prompts in RGB frames."""

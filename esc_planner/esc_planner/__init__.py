@@ -1,0 +1,1 @@
+"""PSL frontier selection and the navigation policy; emits Twist commands."""

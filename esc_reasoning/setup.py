@@ -1,0 +1,24 @@
+from setuptools import setup
+
+package_name = "esc_reasoning"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=[package_name],
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="esc-ros developers",
+    maintainer_email="esc-ros@example.org",
+    description="Commonsense prior tables (object and room) for a goal from a language model.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "reasoning_node = esc_reasoning.reasoning_node:main",
+        ],
+    },
+)

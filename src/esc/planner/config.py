@@ -1,0 +1,32 @@
+"""Configuration of the planner node (paper section 4 defaults)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from esc.config import param
+
+METHODS = ("esc", "esc-object", "esc-room", "gow", "random-frontier")
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Method, solver, PSL weights and thresholds, and the control loop."""
+
+    method: str = param("esc", "Frontier selection method.", choices=METHODS)
+    solver: str = param("onehot", "PSL solver.", choices=("onehot", "admm", "psl"))
+    hinge: str = param("linear", "Hinge of the potentials: linear (p=1) or squared (p=2).",
+                       choices=("linear", "squared"))
+    d_object_m: float = param(1.6, "d_o: an object this close to a frontier is near it.",
+                              unit="m", min=0.0, max=20.0)
+    d_room_m: float = param(0.6, "d_r: a room cell this close to a frontier is near it.",
+                            unit="m", min=0.0, max=20.0)
+    d_frontier_m: float = param(1.6, "d_f: frontiers closer than this are not candidates.",
+                                unit="m", min=0.0, max=20.0)
+    max_steps: int = param(500, "Give up after this many control steps.", min=1, max=100000)
+    max_linear_mps: float = param(2.5, "Largest forward speed commanded.", unit="m/s",
+                                  min=0.0, max=10.0)
+    max_angular_dps: float = param(300.0, "Largest turn rate commanded.", unit="deg/s",
+                                   min=0.0, max=3600.0)
+    control_period_s: float = param(0.1, "Control step (matches the bridge's step_period_s).",
+                                    unit="s", min=0.01, max=10.0)

@@ -1,0 +1,1 @@
+"""Commonsense prior tables from language models (section 3.2)."""

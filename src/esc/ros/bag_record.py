@@ -1,0 +1,151 @@
+"""``esc bag record``: subscribe to topics with their real types and write an MCAP bag.
+
+Messages are taken as serialised CDR (``raw=True``) and written as they arrived, byte for
+byte, stamped with their receive time. Graph topics (:mod:`esc.topics`) are subscribed at once,
+reliable and with the durability their publishers offer; other topics are subscribed when
+their first publisher is discovered, with QoS adapted to what the publishers offer.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from esc.bag import BagError, BagWriter
+from esc.bag.io import to_bag_qos
+from esc.ros.msgtypes import UnknownTypeError, message_class
+from esc.ros.qos import profile
+from esc.topics import TOPICS, Durability, QosSpec, Reliability, topic
+
+# Reader history: deep enough that a burst of images is not overwritten before it is written.
+READER_DEPTH = 200
+
+
+def _spec_from_profile(p: QoSProfile) -> QosSpec:
+    return QosSpec(
+        Reliability.RELIABLE if p.reliability == ReliabilityPolicy.RELIABLE
+        else Reliability.BEST_EFFORT,
+        Durability.TRANSIENT_LOCAL if p.durability == DurabilityPolicy.TRANSIENT_LOCAL
+        else Durability.VOLATILE,
+        max(1, int(p.depth)),
+    )
+
+
+class Recorder(Node):
+    """Records topics into a :class:`esc.bag.BagWriter`.
+
+    :param writer: the open bag.
+    :param topics: topic names; ``None`` for every graph topic.
+    :param record_all: also record every other topic that appears (hidden ones excluded).
+    """
+
+    def __init__(self, writer: BagWriter, topics: Sequence[str] | None = None,
+                 record_all: bool = False, **kwargs: object) -> None:
+        super().__init__("esc_bag_recorder", **kwargs)  # type: ignore[arg-type]
+        self.writer = writer
+        self.record_all = record_all
+        self.wanted = list(topics) if topics is not None else [t.name for t in TOPICS]
+        self._subs: dict[str, object] = {}
+        self.pending: list[str] = []
+        for name in self.wanted:
+            try:
+                spec = topic(name)
+            except KeyError:
+                self.pending.append(name)
+                continue
+            self._subscribe(name, spec.type, spec.publisher)
+        self._discover()
+        self.create_timer(0.25, self._discover)
+
+    def _subscribe(self, name: str, type_name: str, offered: QosSpec) -> None:
+        cls = message_class(type_name)
+        self.writer.add_topic(name, type_name, [to_bag_qos(offered)])
+        qos = profile(QosSpec(offered.reliability, offered.durability,
+                              max(READER_DEPTH, offered.depth)))
+
+        def on_msg(data: bytes, _name: str = name) -> None:
+            self.writer.write(_name, time.time_ns(), data)
+
+        self._subs[name] = self.create_subscription(cls, name, on_msg, qos, raw=True)
+
+    def _discover(self) -> None:
+        found = dict(self.get_topic_names_and_types())
+        candidates = list(self.pending)
+        if self.record_all:
+            candidates += [n for n in found if n not in self._subs and n not in candidates
+                           and "/_" not in n and n not in ("/rosout", "/parameter_events")]
+        for name in candidates:
+            if name not in found:
+                continue
+            types = found[name]
+            if len(types) != 1:
+                self.get_logger().error(f"topic {name} has several types {types}; skipped")
+                if name in self.pending:
+                    self.pending.remove(name)
+                continue
+            infos = self.get_publishers_info_by_topic(name)
+            if not infos:
+                continue
+            specs = [_spec_from_profile(i.qos_profile) for i in infos]
+            offered = QosSpec(
+                Reliability.RELIABLE if all(s.reliability is Reliability.RELIABLE for s in specs)
+                else Reliability.BEST_EFFORT,
+                Durability.TRANSIENT_LOCAL
+                if all(s.durability is Durability.TRANSIENT_LOCAL for s in specs)
+                else Durability.VOLATILE,
+                max(s.depth for s in specs))
+            self._subscribe(name, types[0], offered)
+            if name in self.pending:
+                self.pending.remove(name)
+            self.get_logger().info(f"recording {name} [{types[0]}]")
+
+
+def record(path: Path, topics: Sequence[str] | None, record_all: bool, compression: str,
+           discovery_timeout_s: float, duration_s: float | None,
+           log: Callable[[str], None] = print) -> dict[str, int]:
+    """Record until SIGINT/SIGTERM (or ``duration_s``), then close the bag properly.
+
+    :return: messages written per topic.
+    :raises BagError: unknown type, unknown topic (none appeared within the timeout), or a bag
+        folder that cannot be created.
+    """
+    for name in topics or ():
+        if not name.startswith("/"):
+            raise BagError(f"topic {name!r} must be an absolute name like /esc/map")
+    writer = BagWriter(path, compression)
+    rclpy.init()
+    executor = SingleThreadedExecutor()
+    node: Recorder | None = None
+    try:
+        try:
+            node = Recorder(writer, topics, record_all)
+        except UnknownTypeError as exc:
+            raise BagError(str(exc)) from None
+        executor.add_node(node)
+        log(f"recording to {path} (Ctrl-C to stop)")
+        start = time.monotonic()
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+            elapsed = time.monotonic() - start
+            if node.pending and elapsed > discovery_timeout_s:
+                raise BagError(
+                    f"unknown topic(s) {', '.join(node.pending)}: not part of the esc graph and "
+                    f"no publisher appeared within {discovery_timeout_s:g} s")
+            if duration_s is not None and elapsed >= duration_s:
+                break
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            executor.remove_node(node)
+            node.destroy_node()
+        executor.shutdown()
+        rclpy.try_shutdown()
+        writer.close()
+    return dict(writer.counts)

@@ -1,0 +1,202 @@
+"""Conversions between ROS messages and numpy / core types: the only place that does them.
+
+Every function validates what it reads and raises :class:`ConversionError` with a one-line
+reason (wrong encoding, size mismatch, NaN pose, ...), so nodes can log it and go on.
+"""
+
+from __future__ import annotations
+
+import array
+import math
+
+import numpy as np
+import numpy.typing as npt
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Quaternion
+from nav_msgs.msg import MapMetaData, OccupancyGrid, Odometry
+from sensor_msgs.msg import CameraInfo, Image
+
+from esc.camera import CameraIntrinsics
+
+# Largest image we accept (elements), 4K RGB: protects the nodes from absurd messages.
+MAX_IMAGE_PIXELS = 4096 * 2160
+
+
+class ConversionError(ValueError):
+    """A message that cannot be converted, with a one-line reason."""
+
+
+_ENCODINGS: dict[str, tuple[np.dtype, int]] = {
+    "rgb8": (np.dtype(np.uint8), 3),
+    "bgr8": (np.dtype(np.uint8), 3),
+    "mono8": (np.dtype(np.uint8), 1),
+    "32FC1": (np.dtype(np.float32), 1),
+    "16UC1": (np.dtype(np.uint16), 1),
+    "32SC1": (np.dtype(np.int32), 1),
+}
+
+
+def time_to_ns(t: Time) -> int:
+    """A ``builtin_interfaces/Time`` in integer nanoseconds."""
+    return int(t.sec) * 1_000_000_000 + int(t.nanosec)
+
+
+def ns_to_time(ns: int) -> Time:
+    """Integer nanoseconds as a ``builtin_interfaces/Time``."""
+    return Time(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000))
+
+
+def image_to_array(msg: Image, expected: tuple[str, ...] | None = None) -> npt.NDArray:
+    """The pixels of an image message as an (H, W) or (H, W, C) array (a copy).
+
+    :param expected: encodings the caller accepts; any known encoding when None.
+    :raises ConversionError: unknown or unexpected encoding, inconsistent size or step.
+    """
+    enc = msg.encoding
+    if enc not in _ENCODINGS:
+        raise ConversionError(f"unsupported image encoding {enc!r}")
+    if expected is not None and enc not in expected:
+        raise ConversionError(f"image encoding {enc!r}, expected one of {', '.join(expected)}")
+    dtype, channels = _ENCODINGS[enc]
+    h, w = int(msg.height), int(msg.width)
+    if h < 1 or w < 1 or h * w > MAX_IMAGE_PIXELS:
+        raise ConversionError(f"image size {w}x{h} outside 1..{MAX_IMAGE_PIXELS} pixels")
+    row = w * channels * dtype.itemsize
+    if msg.step < row:
+        raise ConversionError(f"image step {msg.step} < width * pixel size {row}")
+    data = msg.data
+    if len(data) != msg.step * h:
+        raise ConversionError(f"image data has {len(data)} bytes, expected step*height "
+                              f"{msg.step * h}")
+    buf = np.frombuffer(bytes(data), dtype=np.uint8).reshape(h, msg.step)[:, :row]
+    arr = buf.copy().view(dtype.newbyteorder(">" if msg.is_bigendian else "<"))
+    arr = arr.astype(dtype, copy=False)
+    return arr.reshape(h, w, channels) if channels > 1 else arr.reshape(h, w)
+
+
+def array_to_image(arr: npt.NDArray, encoding: str, stamp: Time, frame_id: str) -> Image:
+    """An image message from an array whose dtype and channels match ``encoding``.
+
+    :raises ConversionError: when the array does not fit the encoding.
+    """
+    if encoding not in _ENCODINGS:
+        raise ConversionError(f"unsupported image encoding {encoding!r}")
+    dtype, channels = _ENCODINGS[encoding]
+    a = np.ascontiguousarray(arr)
+    if a.dtype != dtype:
+        raise ConversionError(f"{encoding} needs dtype {dtype}, got {a.dtype}")
+    got = 1 if a.ndim == 2 else a.shape[2] if a.ndim == 3 else -1
+    if got != channels:
+        raise ConversionError(f"{encoding} needs {channels} channel(s), got shape {a.shape}")
+    msg = Image()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.height, msg.width = int(a.shape[0]), int(a.shape[1])
+    msg.encoding = encoding
+    msg.is_bigendian = 0
+    msg.step = int(a.shape[1] * channels * dtype.itemsize)
+    msg.data = a.tobytes()
+    return msg
+
+
+def camera_info_msg(k: CameraIntrinsics, stamp: Time, frame_id: str) -> CameraInfo:
+    """A ``CameraInfo`` for an undistorted pinhole camera (plumb_bob, zero distortion)."""
+    msg = CameraInfo()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.width, msg.height = k.width, k.height
+    msg.distortion_model = "plumb_bob"
+    msg.d = [0.0] * 5
+    msg.k = [k.fx, 0.0, k.cx, 0.0, k.fy, k.cy, 0.0, 0.0, 1.0]
+    msg.r = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+    msg.p = [k.fx, 0.0, k.cx, 0.0, 0.0, k.fy, k.cy, 0.0, 0.0, 0.0, 1.0, 0.0]
+    return msg
+
+
+def intrinsics_from_msg(msg: CameraInfo) -> CameraIntrinsics:
+    """Intrinsics from a ``CameraInfo`` (its K matrix).
+
+    :raises ConversionError: for a zero or non-finite K, or a zero size.
+    """
+    k = list(msg.k)
+    if len(k) != 9 or not all(math.isfinite(v) for v in k):
+        raise ConversionError("camera_info K is not 9 finite numbers")
+    try:
+        return CameraIntrinsics(int(msg.width), int(msg.height), k[0], k[4], k[2], k[5])
+    except ValueError as exc:
+        raise ConversionError(f"camera_info: {exc}") from None
+
+
+def yaw_to_quaternion(yaw: float) -> Quaternion:
+    """A rotation about +z by ``yaw`` radians."""
+    return Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2.0), w=math.cos(yaw / 2.0))
+
+
+def quaternion_to_yaw(q: Quaternion) -> float:
+    """Yaw (rotation about +z, radians in (-pi, pi]) of a quaternion."""
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def odometry_msg(x: float, y: float, yaw: float, vx: float, wz: float, stamp: Time,
+                 frame_id: str = "odom", child_frame_id: str = "base_link") -> Odometry:
+    """Planar odometry: pose (m, rad) in ``frame_id``, twist (m/s, rad/s) in the child frame."""
+    msg = Odometry()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.child_frame_id = child_frame_id
+    msg.pose.pose.position.x = float(x)
+    msg.pose.pose.position.y = float(y)
+    msg.pose.pose.orientation = yaw_to_quaternion(yaw)
+    msg.twist.twist.linear.x = float(vx)
+    msg.twist.twist.angular.z = float(wz)
+    return msg
+
+
+def odometry_to_pose2d(msg: Odometry) -> tuple[float, float, float]:
+    """``(x, y, yaw)`` of an odometry message, metres and radians.
+
+    :raises ConversionError: for a non-finite pose or a non-unit quaternion.
+    """
+    p, q = msg.pose.pose.position, msg.pose.pose.orientation
+    vals = (p.x, p.y, p.z, q.x, q.y, q.z, q.w)
+    if not all(math.isfinite(v) for v in vals):
+        raise ConversionError("odometry pose is not finite")
+    norm = math.sqrt(q.x**2 + q.y**2 + q.z**2 + q.w**2)
+    if abs(norm - 1.0) > 1e-3:
+        raise ConversionError(f"odometry quaternion norm {norm:.4f} is not 1")
+    return float(p.x), float(p.y), quaternion_to_yaw(q)
+
+
+def grid_to_msg(grid: npt.NDArray[np.int8], resolution_m: float, origin_xy: tuple[float, float],
+                stamp: Time, frame_id: str = "map") -> OccupancyGrid:
+    """An ``OccupancyGrid`` from a (rows = y, cols = x) int8 array (0 free, 100 occ, -1 unknown).
+
+    Cell (0, 0) is at ``origin_xy`` (metres, the cell's corner), rows grow along +y.
+    """
+    if grid.ndim != 2 or grid.dtype != np.int8:
+        raise ConversionError(f"grid must be a 2D int8 array, got {grid.dtype} {grid.shape}")
+    msg = OccupancyGrid()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.info = MapMetaData()
+    msg.info.map_load_time = stamp
+    msg.info.resolution = float(resolution_m)
+    msg.info.height, msg.info.width = int(grid.shape[0]), int(grid.shape[1])
+    msg.info.origin.position.x, msg.info.origin.position.y = map(float, origin_xy)
+    msg.info.origin.orientation.w = 1.0
+    data = array.array("b")
+    data.frombytes(np.ascontiguousarray(grid).tobytes())
+    msg.data = data
+    return msg
+
+
+def msg_to_grid(msg: OccupancyGrid) -> npt.NDArray[np.int8]:
+    """The (height, width) int8 array of an ``OccupancyGrid``.
+
+    :raises ConversionError: when the data length does not match width * height.
+    """
+    h, w = int(msg.info.height), int(msg.info.width)
+    data = np.asarray(msg.data, dtype=np.int8)
+    if data.size != h * w:
+        raise ConversionError(f"grid data has {data.size} cells, expected {w}x{h}")
+    return data.reshape(h, w)

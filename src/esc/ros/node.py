@@ -1,0 +1,38 @@
+"""The Jazzy ``main()`` pattern, shared by every esc node executable."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable, Sequence
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+
+def run(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
+    """Init rclpy, build the node, spin until Ctrl-C or shutdown, then clean up.
+
+    A node whose constructor fails (bad parameter, missing model) logs one line and exits 1.
+
+    :param node_factory: builds the node after ``rclpy.init``.
+    :param args: command line (``sys.argv`` when None), ``--ros-args`` included.
+    :return: process exit status.
+    """
+    rclpy.init(args=list(args) if args is not None else sys.argv)
+    node: Node | None = None
+    status = 0
+    try:
+        node = node_factory()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (ValueError, RuntimeError) as exc:  # configuration errors: one clear line
+        name = node.get_name() if node is not None else "esc node"
+        print(f"[{name}] fatal: {exc}", file=sys.stderr)
+        status = 1
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return status

@@ -1,0 +1,46 @@
+"""Configuration of the simulated robot and its camera (paper section 4.1 defaults)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from esc.camera import CameraIntrinsics
+from esc.config import param
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Robot, camera and stepping of the PyBullet bridge.
+
+    Defaults are the paper's agent: radius 0.18 m, camera at 0.88 m, 640x480 RGB-D with a 79 deg
+    horizontal field of view, depth clipped at 5 m (MP3D/HM3D), 0.25 m / 30 deg per step.
+    """
+
+    house_seed: int = param(0, "Seed of the simulated house.", min=0, max=2**31 - 1)
+    robot_radius_m: float = param(0.18, "Robot cylinder radius.", unit="m", min=0.05, max=1.0)
+    camera_height_m: float = param(0.88, "Camera height above the floor.", unit="m",
+                                   min=0.1, max=2.4)
+    image_width: int = param(640, "Image width.", unit="px", min=16, max=4096)
+    image_height: int = param(480, "Image height.", unit="px", min=16, max=2160)
+    hfov_deg: float = param(79.0, "Horizontal field of view.", unit="deg", min=10.0, max=170.0)
+    depth_min_m: float = param(0.1, "Near clipping distance of the camera.", unit="m",
+                               min=0.01, max=1.0)
+    depth_max_m: float = param(5.0, "Depth range; farther pixels read depth_max_m.", unit="m",
+                               min=0.5, max=100.0)
+    max_step_m: float = param(0.25, "Largest translation of one control step.", unit="m",
+                              min=0.01, max=1.0)
+    max_turn_deg: float = param(30.0, "Largest rotation of one control step.", unit="deg",
+                                min=1.0, max=180.0)
+    step_period_s: float = param(0.1, "Simulated time of one control step.", unit="s",
+                                 min=0.01, max=10.0)
+    rate_hz: float = param(5.0, "Steps per wall-clock second in realtime mode.", unit="Hz",
+                           min=0.1, max=100.0)
+    mode: str = param("realtime", "realtime: step on a wall-clock timer; lockstep: step when "
+                      "the planner has answered the current observation.",
+                      choices=("realtime", "lockstep"))
+    renderer: str = param("auto", "auto: EGL plugin when it loads, else TinyRenderer.",
+                          choices=("auto", "egl", "tiny"))
+
+    def intrinsics(self) -> CameraIntrinsics:
+        """Camera intrinsics from the configured size and horizontal field of view."""
+        return CameraIntrinsics.from_hfov(self.image_width, self.image_height, self.hfov_deg)

@@ -1,0 +1,1 @@
+"""Bringup of esc-ros: see share/esc_bringup (params/, config/)."""

@@ -1,0 +1,35 @@
+# Default parameters of the whole graph (ROS 2 parameter-file format).
+# `esc launch` passes this file to every node; `esc launch --params FILE` replaces it.
+# Every parameter is listed with its default; see docs/parameters.md for descriptions and ranges.
+/**:
+  ros__parameters:
+    use_sim_time: false
+
+sim_bridge_node:
+  ros__parameters:
+    house_seed: 0
+    image_width: 640
+    image_height: 480
+    hfov_deg: 79.0
+    depth_max_m: 5.0
+    mode: realtime
+    rate_hz: 5.0
+
+perception_node:
+  ros__parameters:
+    threshold: 0.61
+    backend: sim
+
+mapping_node:
+  ros__parameters:
+    resolution_m: 0.05
+    size_m: 40.0
+
+reasoning_node:
+  ros__parameters:
+    backend: uniform
+
+planner_node:
+  ros__parameters:
+    method: esc
+    solver: onehot
