@@ -1,0 +1,304 @@
+"""The ``esc`` command line.
+
+Subcommands that report figures take ``--json`` and then print one JSON object as the last
+line of their output. Errors a user can fix (a missing bag, a bad parameter file, an unbuilt
+workspace) print one ``esc: error: ...`` line and exit with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from esc import __version__
+
+
+class UserError(Exception):
+    """An error the user can fix; printed as one line."""
+
+
+def _emit_json(obj: dict[str, Any]) -> None:
+    print(json.dumps(obj, sort_keys=True))
+
+
+def _human_size(n: float) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB"):
+        if n < 1024 or unit == "GiB":
+            return f"{n:.1f} {unit}" if unit != "B" else f"{int(n)} B"
+        n /= 1024
+    return f"{n:.1f} GiB"
+
+
+# -- bag ----------------------------------------------------------------------------------
+def cmd_bag_info(args: argparse.Namespace) -> int:
+    from dataclasses import asdict
+
+    from esc.bag import bag_info
+
+    info = bag_info(args.bag)
+    print(f"Bag:         {info.path}")
+    print(f"Storage:     {info.storage} (compression: {info.compression})")
+    print(f"Size:        {_human_size(info.size_bytes)}")
+    print(f"Duration:    {info.duration_s:.3f} s")
+    print(f"Messages:    {info.messages}")
+    print("Topics:")
+    width = max((len(t.name) for t in info.topics), default=0)
+    for t in info.topics:
+        q = t.qos[0] if t.qos else {}
+        qos = f"{q.get('reliability', '?')}/{q.get('durability', '?')}" if q else "-"
+        print(f"  {t.name:<{width}}  {t.count:>7}  {t.type}  [{qos}]")
+    if args.json:
+        obj = asdict(info)
+        obj["duration_s"] = info.duration_s
+        _emit_json(obj)
+    return 0
+
+
+def cmd_bag_record(args: argparse.Namespace) -> int:
+    from esc.ros.bag_record import record
+
+    counts = record(Path(args.bag), args.topics or None, args.all, args.compression,
+                    args.discovery_timeout, args.duration)
+    total = sum(counts.values())
+    print(f"wrote {total} messages on {len(counts)} topics to {args.bag}")
+    for name, n in sorted(counts.items()):
+        print(f"  {name}: {n}")
+    return 0
+
+
+def cmd_bag_play(args: argparse.Namespace) -> int:
+    from esc.ros.bag_play import play
+
+    counts = play(Path(args.bag), args.topics or None, args.rate, args.loop, not args.no_clock,
+                  args.delay)
+    print(f"published {sum(counts.values())} messages on {len(counts)} topics")
+    return 0
+
+
+# -- launch -------------------------------------------------------------------------------
+def _default_params() -> Path:
+    from esc import ament
+
+    try:
+        return ament.share_dir("esc_bringup") / "params" / "esc.yaml"
+    except ament.NotInstalledError:
+        return Path(__file__).resolve().parents[1] / "esc_bringup" / "params" / "esc.yaml"
+
+
+def _launch_env(args: argparse.Namespace) -> dict[str, str]:
+    env = dict(os.environ)
+    if args.domain_id is not None:
+        env["ROS_DOMAIN_ID"] = str(args.domain_id)
+    profile = Path(__file__).resolve().parents[1] / "esc_bringup" / "config" / "fastdds_shm.xml"
+    try:
+        from esc import ament
+
+        profile = ament.share_dir("esc_bringup") / "config" / "fastdds_shm.xml"
+    except Exception:
+        pass
+    env.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(profile))
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+def run_graph(args: argparse.Namespace) -> dict[str, Any]:
+    """Start the graph (and a recorder), supervise it, stop it; return a summary."""
+    from esc import launch
+    from esc.params import load_param_file
+
+    params = Path(args.params) if args.params else _default_params()
+    load_param_file(params)  # refuse a bad file before any node starts
+    env = _launch_env(args)
+    if args.domain_id is not None:
+        os.environ["ROS_DOMAIN_ID"] = str(args.domain_id)
+    argvs = []
+    for spec in launch.GRAPH:
+        overrides = {"house_seed": str(args.seed)} if (
+            args.seed is not None and spec.executable == "sim_bridge_node") else {}
+        argvs.append((spec.name, launch.node_argv(spec, params, overrides, env)))
+    if args.record:
+        from esc.bag.io import check_new_bag_dir
+
+        check_new_bag_dir(Path(args.record))
+
+    sup = launch.Supervisor()
+    summary: dict[str, Any] = {"params": str(params), "goal": args.goal, "nodes": {}}
+    goal_pub = None
+    with launch.StopRequested() as stop:
+        if args.record:
+            rec = sup.start("recorder", [sys.executable, "-m", "esc.cli", "bag", "record",
+                                         args.record], env, ready_marker="recording to ")
+            if not rec.ready.wait(timeout=30.0):
+                sup.stop()
+                raise UserError("the recorder did not start within 30 s")
+        for name, argv in argvs:
+            sup.start(name, argv, env)
+        print(f"esc launch: started {len(argvs)} nodes"
+              f"{' and a recorder' if args.record else ''} (Ctrl-C to stop)", flush=True)
+        from esc.ros.goal import GoalPublisher
+
+        goal_pub = GoalPublisher(args.goal or "")
+        reason, child = launch.supervise(sup, stop, args.duration)
+        summary["stopped_by"] = reason
+        if child is not None:
+            summary["crashed"] = child.name
+            print(f"esc launch: {child.name} exited with status {child.proc.returncode}; "
+                  "stopping the graph", file=sys.stderr, flush=True)
+        codes = sup.stop()
+        summary["nodes"] = codes
+        summary["status"] = {
+            n: {"level": int(s.level), "phase": s.phase, "message": s.message}
+            for n, s in goal_pub.last_status.items()
+        }
+        goal_pub.close()
+    return summary
+
+
+def cmd_launch(args: argparse.Namespace) -> int:
+    summary = run_graph(args)
+    print("esc launch: stopped:", ", ".join(f"{k}={v}" for k, v in summary["nodes"].items()))
+    if args.json:
+        _emit_json(summary)
+    return 1 if "crashed" in summary else 0
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    from esc.demo import report
+
+    out = Path(args.out)
+    bag = out / "bag"
+    if bag.exists():
+        import shutil
+
+        shutil.rmtree(bag)  # the demo's own output folder: rerunning replaces it
+    out.mkdir(parents=True, exist_ok=True)
+    args.record = str(bag)
+    summary = run_graph(args)
+    result = report(bag, out, summary)
+    if args.json:
+        _emit_json(result)
+    return 1 if "crashed" in summary else 0
+
+
+# -- info ---------------------------------------------------------------------------------
+def cmd_info(args: argparse.Namespace) -> int:
+    from esc import ament, launch, topics
+
+    if args.topics:
+        print(topics.markdown_table())
+        return 0
+    info: dict[str, Any] = {"version": __version__, "python": sys.version.split()[0],
+                            "executables": {}}
+    for name in ("rclpy", "pybullet", "rosbags", "mcap", "numpy", "cv2", "torch"):
+        try:
+            mod = __import__(name)
+            info[name] = str(getattr(mod, "__version__", "present"))
+        except ImportError:
+            info[name] = None
+    for spec in launch.GRAPH:
+        try:
+            info["executables"][f"{spec.package}/{spec.executable}"] = str(
+                ament.executable(spec.package, spec.executable))
+        except ament.NotInstalledError:
+            info["executables"][f"{spec.package}/{spec.executable}"] = None
+    info["ros_domain_id"] = os.environ.get("ROS_DOMAIN_ID", "0")
+    info["rmw"] = os.environ.get("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+    info["fastdds_profile"] = os.environ.get("FASTRTPS_DEFAULT_PROFILES_FILE")
+    info["topics"] = len(topics.TOPICS)
+    for key, value in info.items():
+        if key == "executables":
+            print("executables:")
+            for exe, path in value.items():
+                print(f"  {exe:<36} {path or 'NOT INSTALLED (make build)'}")
+        else:
+            print(f"{key + ':':<17}{value}")
+    if args.json:
+        _emit_json(info)
+    return 0
+
+
+# -- parser -------------------------------------------------------------------------------
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="esc", description="ESC zero-shot object navigation "
+                                "for ROS 2 Jazzy.")
+    p.add_argument("--version", action="version", version=f"esc {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def graph_args(sp: argparse.ArgumentParser) -> None:
+        sp.add_argument("--params", help="ROS 2 parameter file (default: esc_bringup's "
+                        "params/esc.yaml)")
+        sp.add_argument("--goal", help="object to find, latched on /esc/goal")
+        sp.add_argument("--seed", type=int, help="house seed for the simulator")
+        sp.add_argument("--duration", type=float, help="stop after this many seconds")
+        sp.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID for the graph")
+        sp.add_argument("--json", action="store_true", help="print a JSON summary last")
+
+    sp = sub.add_parser("launch", help="start the whole graph as separate node processes")
+    graph_args(sp)
+    sp.add_argument("--record", metavar="DIR", help="also record every graph topic to DIR")
+    sp.set_defaults(func=cmd_launch)
+
+    sp = sub.add_parser("demo", help="run the graph on the simulated house, record it, and "
+                        "write a picture of the run")
+    graph_args(sp)
+    sp.add_argument("--out", default="results/demo", help="output folder (default: %(default)s)")
+    sp.set_defaults(func=cmd_demo, goal="toilet", duration=20.0, seed=0)
+
+    bag = sub.add_parser("bag", help="record, play and inspect MCAP bags")
+    bsub = bag.add_subparsers(dest="bag_command", required=True, metavar="BAG_COMMAND")
+    sp = bsub.add_parser("record", help="record topics to a new MCAP bag folder")
+    sp.add_argument("bag", help="bag folder to create (must not exist)")
+    sp.add_argument("--topics", nargs="+", metavar="TOPIC",
+                    help="topics to record (default: every graph topic)")
+    sp.add_argument("--all", action="store_true", help="also record any other topic that appears")
+    sp.add_argument("--compression", choices=("none", "zstd"), default="none",
+                    help="MCAP chunk compression (default: %(default)s)")
+    sp.add_argument("--duration", type=float, help="stop after this many seconds")
+    sp.add_argument("--discovery-timeout", type=float, default=10.0, metavar="S",
+                    help="fail when a named non-graph topic has no publisher after S seconds")
+    sp.set_defaults(func=cmd_bag_record)
+    sp = bsub.add_parser("play", help="republish a bag with its timing and a /clock")
+    sp.add_argument("bag", help="bag folder")
+    sp.add_argument("--topics", nargs="+", metavar="TOPIC", help="topics to play (default: all)")
+    sp.add_argument("--rate", type=float, default=1.0, help="time scale (default: %(default)s)")
+    sp.add_argument("--loop", action="store_true", help="start again at the end")
+    sp.add_argument("--no-clock", action="store_true", help="do not publish /clock")
+    sp.add_argument("--delay", type=float, default=1.0, metavar="S",
+                    help="wait S seconds for subscribers before the first message")
+    sp.set_defaults(func=cmd_bag_play)
+    sp = bsub.add_parser("info", help="topics, types, counts, duration and size of a bag")
+    sp.add_argument("bag", help="bag folder")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func=cmd_bag_info)
+
+    sp = sub.add_parser("info", help="versions, installed executables and the topic table")
+    sp.add_argument("--topics", action="store_true", help="print the topic/QoS table")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func=cmd_info)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``esc``."""
+    from esc.ament import NotInstalledError
+    from esc.bag import BagError
+    from esc.params import ParamFileError
+
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except (UserError, BagError, ParamFileError, NotInstalledError) as exc:
+        print(f"esc: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

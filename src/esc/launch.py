@@ -1,0 +1,193 @@
+"""Start the node graph as separate processes and stop it cleanly (``esc launch``).
+
+Each node runs as ``<prefix>/lib/<pkg>/<exe> --ros-args --params-file FILE ...``, resolved
+through the ament index exactly as ``ros2 run`` would. On SIGINT/SIGTERM every child gets
+SIGINT (the Jazzy shutdown path), then SIGTERM, then SIGKILL, each after a grace period; every
+child also gets SIGTERM from the kernel if the launcher dies (``PR_SET_PDEATHSIG``), so no
+process outlives it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO
+
+from esc import ament
+
+
+@dataclass(frozen=True)
+class NodeSpec:
+    """One node of the graph: ``ros2 run <package> <executable>``."""
+
+    package: str
+    executable: str
+
+    @property
+    def name(self) -> str:
+        """Node name (the executable's name, as each node names itself)."""
+        return self.executable
+
+
+GRAPH: tuple[NodeSpec, ...] = (
+    NodeSpec("esc_sim_bridge", "sim_bridge_node"),
+    NodeSpec("esc_perception", "perception_node"),
+    NodeSpec("esc_mapping", "mapping_node"),
+    NodeSpec("esc_reasoning", "reasoning_node"),
+    NodeSpec("esc_planner", "planner_node"),
+)
+
+_PR_SET_PDEATHSIG = 1
+
+
+def _die_with_parent() -> None:  # runs in the child between fork and exec
+    try:
+        libc = ctypes.CDLL("libc.so.6", use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+    except OSError:
+        pass
+    os.setpgrp()  # own process group: the terminal's Ctrl-C reaches the launcher only
+
+
+@dataclass
+class Child:
+    """A started process."""
+
+    name: str
+    proc: subprocess.Popen[bytes]
+    pump: threading.Thread | None = None
+    ready_marker: str | None = None
+    ready: threading.Event = field(default_factory=threading.Event)
+
+
+class Supervisor:
+    """Starts processes, prefixes their output with their name, and stops them all.
+
+    :param out: where children's output goes, line by line, as ``[name] line``.
+    """
+
+    def __init__(self, out: IO[str] | None = None) -> None:
+        self.out = out or sys.stdout
+        self.children: list[Child] = []
+        self._lock = threading.Lock()
+
+    def start(self, name: str, argv: Sequence[str], env: dict[str, str] | None = None,
+              ready_marker: str | None = None) -> Child:
+        """Start ``argv`` as a child named ``name``.
+
+        :param ready_marker: text of the output line that says the child is ready; its
+            ``ready`` event is set when the line appears (at once when None).
+        """
+        proc = subprocess.Popen(
+            list(argv), env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT, preexec_fn=_die_with_parent)
+        child = Child(name, proc, ready_marker=ready_marker)
+        if ready_marker is None:
+            child.ready.set()
+        child.pump = threading.Thread(target=self._pump, args=(child,), daemon=True)
+        child.pump.start()
+        self.children.append(child)
+        return child
+
+    def _pump(self, child: Child) -> None:
+        assert child.proc.stdout is not None
+        for raw in iter(child.proc.stdout.readline, b""):
+            line = raw.decode(errors="replace").rstrip()
+            if child.ready_marker is not None and child.ready_marker in line:
+                child.ready.set()
+            if line:
+                with self._lock:
+                    print(f"[{child.name}] {line}", file=self.out, flush=True)
+
+    def first_exited(self) -> Child | None:
+        """A child that has exited, if any."""
+        return next((c for c in self.children if c.proc.poll() is not None), None)
+
+    def stop(self, grace_s: float = 5.0) -> dict[str, int]:
+        """SIGINT every child, then SIGTERM, then SIGKILL its process group.
+
+        :return: exit status per child name (negative: killed by that signal).
+        """
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+            alive = [c for c in self.children if c.proc.poll() is None]
+            if not alive:
+                break
+            for c in alive:
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(c.proc.pid, sig)
+            deadline = time.monotonic() + grace_s
+            while time.monotonic() < deadline and any(c.proc.poll() is None for c in alive):
+                time.sleep(0.05)
+        for c in self.children:
+            c.proc.wait()
+            # Anything the child left in its group goes too.
+            with contextlib.suppress(ProcessLookupError, PermissionError):
+                os.killpg(c.proc.pid, signal.SIGKILL)
+            if c.pump is not None:
+                c.pump.join(timeout=1.0)
+        return {c.name: int(c.proc.returncode) for c in self.children}
+
+
+def node_argv(spec: NodeSpec, params_file: Path, overrides: dict[str, str] | None = None,
+              env: dict[str, str] | None = None) -> list[str]:
+    """The command line that starts one node, as ``ros2 run`` would.
+
+    :raises ament.NotInstalledError: when the executable is not installed.
+    """
+    argv = [str(ament.executable(spec.package, spec.executable, env)), "--ros-args",
+            "--params-file", str(params_file)]
+    for key, value in (overrides or {}).items():
+        argv += ["-p", f"{key}:={value}"]
+    return argv
+
+
+class StopRequested:
+    """Turns SIGINT/SIGTERM into a flag for the supervising loop."""
+
+    def __init__(self) -> None:
+        self.signal: int | None = None
+        self._old: dict[int, object] = {}
+
+    def __enter__(self) -> StopRequested:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            self._old[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def _handle(self, signum: int, _frame: object) -> None:
+        self.signal = signum
+
+    def __exit__(self, *exc: object) -> None:
+        for sig, handler in self._old.items():
+            signal.signal(sig, handler)  # type: ignore[arg-type]
+
+    def __bool__(self) -> bool:
+        return self.signal is not None
+
+
+def supervise(sup: Supervisor, stop: StopRequested, duration_s: float | None,
+              on_tick: Callable[[], None] | None = None) -> tuple[str, Child | None]:
+    """Wait until a stop signal, the duration, or a child exiting on its own.
+
+    :return: ``("signal" | "duration" | "child_exited", the exited child or None)``.
+    """
+    start = time.monotonic()
+    while True:
+        if stop:
+            return "signal", None
+        if duration_s is not None and time.monotonic() - start >= duration_s:
+            return "duration", None
+        child = sup.first_exited()
+        if child is not None:
+            return "child_exited", child
+        if on_tick is not None:
+            on_tick()
+        time.sleep(0.1)
