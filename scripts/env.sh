@@ -12,8 +12,12 @@ case ":${AMENT_PREFIX_PATH:-}:" in *":$VIRTUAL_ENV:"*) ;; *)
 case ":${CMAKE_PREFIX_PATH:-}:" in *":$VIRTUAL_ENV:"*) ;; *)
   export CMAKE_PREFIX_PATH="$VIRTUAL_ENV${CMAKE_PREFIX_PATH:+:$CMAKE_PREFIX_PATH}" ;; esac
 if [ -f "$_esc_root/install/setup.bash" ]; then
+  # colcon's setup scripts read unset variables: relax `set -u` while sourcing them.
+  case $- in *u*) _esc_nounset=1; set +u ;; *) _esc_nounset= ;; esac
   # shellcheck disable=SC1091
   COLCON_CURRENT_PREFIX="$_esc_root/install" . "$_esc_root/install/setup.bash"
+  [ -n "$_esc_nounset" ] && set -u
+  unset _esc_nounset
 fi
 # Images cross processes through one 16 MB shared-memory transport (docs/topics.md).
 export FASTRTPS_DEFAULT_PROFILES_FILE="${FASTRTPS_DEFAULT_PROFILES_FILE:-$_esc_root/src/esc_bringup/config/fastdds_shm.xml}"

@@ -37,6 +37,7 @@ log "colcon build"
 colcon --log-base log build --base-paths src esc_sim_bridge esc_perception esc_mapping \
   esc_reasoning esc_planner --symlink-install --event-handlers console_cohesion- summary+ \
   --cmake-args -DPython3_EXECUTABLE="$VIRTUAL_ENV/bin/python" \
-  -DPYTHON_EXECUTABLE="$VIRTUAL_ENV/bin/python" 2>&1 | grep -v "^$" | tail -n 20
+  -DPYTHON_EXECUTABLE="$VIRTUAL_ENV/bin/python" 2>&1 \
+  | grep -v -e "^$" -e "doesn't contain any 'local_setup" | tail -n 20
 test -f install/setup.bash || { echo "colcon build produced no install/setup.bash" >&2; exit 1; }
 log "ready in $(( $(date +%s) - t0 )) s: source scripts/env.sh"

@@ -10,6 +10,8 @@ frontiers; the node reports this on ``/esc/status``.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rclpy.node import Node
@@ -28,8 +30,9 @@ from esc_interfaces.msg import Detection2DArray, FrontierArray, SemanticMap
 class MappingNode(Node):
     """Maps of the explored house."""
 
-    def __init__(self) -> None:
-        super().__init__("mapping_node")
+    def __init__(self, **kwargs: Any) -> None:
+        """Build the node; ``kwargs`` go to ``rclpy.node.Node`` (context, overrides)."""
+        super().__init__("mapping_node", **kwargs)
         self.config = declare_config(self, MappingConfig)
         self.status = StatusReporter(self)
         n = self.config.cells

@@ -10,6 +10,8 @@ and reports this on ``/esc/status``.
 
 from __future__ import annotations
 
+from typing import Any
+
 from rclpy.node import Node
 from sensor_msgs.msg import Image
 from std_msgs.msg import String
@@ -27,8 +29,9 @@ from esc_interfaces.msg import Detection2DArray
 class PerceptionNode(Node):
     """Prompt-based grounding of objects and rooms."""
 
-    def __init__(self) -> None:
-        super().__init__("perception_node")
+    def __init__(self, **kwargs: Any) -> None:
+        """Build the node; ``kwargs`` go to ``rclpy.node.Node`` (context, overrides)."""
+        super().__init__("perception_node", **kwargs)
         self.config = declare_config(self, PerceptionConfig)
         self.status = StatusReporter(self)
         self.object_phrases = with_goal(self.config.object_prompt, "")

@@ -12,6 +12,7 @@ node reports this on ``/esc/status``.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import OccupancyGrid, Odometry
@@ -34,8 +35,9 @@ LOOK_AROUND_STEP_DEG = 30.0
 class PlannerNode(Node):
     """The navigation policy."""
 
-    def __init__(self) -> None:
-        super().__init__("planner_node")
+    def __init__(self, **kwargs: Any) -> None:
+        """Build the node; ``kwargs`` go to ``rclpy.node.Node`` (context, overrides)."""
+        super().__init__("planner_node", **kwargs)
         self.config = declare_config(self, PlannerConfig)
         self.status = StatusReporter(self)
         self.goal = ""

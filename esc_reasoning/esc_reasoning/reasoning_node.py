@@ -9,6 +9,8 @@ error on ``/esc/status`` and publish nothing.
 
 from __future__ import annotations
 
+from typing import Any
+
 from rclpy.node import Node
 from std_msgs.msg import String
 
@@ -27,8 +29,9 @@ PROMPT_VERSION = "uniform-1"
 class ReasoningNode(Node):
     """Scores how likely the goal is near each object and in each room."""
 
-    def __init__(self) -> None:
-        super().__init__("reasoning_node")
+    def __init__(self, **kwargs: Any) -> None:
+        """Build the node; ``kwargs`` go to ``rclpy.node.Node`` (context, overrides)."""
+        super().__init__("reasoning_node", **kwargs)
         self.config = declare_config(self, ReasoningConfig)
         self.status = StatusReporter(self)
         self._pub = self.create_publisher(PriorTable, "/esc/prior", pub_qos("/esc/prior"))

@@ -8,6 +8,7 @@ Publishes ``/camera/color/image_raw`` (rgb8), ``/camera/depth/image_raw`` (32FC1
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
@@ -33,8 +34,9 @@ CAMERA_FRAME = "camera_color_optical_frame"
 class SimBridgeNode(Node):
     """The simulated robot."""
 
-    def __init__(self) -> None:
-        super().__init__("sim_bridge_node")
+    def __init__(self, **kwargs: Any) -> None:
+        """Build the node; ``kwargs`` go to ``rclpy.node.Node`` (context, overrides)."""
+        super().__init__("sim_bridge_node", **kwargs)
         self.config = declare_config(self, SimConfig)
         self.status = StatusReporter(self)
         self.world = World(self.config)

@@ -133,7 +133,8 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
     with launch.StopRequested() as stop:
         if args.record:
             rec = sup.start("recorder", [sys.executable, "-m", "esc.cli", "bag", "record",
-                                         args.record], env, ready_marker="recording to ")
+                                         args.record, "--compression", args.compression],
+                            env, ready_marker="recording to ")
             if not rec.ready.wait(timeout=30.0):
                 sup.stop()
                 raise UserError("the recorder did not start within 30 s")
@@ -193,6 +194,11 @@ def cmd_info(args: argparse.Namespace) -> int:
     if args.topics:
         print(topics.markdown_table())
         return 0
+    if args.params:
+        from esc.docs import parameters_markdown
+
+        print(parameters_markdown())
+        return 0
     info: dict[str, Any] = {"version": __version__, "python": sys.version.split()[0],
                             "executables": {}}
     for name in ("rclpy", "pybullet", "rosbags", "mcap", "numpy", "cv2", "torch"):
@@ -237,6 +243,8 @@ def build_parser() -> argparse.ArgumentParser:
         sp.add_argument("--seed", type=int, help="house seed for the simulator")
         sp.add_argument("--duration", type=float, help="stop after this many seconds")
         sp.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID for the graph")
+        sp.add_argument("--compression", choices=("none", "zstd"), default="zstd",
+                        help="MCAP chunk compression of the recording (default: %(default)s)")
         sp.add_argument("--json", action="store_true", help="print a JSON summary last")
 
     sp = sub.add_parser("launch", help="start the whole graph as separate node processes")
@@ -279,6 +287,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     sp = sub.add_parser("info", help="versions, installed executables and the topic table")
     sp.add_argument("--topics", action="store_true", help="print the topic/QoS table")
+    sp.add_argument("--params", action="store_true", help="print every node's parameters")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func=cmd_info)
     return p
@@ -298,6 +307,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:  # output piped into `head` and the like
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 if __name__ == "__main__":

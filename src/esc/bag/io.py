@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
+from mcap.reader import make_reader
 from rosbags.interfaces import (
     Qos,
     QosDurability,
@@ -245,12 +246,22 @@ class BagReader:
         ]
         return BagInfo(
             path=str(self.path), storage="mcap",
-            compression=self._meta.get("compression_format", "") or "none",
+            compression=self._meta.get("compression_format", "") or self._chunk_compression(),
             start_ns=int(self._reader.start_time) if self._reader.message_count else 0,
             end_ns=int(self._reader.end_time) if self._reader.message_count else 0,
             messages=int(self._reader.message_count), size_bytes=size,
             topics=sorted(topics, key=lambda t: t.name),
         )
+
+    def _chunk_compression(self) -> str:
+        """MCAP chunk compression of the data files (``zstd``, ``lz4``) or ``none``."""
+        kinds: set[str] = set()
+        for rel in self._meta.get("relative_file_paths", []):
+            with (self.path / rel).open("rb") as f:
+                summary = make_reader(f).get_summary()
+            if summary is not None:
+                kinds |= {c.compression for c in summary.chunk_indexes if c.compression}
+        return ",".join(sorted(kinds)) or "none"
 
     def close(self) -> None:
         """Close the files."""

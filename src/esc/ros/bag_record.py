@@ -8,6 +8,7 @@ their first publisher is discovered, with QoS adapted to what the publishers off
 
 from __future__ import annotations
 
+import shutil
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -141,6 +142,11 @@ def record(path: Path, topics: Sequence[str] | None, record_all: bool, compressi
                 break
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except BagError:
+        writer.close()
+        if not any(writer.counts.values()):
+            shutil.rmtree(path, ignore_errors=True)  # nothing recorded: leave no empty bag
+        raise
     finally:
         if node is not None:
             executor.remove_node(node)

@@ -16,6 +16,7 @@ from rcl_interfaces.msg import (
     ParameterDescriptor,
     ParameterType,
 )
+from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 
 from esc.config import fields_of, from_mapping
@@ -72,6 +73,9 @@ def declare_config(node: Node, cls: type[T], prefix: str = "") -> T:
     values: dict[str, Any] = {}
     for name, default, meta, _type in fields_of(cls):
         value = list(default) if isinstance(default, tuple) else default
-        param = node.declare_parameter(prefix + name, value, _descriptor(default, meta))
+        try:
+            param = node.declare_parameter(prefix + name, value, _descriptor(default, meta))
+        except ParameterException as exc:
+            raise ValueError(f"parameter {prefix + name}: {exc}") from None
         values[name] = param.value
     return from_mapping(cls, values)

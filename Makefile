@@ -1,0 +1,37 @@
+# esc-ros: every target does its own set-up first (idempotent), so each works on a fresh clone.
+SHELL := /bin/bash
+.DEFAULT_GOAL := help
+ENV := source scripts/env.sh &&
+# Tests run one ROS domain per test; keep discovery on this host.
+export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
+
+.PHONY: help setup build demo test lint pytest sample-bag clean
+
+help:  ## list the targets
+	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-11s %s\n", $$1, $$2}'
+
+setup:  ## create .venv, install the pinned requirements, patch the ROS wheels, colcon build
+	@bash scripts/setup.sh
+
+build: setup  ## same as setup (colcon build is incremental)
+
+demo: setup  ## run the whole graph on the simulated house; prints a result, writes results/demo/demo.png
+	@$(ENV) esc demo --out results/demo
+
+lint: setup  ## ruff and mypy on the core
+	@$(ENV) ruff check src esc_sim_bridge esc_perception esc_mapping esc_reasoning esc_planner test scripts
+	@$(ENV) mypy
+
+pytest: setup  ## the test suite only
+	@$(ENV) python -m pytest
+
+test: lint pytest  ## everything CI runs: set-up, lint, the full test suite
+
+sample-bag: setup  ## re-record bags/sample (see bags/README.md)
+	@rm -rf bags/sample
+	@$(ENV) esc launch --params bags/sample_params.yaml --goal toilet --duration 20 \
+	  --record bags/sample --compression zstd
+	@$(ENV) esc bag info bags/sample
+
+clean:  ## remove build outputs (keeps .venv)
+	rm -rf build install log results .stamps/colcon

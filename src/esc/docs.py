@@ -1,0 +1,52 @@
+"""Reference tables generated from the code (``esc info --params``, ``esc info --topics``)."""
+
+from __future__ import annotations
+
+from esc.config import fields_of
+from esc.mapping.config import MappingConfig
+from esc.perception.config import PerceptionConfig
+from esc.planner.config import PlannerConfig
+from esc.reasoning.config import ReasoningConfig
+from esc.sim.config import SimConfig
+
+# The config dataclass behind each node's ROS parameters.
+NODE_CONFIGS: dict[str, type] = {
+    "sim_bridge_node": SimConfig,
+    "perception_node": PerceptionConfig,
+    "mapping_node": MappingConfig,
+    "reasoning_node": ReasoningConfig,
+    "planner_node": PlannerConfig,
+}
+
+
+def _fmt(value: object) -> str:
+    if isinstance(value, tuple):
+        text = ", ".join(map(str, value))
+        return f"`[{text[:60]}{'…' if len(text) > 60 else ''}]`"
+    return f"`{value}`"
+
+
+def _num(x: float) -> str:
+    return str(int(x)) if float(x).is_integer() else f"{x:g}"
+
+
+def parameters_markdown() -> str:
+    """One table per node: name, type, default, range or choices, description."""
+    out: list[str] = []
+    for node, cls in NODE_CONFIGS.items():
+        out += [f"## {node}", "", f"Config: `{cls.__module__}.{cls.__name__}`.", "",
+                "| parameter | type | default | range | description |", "|---|---|---|---|---|"]
+        for name, default, meta, _ in fields_of(cls):
+            kind = ("string[]" if isinstance(default, tuple) else type(default).__name__)
+            if meta.choices:
+                rng = " \\| ".join(meta.choices)
+            elif meta.min is not None or meta.max is not None:
+                lo = "" if meta.min is None else _num(meta.min)
+                hi = "" if meta.max is None else _num(meta.max)
+                rng = f"{lo} … {hi}"
+            else:
+                rng = ""
+            desc = meta.description + (f" [{meta.unit}]" if meta.unit else "")
+            out.append(f"| `{name}` | {kind} | {_fmt(default)} | {rng} | {desc} |")
+        out.append("")
+    return "\n".join(out)

@@ -1,0 +1,38 @@
+"""Fixtures: an isolated ROS domain and rclpy context per test."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterator
+
+import pytest
+from helpers import next_domain_id
+
+
+@pytest.fixture
+def domain_id() -> int:
+    """A fresh ROS domain id for this test."""
+    return next_domain_id()
+
+
+@pytest.fixture
+def ros_env(domain_id: int) -> dict[str, str]:
+    """Environment for child processes of this test: its own domain, this host only."""
+    env = dict(os.environ)
+    env["ROS_DOMAIN_ID"] = str(domain_id)
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+@pytest.fixture
+def ros_context(domain_id: int) -> Iterator[object]:
+    """An rclpy context of its own in the test's domain, shut down afterwards."""
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.signals import SignalHandlerOptions
+
+    ctx = Context()
+    rclpy.init(context=ctx, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
+    yield ctx
+    ctx.try_shutdown()

@@ -1,0 +1,36 @@
+"""Helpers shared by the tests (import as ``helpers``)."""
+
+from __future__ import annotations
+
+import itertools
+import os
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+_counter = itertools.count()
+
+
+def next_domain_id() -> int:
+    """A ROS domain id no other test of this run uses (1..200, offset by the pid)."""
+    return 1 + (os.getpid() * 13 + next(_counter)) % 200
+
+
+def spin_until(executor: object, predicate: Callable[[], bool], timeout_s: float) -> bool:
+    """Spin ``executor`` until ``predicate()`` holds or the timeout passes."""
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        executor.spin_once(timeout_sec=0.05)  # type: ignore[attr-defined]
+    return predicate()
+
+
+def esc_cli(*args: str, env: dict[str, str] | None = None, timeout: float = 120.0,
+            **kwargs: object) -> subprocess.CompletedProcess[str]:
+    """Run the real ``esc`` command line in a subprocess."""
+    return subprocess.run([sys.executable, "-m", "esc.cli", *args], env=env, text=True,
+                          capture_output=True, timeout=timeout, check=False, **kwargs)  # type: ignore[call-overload]

@@ -1,0 +1,99 @@
+"""Message <-> numpy conversions, including the bad input nodes must survive."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from nav_msgs.msg import Odometry
+
+from esc.camera import CameraIntrinsics
+from esc.ros import convert
+
+STAMP = convert.ns_to_time(1_500_000_000)
+
+
+@pytest.mark.parametrize(("encoding", "dtype", "shape"), [
+    ("rgb8", np.uint8, (4, 5, 3)),
+    ("mono8", np.uint8, (4, 5)),
+    ("32FC1", np.float32, (4, 5)),
+    ("16UC1", np.uint16, (4, 5)),
+    ("32SC1", np.int32, (4, 5)),
+])
+def test_image_roundtrip(encoding: str, dtype: type, shape: tuple[int, ...]) -> None:
+    arr = (np.arange(np.prod(shape)) % 250).astype(dtype).reshape(shape)
+    msg = convert.array_to_image(arr, encoding, STAMP, "cam")
+    assert (msg.width, msg.height, msg.encoding, msg.header.frame_id) == (5, 4, encoding, "cam")
+    np.testing.assert_array_equal(convert.image_to_array(msg), arr)
+
+
+def test_padded_rows_are_read() -> None:
+    msg = convert.array_to_image(np.ones((2, 3), np.uint8), "mono8", STAMP, "c")
+    msg.step = 4
+    msg.data = bytes([1, 1, 1, 9, 1, 1, 1, 9])
+    np.testing.assert_array_equal(convert.image_to_array(msg), np.ones((2, 3)))
+
+
+def test_bad_images_are_refused() -> None:
+    good = convert.array_to_image(np.zeros((4, 5), np.float32), "32FC1", STAMP, "c")
+    wrong = convert.array_to_image(np.zeros((4, 5, 3), np.uint8), "rgb8", STAMP, "c")
+    with pytest.raises(convert.ConversionError, match="expected one of 32FC1"):
+        convert.image_to_array(wrong, expected=("32FC1",))
+    short = convert.array_to_image(np.zeros((4, 5), np.float32), "32FC1", STAMP, "c")
+    short.data = bytes(10)
+    with pytest.raises(convert.ConversionError, match="bytes"):
+        convert.image_to_array(short)
+    good.encoding = "yuv422_weird"
+    with pytest.raises(convert.ConversionError, match="unsupported"):
+        convert.image_to_array(good)
+    huge = convert.array_to_image(np.zeros((1, 1), np.uint8), "mono8", STAMP, "c")
+    huge.width, huge.height = 100_000, 100_000
+    with pytest.raises(convert.ConversionError, match="outside"):
+        convert.image_to_array(huge)
+    with pytest.raises(convert.ConversionError, match="channel"):
+        convert.array_to_image(np.zeros((2, 2), np.uint8), "rgb8", STAMP, "c")
+
+
+def test_camera_info_roundtrip() -> None:
+    k = CameraIntrinsics.from_hfov(640, 480, 79.0)
+    msg = convert.camera_info_msg(k, STAMP, "cam")
+    assert convert.intrinsics_from_msg(msg) == k
+    msg.k = [0.0] * 9
+    with pytest.raises(convert.ConversionError):
+        convert.intrinsics_from_msg(msg)
+
+
+@pytest.mark.parametrize("yaw", [0.0, 0.5, -2.0, math.pi - 1e-9])
+def test_odometry_roundtrip(yaw: float) -> None:
+    msg = convert.odometry_msg(1.5, -2.0, yaw, 0.2, 0.1, STAMP)
+    assert (msg.header.frame_id, msg.child_frame_id) == ("odom", "base_link")
+    x, y, back = convert.odometry_to_pose2d(msg)
+    assert (x, y) == (1.5, -2.0)
+    assert math.remainder(back - yaw, math.tau) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_bad_odometry() -> None:
+    msg = Odometry()
+    msg.pose.pose.position.x = float("nan")
+    with pytest.raises(convert.ConversionError, match="not finite"):
+        convert.odometry_to_pose2d(msg)
+    msg = Odometry()
+    msg.pose.pose.orientation.w = 0.5
+    with pytest.raises(convert.ConversionError, match="norm"):
+        convert.odometry_to_pose2d(msg)
+
+
+def test_grid_roundtrip() -> None:
+    grid = np.array([[-1, 0, 100], [0, 0, -1]], np.int8)
+    msg = convert.grid_to_msg(grid, 0.05, (-1.0, 2.0), STAMP)
+    assert (msg.info.width, msg.info.height, msg.info.resolution) == (3, 2, pytest.approx(0.05))
+    assert list(msg.data) == [-1, 0, 100, 0, 0, -1]  # row-major from cell (0, 0)
+    np.testing.assert_array_equal(convert.msg_to_grid(msg), grid)
+    msg.info.width = 4
+    with pytest.raises(convert.ConversionError):
+        convert.msg_to_grid(msg)
+
+
+def test_time() -> None:
+    assert convert.time_to_ns(convert.ns_to_time(12_345_678_901)) == 12_345_678_901

@@ -1,0 +1,110 @@
+"""The whole graph as separate processes through ``esc launch``: topics end to end, clean stop."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import yaml
+from helpers import ROOT, spin_until
+from nav_msgs.msg import OccupancyGrid, Odometry
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import CameraInfo, Image
+
+from esc.ros.qos import sub_qos
+from esc.topics import TOPICS
+from esc_interfaces.msg import Detection2DArray, FrontierArray, PriorTable, SemanticMap
+
+
+def _graph_pids(domain_id: int) -> list[int]:
+    """Processes whose environment names this test's domain (the graph and its children)."""
+    pids = []
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit() or int(d.name) == os.getpid():
+            continue
+        try:
+            env = (d / "environ").read_bytes().split(b"\0")
+            stat = (d / "stat").read_text()
+        except OSError:
+            continue
+        if f"ROS_DOMAIN_ID={domain_id}".encode() in env and stat.split(")")[-1].split()[0] != "Z":
+            pids.append(int(d.name))
+    return pids
+
+
+def test_launch_runs_the_graph_and_stops_cleanly(tmp_path: Path, ros_context: Any,
+                                                 ros_env: dict[str, str],
+                                                 domain_id: int) -> None:
+    params = yaml.safe_load((ROOT / "src/esc_bringup/params/esc.yaml").read_text())
+    params["sim_bridge_node"]["ros__parameters"].update(image_width=160, image_height=120,
+                                                        rate_hz=10.0)
+    params["mapping_node"]["ros__parameters"].update(size_m=10.0)
+    pfile = tmp_path / "params.yaml"
+    pfile.write_text(yaml.safe_dump(params))
+    launcher = subprocess.Popen(
+        [sys.executable, "-m", "esc.cli", "launch", "--params", str(pfile), "--goal", "sofa",
+         "--record", str(tmp_path / "bag")], env=ros_env, text=True,
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    probe = Node("graph_probe", context=ros_context)
+    types = {"/camera/color/image_raw": Image, "/camera/depth/image_raw": Image,
+             "/camera/camera_info": CameraInfo, "/odom": Odometry, "/clock": Clock,
+             "/esc/map": OccupancyGrid, "/esc/semantic_map": SemanticMap,
+             "/esc/frontiers": FrontierArray, "/esc/prior": PriorTable,
+             "/esc/detections/objects": Detection2DArray,
+             "/esc/detections/rooms": Detection2DArray}
+    got: dict[str, list[Any]] = {t: [] for t in types}
+    for name, cls in types.items():
+        probe.create_subscription(cls, name, got[name].append, sub_qos(name))
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(probe)
+    try:
+        ok = spin_until(ex, lambda: all(got.values()) and len(got["/esc/prior"]) >= 2, 90.0)
+        missing = [t for t, v in got.items() if not v]
+        assert ok, f"no messages on {missing}"
+        published = dict(probe.get_topic_names_and_types())
+        for spec in TOPICS:
+            if spec.name in ("/esc/frontier",):  # published on a choice; none yet
+                continue
+            assert published.get(spec.name) == [spec.type], spec.name
+        img = got["/camera/color/image_raw"][-1]
+        assert (img.width, img.height, img.encoding) == (160, 120, "rgb8")
+        assert got["/camera/depth/image_raw"][-1].encoding == "32FC1"
+        assert {t.kind for t in got["/esc/prior"]} == {"object", "room"}
+        assert all(t.goal == "sofa" for t in got["/esc/prior"])
+        # Stamps flow: detections carry the stamp of a colour frame.
+        frame_stamps = {(m.header.stamp.sec, m.header.stamp.nanosec)
+                        for m in got["/camera/color/image_raw"]}
+        det = got["/esc/detections/objects"][-1]
+        assert det.header.stamp.sec >= 0
+        spin_until(ex, lambda: False, 0.5)
+        assert any((d.header.stamp.sec, d.header.stamp.nanosec) in frame_stamps
+                   for d in got["/esc/detections/objects"])
+    finally:
+        ex.shutdown()
+        probe.destroy_node()
+        time.sleep(0.5)
+        t0 = time.monotonic()
+        launcher.send_signal(signal.SIGTERM)
+        out, _ = launcher.communicate(timeout=60)
+        stop_s = time.monotonic() - t0
+    assert launcher.returncode == 0, out
+    assert stop_s < 30, f"stop took {stop_s:.1f} s"
+    assert "stopped: recorder=0, sim_bridge_node=0, perception_node=0, mapping_node=0, " \
+           "reasoning_node=0, planner_node=0" in out, out
+    deadline = time.monotonic() + 5
+    while _graph_pids(domain_id) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert _graph_pids(domain_id) == [], "processes outlived esc launch"
+    # The recorder closed its bag properly on the way out.
+    from esc.bag import bag_info
+
+    info = bag_info(tmp_path / "bag")
+    counts = {t.name: t.count for t in info.topics}
+    assert counts["/camera/color/image_raw"] > 0 and counts["/esc/goal"] == 1

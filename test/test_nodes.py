@@ -1,0 +1,300 @@
+"""Every node on real rclpy in an isolated domain: parameters, topics, types, bad input."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+from esc_mapping.mapping_node import MappingNode
+from esc_perception.perception_node import PerceptionNode
+from esc_planner.planner_node import PlannerNode
+from esc_reasoning.reasoning_node import ReasoningNode
+from esc_sim_bridge.sim_bridge_node import SimBridgeNode
+from geometry_msgs.msg import Twist
+from helpers import spin_until
+from nav_msgs.msg import OccupancyGrid, Odometry
+from rcl_interfaces.msg import ParameterType
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import Image
+from std_msgs.msg import String
+
+from esc.config import fields_of
+from esc.mapping.config import MappingConfig
+from esc.perception.config import PerceptionConfig
+from esc.planner.config import PlannerConfig
+from esc.reasoning.config import ReasoningConfig
+from esc.ros import convert
+from esc.ros.qos import pub_qos, sub_qos
+from esc.sim.config import SimConfig
+from esc.topics import topic
+from esc_interfaces.msg import Detection2DArray, PriorTable, Status
+from esc_interfaces.srv import ResetEpisode
+
+SMALL_SIM = [Parameter("image_width", value=64), Parameter("image_height", value=48),
+             Parameter("rate_hz", value=20.0)]
+
+NODES: dict[str, tuple[type, type, dict[str, list[str]], dict[str, list[str]]]] = {
+    "sim_bridge_node": (SimBridgeNode, SimConfig, {
+        "pub": ["/camera/color/image_raw", "/camera/depth/image_raw", "/camera/camera_info",
+                "/odom", "/clock", "/esc/status"],
+        "sub": ["/cmd_vel"]}, {}),
+    "perception_node": (PerceptionNode, PerceptionConfig, {
+        "pub": ["/esc/detections/objects", "/esc/detections/rooms", "/esc/status"],
+        "sub": ["/camera/color/image_raw", "/esc/goal"]}, {}),
+    "mapping_node": (MappingNode, MappingConfig, {
+        "pub": ["/esc/map", "/esc/semantic_map", "/esc/frontiers", "/esc/frontiers/markers",
+                "/esc/status"],
+        "sub": ["/camera/depth/image_raw", "/camera/camera_info", "/odom",
+                "/esc/detections/objects", "/esc/detections/rooms"]}, {}),
+    "reasoning_node": (ReasoningNode, ReasoningConfig, {
+        "pub": ["/esc/prior", "/esc/status"], "sub": ["/esc/goal"]}, {}),
+    "planner_node": (PlannerNode, PlannerConfig, {
+        "pub": ["/cmd_vel", "/esc/frontier", "/esc/frontiers", "/esc/frontiers/markers",
+                "/esc/status"],
+        "sub": ["/esc/goal", "/esc/prior", "/esc/map", "/esc/semantic_map", "/esc/frontiers",
+                "/odom"]}, {}),
+}
+
+
+def _make(name: str, ctx: Any, overrides: list[Parameter] | None = None) -> Node:
+    cls = NODES[name][0]
+    params = list(overrides or [])
+    if name == "sim_bridge_node":
+        params = SMALL_SIM + params
+    node: Node = cls(context=ctx, parameter_overrides=params)
+    return node
+
+
+@pytest.mark.parametrize("name", list(NODES))
+def test_node_declares_described_parameters(name: str, ros_context: Any) -> None:
+    node = _make(name, ros_context)
+    try:
+        config_cls = NODES[name][1]
+        for field, default, meta, _ in fields_of(config_cls):
+            d = node.describe_parameter(field)
+            assert d.description.startswith(meta.description), field
+            assert d.read_only == meta.read_only
+            if isinstance(default, float) and not isinstance(default, bool) and (
+                    meta.min is not None or meta.max is not None):
+                assert d.type == ParameterType.PARAMETER_DOUBLE
+                r = d.floating_point_range[0]
+                assert (r.from_value, r.to_value) == (meta.min, meta.max), field
+            if isinstance(default, int) and not isinstance(default, bool) and (
+                    meta.min is not None):
+                assert d.integer_range[0].from_value == meta.min, field
+    finally:
+        node.destroy_node()
+
+
+@pytest.mark.parametrize("name", list(NODES))
+def test_node_topics_and_types(name: str, ros_context: Any) -> None:
+    node = _make(name, ros_context)
+    probe = Node("probe", context=ros_context)
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+    ex.add_node(probe)
+    expected = NODES[name][2]
+
+    def seen(kind: str) -> dict[str, list[str]]:
+        fn = (probe.get_publisher_names_and_types_by_node if kind == "pub"
+              else probe.get_subscriber_names_and_types_by_node)
+        return dict(fn(name, "/"))
+
+    try:
+        assert spin_until(ex, lambda: all(t in seen("pub") for t in expected["pub"]) and all(
+            t in seen("sub") for t in expected["sub"]), 10.0)
+        for kind in ("pub", "sub"):
+            got = seen(kind)
+            for t in expected[kind]:
+                assert got[t] == [topic(t).type], (kind, t)
+    finally:
+        ex.shutdown()
+        probe.destroy_node()
+        node.destroy_node()
+
+
+@pytest.mark.parametrize(("name", "param", "value", "message"), [
+    ("sim_bridge_node", "hfov_deg", 500.0, "hfov_deg"),
+    ("sim_bridge_node", "mode", "turbo", "mode"),
+    ("mapping_node", "resolution_m", 0.0, "resolution_m"),
+    ("planner_node", "method", "magic", "not one of"),
+    ("perception_node", "threshold", 1.5, "threshold"),
+])
+def test_bad_parameters_are_refused_clearly(name: str, param: str, value: object, message: str,
+                                            ros_context: Any) -> None:
+    with pytest.raises(ValueError, match=message):
+        _make(name, ros_context, [Parameter(param, value=value)])
+
+
+class Probe:
+    """A helper node that records what arrives on some topics."""
+
+    def __init__(self, ctx: Any, topics: dict[str, type]) -> None:
+        self.node = Node("probe", context=ctx)
+        self.got: dict[str, list[Any]] = {t: [] for t in topics}
+        for t, cls in topics.items():
+            self.node.create_subscription(cls, t, self.got[t].append, sub_qos(t))
+
+
+def test_sim_bridge_publishes_and_refuses_bad_twist(ros_context: Any) -> None:
+    node = _make("sim_bridge_node", ros_context)
+    probe = Probe(ros_context, {"/odom": Odometry, "/camera/depth/image_raw": Image,
+                                "/esc/status": Status})
+    pub = probe.node.create_publisher(Twist, "/cmd_vel", pub_qos("/cmd_vel"))
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+    ex.add_node(probe.node)
+    try:
+        assert spin_until(ex, lambda: len(probe.got["/odom"]) >= 2, 10.0)
+        depth = convert.image_to_array(probe.got["/camera/depth/image_raw"][-1], ("32FC1",))
+        assert depth.shape == (48, 64) and np.isfinite(depth).all()
+        assert depth.max() <= 5.0 + 1e-5
+        before = convert.odometry_to_pose2d(probe.got["/odom"][-1])
+        bad = Twist()
+        bad.linear.x = math.nan
+        for _ in range(3):
+            pub.publish(bad)
+            ex.spin_once(timeout_sec=0.05)
+        assert spin_until(ex, lambda: any("NaN" in s.message for s in probe.got["/esc/status"]),
+                          5.0)
+        after = convert.odometry_to_pose2d(probe.got["/odom"][-1])
+        assert after == before
+        good = Twist()
+        good.linear.x = 1.0  # 0.1 m per 0.1 s step
+        n0 = len(probe.got["/odom"])
+
+        def moved() -> bool:
+            pub.publish(good)
+            return len(probe.got["/odom"]) > n0 + 2 and convert.odometry_to_pose2d(
+                probe.got["/odom"][-1])[0] > before[0] + 0.05
+
+        assert spin_until(ex, moved, 10.0)
+        # The reset service puts the robot back.
+        client = probe.node.create_client(ResetEpisode, "/sim/reset_episode")
+        assert client.wait_for_service(timeout_sec=5.0)
+        fut = client.call_async(ResetEpisode.Request(house_seed=0, start_x=-1.0, start_y=0.5,
+                                                     start_yaw=0.0, goal="toilet"))
+        assert spin_until(ex, fut.done, 5.0)
+        assert fut.result().success
+        fut = client.call_async(ResetEpisode.Request(house_seed=0, start_x=3.0, start_y=0.0))
+        assert spin_until(ex, fut.done, 5.0)
+        assert not fut.result().success and "collides" in fut.result().message
+    finally:
+        ex.shutdown()
+        probe.node.destroy_node()
+        node.destroy_node()
+
+
+def test_perception_stamps_detections_and_survives_bad_frames(ros_context: Any) -> None:
+    node = _make("perception_node", ros_context)
+    probe = Probe(ros_context, {"/esc/detections/objects": Detection2DArray,
+                                "/esc/status": Status})
+    img_pub = probe.node.create_publisher(Image, "/camera/color/image_raw",
+                                          pub_qos("/camera/color/image_raw"))
+    goal_pub = probe.node.create_publisher(String, "/esc/goal", pub_qos("/esc/goal"))
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+    ex.add_node(probe.node)
+    try:
+        goal_pub.publish(String(data="Washing Machine"))
+        assert spin_until(ex, lambda: "washing machine" in node.object_phrases, 5.0)
+        bad = convert.array_to_image(np.zeros((4, 4), np.float32), "32FC1",
+                                     convert.ns_to_time(1), "cam")
+        good = convert.array_to_image(np.zeros((4, 4, 3), np.uint8), "rgb8",
+                                      convert.ns_to_time(7_000_000_000), "cam")
+
+        def sent() -> bool:
+            img_pub.publish(bad)
+            img_pub.publish(good)
+            return bool(probe.got["/esc/detections/objects"])
+
+        assert spin_until(ex, sent, 10.0)
+        out = probe.got["/esc/detections/objects"][-1]
+        assert out.header.stamp.sec == 7 and "washing machine" in out.phrases
+        assert any(s.level == Status.ERROR and "encoding" in s.message
+                   for s in probe.got["/esc/status"])
+    finally:
+        ex.shutdown()
+        probe.node.destroy_node()
+        node.destroy_node()
+
+
+def test_reasoning_latches_both_tables_for_a_late_subscriber(ros_context: Any) -> None:
+    node = _make("reasoning_node", ros_context)
+    pub_node = Node("goal_pub", context=ros_context)
+    goal_pub = pub_node.create_publisher(String, "/esc/goal", pub_qos("/esc/goal"))
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+    ex.add_node(pub_node)
+    try:
+        goal_pub.publish(String(data=""))  # empty goal: error, no tables
+        goal_pub.publish(String(data="toilet"))
+        spin_until(ex, lambda: False, 1.5)
+        late = Probe(ros_context, {"/esc/prior": PriorTable})  # subscribes after publication
+        ex.add_node(late.node)
+        assert spin_until(ex, lambda: len(late.got["/esc/prior"]) == 2, 5.0)
+        kinds = {t.kind: t for t in late.got["/esc/prior"]}
+        assert set(kinds) == {"object", "room"}
+        assert "toilet" not in kinds["object"].labels
+        assert len(kinds["room"].labels) == 9
+        assert all(0.0 <= s <= 1.0 for t in kinds.values() for s in t.scores)
+        late.node.destroy_node()
+    finally:
+        ex.shutdown()
+        pub_node.destroy_node()
+        node.destroy_node()
+
+
+def test_mapping_stamps_the_map_with_the_depth_frame(ros_context: Any) -> None:
+    node = _make("mapping_node", ros_context, [Parameter("size_m", value=4.0)])
+    probe = Probe(ros_context, {"/esc/map": OccupancyGrid})
+    pub = probe.node.create_publisher(Image, "/camera/depth/image_raw",
+                                      pub_qos("/camera/depth/image_raw"))
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+    ex.add_node(probe.node)
+    depth = np.full((4, 4), np.nan, np.float32)  # NaN depth must not hurt
+    try:
+        def sent() -> bool:
+            pub.publish(convert.array_to_image(depth, "32FC1", convert.ns_to_time(3_000_000_000),
+                                               "cam"))
+            return bool(probe.got["/esc/map"])
+
+        assert spin_until(ex, sent, 10.0)
+        grid = probe.got["/esc/map"][-1]
+        assert grid.header.stamp.sec == 3 and grid.header.frame_id == "map"
+        assert (grid.info.width, grid.info.height) == (80, 80)
+        assert set(convert.msg_to_grid(grid).ravel().tolist()) <= {-1, 0, 100}
+    finally:
+        ex.shutdown()
+        probe.node.destroy_node()
+        node.destroy_node()
+
+
+def test_planner_looks_around_once_a_goal_arrives(ros_context: Any) -> None:
+    node = _make("planner_node", ros_context)
+    probe = Probe(ros_context, {"/cmd_vel": Twist})
+    helper = Node("h", context=ros_context)
+    goal_pub = helper.create_publisher(String, "/esc/goal", pub_qos("/esc/goal"))
+    odom_pub = helper.create_publisher(Odometry, "/odom", pub_qos("/odom"))
+    ex = SingleThreadedExecutor(context=ros_context)
+    for n in (node, probe.node, helper):
+        ex.add_node(n)
+    try:
+        goal_pub.publish(String(data="bed"))
+        assert spin_until(ex, lambda: node.goal == "bed", 5.0)
+        for i in range(14):
+            odom_pub.publish(convert.odometry_msg(0, 0, 0, 0, 0, convert.ns_to_time(i)))
+            spin_until(ex, lambda i=i: len(probe.got["/cmd_vel"]) > i, 2.0)
+        turns = [c.angular.z * 0.1 for c in probe.got["/cmd_vel"]]
+        assert sum(turns) == pytest.approx(2 * math.pi, abs=1e-6)  # one full turn
+        assert max(turns) <= math.radians(30) + 1e-9
+        assert all(math.isfinite(c.linear.x) for c in probe.got["/cmd_vel"])
+    finally:
+        ex.shutdown()
+        for n in (helper, probe.node, node):
+            n.destroy_node()

@@ -1,0 +1,121 @@
+"""The launcher's process supervision: clean stop, escalation, no orphans."""
+
+from __future__ import annotations
+
+import io
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+from esc.launch import StopRequested, Supervisor, supervise
+
+
+def _py(code: str) -> list[str]:
+    return [sys.executable, "-c", textwrap.dedent(code)]
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    # A zombie is dead for our purposes.
+    stat = Path(f"/proc/{pid}/stat").read_text()
+    return stat.split(")")[-1].split()[0] != "Z"
+
+
+def test_sigint_stops_a_well_behaved_child() -> None:
+    out = io.StringIO()
+    sup = Supervisor(out)
+    child = sup.start("polite", _py("""
+        import signal, sys, time
+        print("ready", flush=True)
+        try:
+            time.sleep(60)
+        except KeyboardInterrupt:
+            print("bye", flush=True)
+            sys.exit(0)
+    """), ready_marker="ready")
+    assert child.ready.wait(10)
+    codes = sup.stop(grace_s=5)
+    assert codes == {"polite": 0}
+    assert "[polite] bye" in out.getvalue()
+
+
+def test_escalates_to_sigkill_and_reaps_grandchildren() -> None:
+    sup = Supervisor(io.StringIO())
+    child = sup.start("stubborn", _py("""
+        import os, signal, subprocess, sys, time
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        g = subprocess.Popen([sys.executable, "-c", "import signal,time;"
+                              "signal.signal(signal.SIGINT, signal.SIG_IGN);"
+                              "signal.signal(signal.SIGTERM, signal.SIG_IGN);time.sleep(60)"])
+        print("grandchild", g.pid, flush=True)
+        time.sleep(60)
+    """), ready_marker="grandchild")
+    assert child.ready.wait(10)
+    time.sleep(0.2)
+    gpid = int(child_output_pid(sup))
+    t0 = time.monotonic()
+    codes = sup.stop(grace_s=0.5)
+    assert codes["stubborn"] == -signal.SIGKILL
+    assert time.monotonic() - t0 < 5
+    deadline = time.monotonic() + 5
+    while _alive(gpid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not _alive(gpid), "grandchild outlived the launcher's stop"
+
+
+def child_output_pid(sup: Supervisor) -> str:
+    text = sup.out.getvalue()  # type: ignore[attr-defined]
+    return text.split("grandchild", 1)[1].split()[0]
+
+
+def test_children_die_with_a_killed_launcher(tmp_path: Path) -> None:
+    pidfile = tmp_path / "pid"
+    launcher = subprocess.Popen(_py(f"""
+        import sys, time
+        sys.path.insert(0, {str(Path(__file__).resolve().parents[1] / 'src')!r})
+        from esc.launch import Supervisor
+        sup = Supervisor()
+        c = sup.start("sleeper", [sys.executable, "-c", "import time; time.sleep(60)"])
+        open({str(pidfile)!r}, "w").write(str(c.proc.pid))
+        time.sleep(60)
+    """))
+    deadline = time.monotonic() + 10
+    while not pidfile.exists() or not pidfile.read_text():
+        assert time.monotonic() < deadline
+        time.sleep(0.05)
+    pid = int(pidfile.read_text())
+    assert _alive(pid)
+    launcher.kill()  # no chance to clean up: the kernel's PDEATHSIG must do it
+    launcher.wait()
+    deadline = time.monotonic() + 5
+    while _alive(pid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not _alive(pid)
+
+
+def test_supervise_reports_a_crashed_child() -> None:
+    sup = Supervisor(io.StringIO())
+    sup.start("ok", _py("import time; time.sleep(30)"))
+    sup.start("crash", _py("raise SystemExit(3)"))
+    with StopRequested() as stop:
+        reason, child = supervise(sup, stop, duration_s=20)
+    assert reason == "child_exited" and child is not None and child.name == "crash"
+    assert sup.stop(grace_s=2)["crash"] == 3
+
+
+def test_supervise_duration() -> None:
+    sup = Supervisor(io.StringIO())
+    sup.start("ok", _py("import time; time.sleep(30)"))
+    with StopRequested() as stop:
+        t0 = time.monotonic()
+        reason, _ = supervise(sup, stop, duration_s=0.5)
+    assert reason == "duration" and 0.4 < time.monotonic() - t0 < 3
+    sup.stop(grace_s=2)

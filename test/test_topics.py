@@ -1,0 +1,61 @@
+"""The topic table: names, types and QoS rules, and the doc that lists them."""
+
+from __future__ import annotations
+
+from helpers import ROOT
+
+from esc import topics
+from esc.topics import Durability, Reliability
+
+
+def test_names_are_absolute_and_unique() -> None:
+    names = topics.graph_topic_names()
+    assert len(names) == len(set(names))
+    assert all(n.startswith("/") for n in names)
+
+
+def test_issue_topics_present_with_types() -> None:
+    expected = {
+        "/camera/color/image_raw": "sensor_msgs/msg/Image",
+        "/camera/depth/image_raw": "sensor_msgs/msg/Image",
+        "/camera/camera_info": "sensor_msgs/msg/CameraInfo",
+        "/odom": "nav_msgs/msg/Odometry",
+        "/clock": "rosgraph_msgs/msg/Clock",
+        "/cmd_vel": "geometry_msgs/msg/Twist",
+        "/esc/goal": "std_msgs/msg/String",
+        "/esc/detections/objects": "esc_interfaces/msg/Detection2DArray",
+        "/esc/detections/rooms": "esc_interfaces/msg/Detection2DArray",
+        "/esc/map": "nav_msgs/msg/OccupancyGrid",
+        "/esc/semantic_map": "esc_interfaces/msg/SemanticMap",
+        "/esc/prior": "esc_interfaces/msg/PriorTable",
+        "/esc/frontiers": "esc_interfaces/msg/FrontierArray",
+        "/esc/frontiers/markers": "visualization_msgs/msg/MarkerArray",
+        "/esc/frontier": "geometry_msgs/msg/PoseStamped",
+    }
+    for name, type_ in expected.items():
+        assert topics.topic(name).type == type_
+
+
+def test_latched_state_and_sensor_streams() -> None:
+    for name in ("/esc/goal", "/esc/map", "/esc/semantic_map", "/esc/prior", "/esc/frontier"):
+        spec = topics.topic(name)
+        assert spec.latched and spec.publisher.reliability is Reliability.RELIABLE
+    # Both prior tables (object and room) survive for a late subscriber.
+    assert topics.topic("/esc/prior").publisher.depth >= 2
+    for name in ("/camera/color/image_raw", "/camera/depth/image_raw"):
+        spec = topics.topic(name)
+        assert spec.subscriber.reliability is Reliability.BEST_EFFORT
+        assert spec.publisher.reliability is Reliability.RELIABLE  # recorder loses nothing
+        assert spec.publisher.durability is Durability.VOLATILE
+
+
+def test_unknown_topic_is_a_clear_error() -> None:
+    import pytest
+
+    with pytest.raises(KeyError, match="not a topic of the esc graph"):
+        topics.topic("/nope")
+
+
+def test_docs_list_the_table_as_it_is() -> None:
+    doc = (ROOT / "docs" / "topics.md").read_text()
+    assert topics.markdown_table() in doc, "regenerate docs/topics.md: esc info --topics"
