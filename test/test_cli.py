@@ -107,3 +107,25 @@ def test_info_json() -> None:
     obj = json.loads(proc.stdout.strip().splitlines()[-1])
     assert all(obj["executables"].values()), obj["executables"]
     assert obj["topics"] >= 15
+
+
+def test_record_closes_the_bag_on_sigterm(tmp_path: Path, ros_env: dict[str, str]) -> None:
+    import signal
+    import subprocess
+    import sys
+
+    bag = tmp_path / "t"
+    proc = subprocess.Popen([sys.executable, "-m", "esc.cli", "bag", "record", str(bag)],
+                            env=ros_env, text=True, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT)
+    assert proc.stdout is not None
+    for line in proc.stdout:
+        if "recording to" in line:
+            break
+    proc.send_signal(signal.SIGTERM)
+    out, _ = proc.communicate(timeout=30)
+    assert proc.returncode == 0, out
+    from esc.bag import bag_info
+
+    info = bag_info(bag)  # a properly closed bag: footer and metadata written
+    assert {t.name for t in info.topics} >= {"/esc/goal", "/camera/color/image_raw"}

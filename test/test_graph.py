@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import pytest
 import yaml
 from helpers import ROOT, spin_until
 from nav_msgs.msg import OccupancyGrid, Odometry
@@ -39,9 +40,10 @@ def _graph_pids(domain_id: int) -> list[int]:
     return pids
 
 
+@pytest.mark.parametrize("stop_signal", [signal.SIGTERM, signal.SIGINT], ids=["TERM", "INT"])
 def test_launch_runs_the_graph_and_stops_cleanly(tmp_path: Path, ros_context: Any,
-                                                 ros_env: dict[str, str],
-                                                 domain_id: int) -> None:
+                                                 ros_env: dict[str, str], domain_id: int,
+                                                 stop_signal: int) -> None:
     params = yaml.safe_load((ROOT / "src/esc_bringup/params/esc.yaml").read_text())
     params["sim_bridge_node"]["ros__parameters"].update(image_width=160, image_height=120,
                                                         rate_hz=10.0)
@@ -91,7 +93,7 @@ def test_launch_runs_the_graph_and_stops_cleanly(tmp_path: Path, ros_context: An
         probe.destroy_node()
         time.sleep(0.5)
         t0 = time.monotonic()
-        launcher.send_signal(signal.SIGTERM)
+        launcher.send_signal(stop_signal)  # SIGINT is what Ctrl-C sends
         out, _ = launcher.communicate(timeout=60)
         stop_s = time.monotonic() - t0
     assert launcher.returncode == 0, out

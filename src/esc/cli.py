@@ -187,6 +187,23 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return 1 if "crashed" in summary else 0
 
 
+# -- bench ------------------------------------------------------------------------------
+def cmd_bench_transport(args: argparse.Namespace) -> int:
+    from esc.ros.bench_transport import run
+
+    print(f"{args.frames} {args.width}x{args.height} rgb8 images at {args.rate:g} Hz between two "
+          "processes, reliable; each setting in turn ...", flush=True)
+    res = run(args.frames, args.rate, args.width, args.height, args.domain_id)
+    print(f"{'setting':<10} {'received':>9} {'lost':>5} {'p50 ms':>8} {'p95 ms':>8} {'max ms':>8}")
+    for name in ("builtin", "esc_shm"):
+        r = res[name]
+        print(f"{name:<10} {r['received']:>9} {r['lost']:>5} {r['p50_ms']!s:>8} "
+              f"{r['p95_ms']!s:>8} {r['max_ms']!s:>8}")
+    if args.json:
+        _emit_json(res)
+    return 0
+
+
 # -- info ---------------------------------------------------------------------------------
 def cmd_info(args: argparse.Namespace) -> int:
     from esc import ament, launch, topics
@@ -284,6 +301,18 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("bag", help="bag folder")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func=cmd_bag_info)
+
+    bench = sub.add_parser("bench", help="measure speed (figures, not tests)")
+    bsub2 = bench.add_subparsers(dest="bench_command", required=True, metavar="BENCH")
+    sp = bsub2.add_parser("transport", help="image latency between processes, with and without "
+                          "the project's FastDDS profile")
+    sp.add_argument("--frames", type=int, default=100)
+    sp.add_argument("--rate", type=float, default=10.0, help="Hz (default: %(default)s)")
+    sp.add_argument("--width", type=int, default=640)
+    sp.add_argument("--height", type=int, default=480)
+    sp.add_argument("--domain-id", type=int, default=199, help="ROS domain (default: %(default)s)")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func=cmd_bench_transport)
 
     sp = sub.add_parser("info", help="versions, installed executables and the topic table")
     sp.add_argument("--topics", action="store_true", help="print the topic/QoS table")

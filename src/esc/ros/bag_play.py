@@ -15,10 +15,12 @@ import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 from rosbags.interfaces import Qos, QosDurability, QosReliability
 from rosgraph_msgs.msg import Clock
 
 from esc.bag import BagError, BagReader
+from esc.launch import StopRequested
 from esc.ros.convert import ns_to_time
 from esc.ros.msgtypes import UnknownTypeError, message_class
 from esc.ros.qos import pub_qos
@@ -58,7 +60,8 @@ def play(path: Path, topics: Sequence[str] | None = None, rate: float = 1.0,
                        f"{', '.join(sorted(available))}")
     if clock and "/clock" in selected:
         selected.remove("/clock")  # regenerated from the message times
-    rclpy.init()
+    stop = StopRequested().__enter__()  # see bag_record: our flag, not rclpy's handler
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = Node("esc_bag_player")
     counts = {t: 0 for t in selected}
     try:
@@ -69,7 +72,9 @@ def play(path: Path, topics: Sequence[str] | None = None, rate: float = 1.0,
         except UnknownTypeError as exc:
             raise BagError(str(exc)) from None
         clock_pub = node.create_publisher(Clock, "/clock", pub_qos("/clock")) if clock else None
-        time.sleep(delay_s)
+        end_delay = time.monotonic() + delay_s
+        while time.monotonic() < end_delay and not stop:
+            time.sleep(0.05)
         while True:
             t0_bag: int | None = None
             t0_wall = time.monotonic()
@@ -77,20 +82,20 @@ def play(path: Path, topics: Sequence[str] | None = None, rate: float = 1.0,
                 if t0_bag is None:
                     t0_bag = m.timestamp_ns
                 due = t0_wall + (m.timestamp_ns - t0_bag) / 1e9 / rate
-                while (wait := due - time.monotonic()) > 0:
+                while (wait := due - time.monotonic()) > 0 and not stop:
                     rclpy.spin_once(node, timeout_sec=min(wait, 0.05))
-                if not rclpy.ok():
+                if stop:
                     return counts
                 if clock_pub is not None:
                     clock_pub.publish(Clock(clock=ns_to_time(m.timestamp_ns)))
                 pubs[m.topic].publish(m.data)
                 counts[m.topic] += 1
-            if not loop:
+            if not loop or stop:
                 break
             log("looping")
         # Let reliable readers fetch the last messages before the publishers go away.
         end = time.monotonic() + 0.5
-        while time.monotonic() < end and rclpy.ok():
+        while time.monotonic() < end and not stop:
             rclpy.spin_once(node, timeout_sec=0.05)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
@@ -98,4 +103,5 @@ def play(path: Path, topics: Sequence[str] | None = None, rate: float = 1.0,
         reader.close()
         node.destroy_node()
         rclpy.try_shutdown()
+        stop.__exit__()
     return counts

@@ -17,9 +17,11 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
 
 from esc.bag import BagError, BagWriter
 from esc.bag.io import to_bag_qos
+from esc.launch import StopRequested
 from esc.ros.msgtypes import UnknownTypeError, message_class
 from esc.ros.qos import profile
 from esc.topics import TOPICS, Durability, QosSpec, Reliability, topic
@@ -120,7 +122,10 @@ def record(path: Path, topics: Sequence[str] | None, record_all: bool, compressi
         if not name.startswith("/"):
             raise BagError(f"topic {name!r} must be an absolute name like /esc/map")
     writer = BagWriter(path, compression)
-    rclpy.init()
+    # Our own SIGINT/SIGTERM flag (not rclpy's handler, which shuts the context down under a
+    # running spin): the loop sees it, stops, and the bag is closed properly.
+    stop = StopRequested().__enter__()
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     executor = SingleThreadedExecutor()
     node: Recorder | None = None
     try:
@@ -131,7 +136,7 @@ def record(path: Path, topics: Sequence[str] | None, record_all: bool, compressi
         executor.add_node(node)
         log(f"recording to {path} (Ctrl-C to stop)")
         start = time.monotonic()
-        while rclpy.ok():
+        while not stop:
             executor.spin_once(timeout_sec=0.1)
             elapsed = time.monotonic() - start
             if node.pending and elapsed > discovery_timeout_s:
@@ -154,4 +159,5 @@ def record(path: Path, topics: Sequence[str] | None, record_all: bool, compressi
         executor.shutdown()
         rclpy.try_shutdown()
         writer.close()
+        stop.__exit__()
     return dict(writer.counts)

@@ -27,10 +27,13 @@ def run(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except (ValueError, RuntimeError) as exc:  # configuration errors: one clear line
-        name = node.get_name() if node is not None else "esc node"
-        print(f"[{name}] fatal: {exc}", file=sys.stderr)
-        status = 1
+    except (ValueError, RuntimeError) as exc:
+        if node is not None and not rclpy.ok():
+            pass  # a signal shut the context down inside spin: a normal stop
+        else:  # configuration errors: one clear line
+            name = node.get_name() if node is not None else "esc node"
+            print(f"[{name}] fatal: {exc}", file=sys.stderr)
+            status = 1
     finally:
         if node is not None:
             node.destroy_node()
