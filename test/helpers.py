@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import os
 import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -34,3 +35,19 @@ def esc_cli(*args: str, env: dict[str, str] | None = None, timeout: float = 120.
     """Run the real ``esc`` command line in a subprocess."""
     return subprocess.run([sys.executable, "-m", "esc.cli", *args], env=env, text=True,
                           capture_output=True, timeout=timeout, check=False, **kwargs)  # type: ignore[call-overload]
+
+
+@contextlib.contextmanager
+def spinning(context: object, *nodes: object) -> Iterator[object]:
+    """An executor spinning ``nodes`` in ``context``; shuts down and destroys them after."""
+    from rclpy.executors import SingleThreadedExecutor
+
+    ex = SingleThreadedExecutor(context=context)  # type: ignore[arg-type]
+    for n in nodes:
+        ex.add_node(n)  # type: ignore[arg-type]
+    try:
+        yield ex
+    finally:
+        ex.shutdown()
+        for n in reversed(nodes):
+            n.destroy_node()  # type: ignore[attr-defined]

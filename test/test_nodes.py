@@ -13,10 +13,9 @@ from esc_planner.planner_node import PlannerNode
 from esc_reasoning.reasoning_node import ReasoningNode
 from esc_sim_bridge.sim_bridge_node import SimBridgeNode
 from geometry_msgs.msg import Twist
-from helpers import spin_until
+from helpers import spin_until, spinning
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rcl_interfaces.msg import ParameterType
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import Image
@@ -94,9 +93,6 @@ def test_node_declares_described_parameters(name: str, ros_context: Any) -> None
 def test_node_topics_and_types(name: str, ros_context: Any) -> None:
     node = _make(name, ros_context)
     probe = Node("probe", context=ros_context)
-    ex = SingleThreadedExecutor(context=ros_context)
-    ex.add_node(node)
-    ex.add_node(probe)
     expected = NODES[name][2]
 
     def seen(kind: str) -> dict[str, list[str]]:
@@ -104,17 +100,13 @@ def test_node_topics_and_types(name: str, ros_context: Any) -> None:
               else probe.get_subscriber_names_and_types_by_node)
         return dict(fn(name, "/"))
 
-    try:
+    with spinning(ros_context, node, probe) as ex:
         assert spin_until(ex, lambda: all(t in seen("pub") for t in expected["pub"]) and all(
             t in seen("sub") for t in expected["sub"]), 10.0)
         for kind in ("pub", "sub"):
             got = seen(kind)
             for t in expected[kind]:
                 assert got[t] == [topic(t).type], (kind, t)
-    finally:
-        ex.shutdown()
-        probe.destroy_node()
-        node.destroy_node()
 
 
 @pytest.mark.parametrize(("name", "param", "value", "message"), [
@@ -145,10 +137,7 @@ def test_sim_bridge_publishes_and_refuses_bad_twist(ros_context: Any) -> None:
     probe = Probe(ros_context, {"/odom": Odometry, "/camera/depth/image_raw": Image,
                                 "/esc/status": Status})
     pub = probe.node.create_publisher(Twist, "/cmd_vel", pub_qos("/cmd_vel"))
-    ex = SingleThreadedExecutor(context=ros_context)
-    ex.add_node(node)
-    ex.add_node(probe.node)
-    try:
+    with spinning(ros_context, node, probe.node) as ex:
         assert spin_until(ex, lambda: len(probe.got["/odom"]) >= 2, 10.0)
         depth = convert.image_to_array(probe.got["/camera/depth/image_raw"][-1], ("32FC1",))
         assert depth.shape == (48, 64) and np.isfinite(depth).all()
@@ -183,10 +172,6 @@ def test_sim_bridge_publishes_and_refuses_bad_twist(ros_context: Any) -> None:
         fut = client.call_async(ResetEpisode.Request(house_seed=0, start_x=3.0, start_y=0.0))
         assert spin_until(ex, fut.done, 5.0)
         assert not fut.result().success and "collides" in fut.result().message
-    finally:
-        ex.shutdown()
-        probe.node.destroy_node()
-        node.destroy_node()
 
 
 def test_perception_stamps_detections_and_survives_bad_frames(ros_context: Any) -> None:
@@ -196,10 +181,7 @@ def test_perception_stamps_detections_and_survives_bad_frames(ros_context: Any) 
     img_pub = probe.node.create_publisher(Image, "/camera/color/image_raw",
                                           pub_qos("/camera/color/image_raw"))
     goal_pub = probe.node.create_publisher(String, "/esc/goal", pub_qos("/esc/goal"))
-    ex = SingleThreadedExecutor(context=ros_context)
-    ex.add_node(node)
-    ex.add_node(probe.node)
-    try:
+    with spinning(ros_context, node, probe.node) as ex:
         goal_pub.publish(String(data="Washing Machine"))
         assert spin_until(ex, lambda: "washing machine" in node.object_phrases, 5.0)
         bad = convert.array_to_image(np.zeros((4, 4), np.float32), "32FC1",
@@ -217,20 +199,13 @@ def test_perception_stamps_detections_and_survives_bad_frames(ros_context: Any) 
         assert out.header.stamp.sec == 7 and "washing machine" in out.phrases
         assert any(s.level == Status.ERROR and "encoding" in s.message
                    for s in probe.got["/esc/status"])
-    finally:
-        ex.shutdown()
-        probe.node.destroy_node()
-        node.destroy_node()
 
 
 def test_reasoning_latches_both_tables_for_a_late_subscriber(ros_context: Any) -> None:
     node = _make("reasoning_node", ros_context)
     pub_node = Node("goal_pub", context=ros_context)
     goal_pub = pub_node.create_publisher(String, "/esc/goal", pub_qos("/esc/goal"))
-    ex = SingleThreadedExecutor(context=ros_context)
-    ex.add_node(node)
-    ex.add_node(pub_node)
-    try:
+    with spinning(ros_context, node, pub_node) as ex:
         goal_pub.publish(String(data=""))  # empty goal: error, no tables
         goal_pub.publish(String(data="toilet"))
         spin_until(ex, lambda: False, 1.5)
@@ -243,10 +218,6 @@ def test_reasoning_latches_both_tables_for_a_late_subscriber(ros_context: Any) -
         assert len(kinds["room"].labels) == 9
         assert all(0.0 <= s <= 1.0 for t in kinds.values() for s in t.scores)
         late.node.destroy_node()
-    finally:
-        ex.shutdown()
-        pub_node.destroy_node()
-        node.destroy_node()
 
 
 def test_mapping_stamps_the_map_with_the_depth_frame(ros_context: Any) -> None:
@@ -254,11 +225,8 @@ def test_mapping_stamps_the_map_with_the_depth_frame(ros_context: Any) -> None:
     probe = Probe(ros_context, {"/esc/map": OccupancyGrid})
     pub = probe.node.create_publisher(Image, "/camera/depth/image_raw",
                                       pub_qos("/camera/depth/image_raw"))
-    ex = SingleThreadedExecutor(context=ros_context)
-    ex.add_node(node)
-    ex.add_node(probe.node)
     depth = np.full((4, 4), np.nan, np.float32)  # NaN depth must not hurt
-    try:
+    with spinning(ros_context, node, probe.node) as ex:
         def sent() -> bool:
             pub.publish(convert.array_to_image(depth, "32FC1", convert.ns_to_time(3_000_000_000),
                                                "cam"))
@@ -269,10 +237,6 @@ def test_mapping_stamps_the_map_with_the_depth_frame(ros_context: Any) -> None:
         assert grid.header.stamp.sec == 3 and grid.header.frame_id == "map"
         assert (grid.info.width, grid.info.height) == (80, 80)
         assert set(convert.msg_to_grid(grid).ravel().tolist()) <= {-1, 0, 100}
-    finally:
-        ex.shutdown()
-        probe.node.destroy_node()
-        node.destroy_node()
 
 
 def test_planner_looks_around_once_a_goal_arrives(ros_context: Any) -> None:
@@ -281,10 +245,7 @@ def test_planner_looks_around_once_a_goal_arrives(ros_context: Any) -> None:
     helper = Node("h", context=ros_context)
     goal_pub = helper.create_publisher(String, "/esc/goal", pub_qos("/esc/goal"))
     odom_pub = helper.create_publisher(Odometry, "/odom", pub_qos("/odom"))
-    ex = SingleThreadedExecutor(context=ros_context)
-    for n in (node, probe.node, helper):
-        ex.add_node(n)
-    try:
+    with spinning(ros_context, node, probe.node, helper) as ex:
         goal_pub.publish(String(data="bed"))
         assert spin_until(ex, lambda: node.goal == "bed", 5.0)
         for i in range(14):
@@ -294,7 +255,3 @@ def test_planner_looks_around_once_a_goal_arrives(ros_context: Any) -> None:
         assert sum(turns) == pytest.approx(2 * math.pi, abs=1e-6)  # one full turn
         assert max(turns) <= math.radians(30) + 1e-9
         assert all(math.isfinite(c.linear.x) for c in probe.got["/cmd_vel"])
-    finally:
-        ex.shutdown()
-        for n in (helper, probe.node, node):
-            n.destroy_node()
