@@ -14,6 +14,7 @@
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
   <exec_depend>esc_interfaces</exec_depend>
   <!-- The ROS-free core (python package "esc", distribution "esc-ros") is pip-installed from
        the workspace root: see README.md. -->

@@ -1,8 +1,12 @@
-"""sim_bridge_node: a PyBullet world standing in for the robot's RGB-D camera and odometry.
+"""sim_bridge_node: a PyBullet house standing in for the robot's RGB-D camera and odometry.
 
 Publishes ``/camera/color/image_raw`` (rgb8), ``/camera/depth/image_raw`` (32FC1, m),
-``/camera/camera_info``, ``/odom`` (``odom`` → ``base_link``) and ``/clock``; integrates
-``/cmd_vel`` one control step at a time; serves ``/sim/reset_episode``.
+``/camera/camera_info``, ``/odom`` (``odom`` → ``base_link``), ``/clock``, the semantic sensor
+(``/sim/semantic/instances`` + ``/sim/semantic/instance_table``, for the simulated detector
+only) and, when an episode ends, ``/sim/episode_metrics``. Integrates ``/cmd_vel`` one control
+step at a time: in ``realtime`` mode on a wall-clock timer, in ``lockstep`` mode exactly one
+step per command answering the current observation, so a run is reproducible on any machine.
+Serves ``/sim/reset_episode`` and ``/sim/stop`` (the agent's STOP action).
 """
 
 from __future__ import annotations
@@ -10,11 +14,12 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image
+from std_srvs.srv import Trigger
 
 from esc.ros import convert
 from esc.ros.node import run
@@ -22,7 +27,11 @@ from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
 from esc.sim.config import SimConfig
+from esc.sim.episodes import Episode, EpisodeError, check_episode, load_split
+from esc.sim.house import generate_house
+from esc.sim.metrics import EpisodeMeter, StepInfo, goal_pixel_fraction
 from esc.sim.world import World
+from esc_interfaces.msg import EpisodeMetrics, InstanceTable
 from esc_interfaces.srv import ResetEpisode
 
 # Commands beyond these are refused as absurd (the step clips sane ones to its limits).
@@ -32,7 +41,7 @@ CAMERA_FRAME = "camera_color_optical_frame"
 
 
 class SimBridgeNode(Node):
-    """The simulated robot."""
+    """The simulated robot and the benchmark's referee."""
 
     def __init__(self, **kwargs: Any) -> None:
         """Build the node; ``kwargs`` go to ``rclpy.node.Node`` (context, overrides)."""
@@ -40,11 +49,12 @@ class SimBridgeNode(Node):
         self.config = declare_config(self, SimConfig)
         self.status = StatusReporter(self)
         self.world = World(self.config)
-        self.status.ok(f"house seed {self.config.house_seed}, renderer {self.world.renderer}, "
-                       f"{self.config.image_width}x{self.config.image_height} "
-                       f"{self.config.hfov_deg:.0f} deg", phase="ready")
         self._step = 0
         self._cmd = Twist()
+        self._episode: Episode | None = None
+        self._meter: EpisodeMeter | None = None
+        self._goal_ids: set[int] = set()
+        self._frontier: tuple[float, float] | None = None
         names = ("/camera/color/image_raw", "/camera/depth/image_raw")
         self._pub_rgb = self.create_publisher(Image, names[0], pub_qos(names[0]))
         self._pub_depth = self.create_publisher(Image, names[1], pub_qos(names[1]))
@@ -52,70 +62,191 @@ class SimBridgeNode(Node):
                                                pub_qos("/camera/camera_info"))
         self._pub_odom = self.create_publisher(Odometry, "/odom", pub_qos("/odom"))
         self._pub_clock = self.create_publisher(Clock, "/clock", pub_qos("/clock"))
+        self._pub_sem = self.create_publisher(Image, "/sim/semantic/instances",
+                                              pub_qos("/sim/semantic/instances"))
+        self._pub_table = self.create_publisher(InstanceTable, "/sim/semantic/instance_table",
+                                                pub_qos("/sim/semantic/instance_table"))
+        self._pub_metrics = self.create_publisher(EpisodeMetrics, "/sim/episode_metrics",
+                                                  pub_qos("/sim/episode_metrics"))
         self.create_subscription(Twist, "/cmd_vel", self._on_cmd, sub_qos("/cmd_vel"))
+        self.create_subscription(PoseStamped, "/esc/frontier", self._on_frontier,
+                                 sub_qos("/esc/frontier"))
         self.create_service(ResetEpisode, "/sim/reset_episode", self._on_reset)
-        self.create_timer(1.0 / self.config.rate_hz, self._tick)
+        self.create_service(Trigger, "/sim/stop", self._on_stop)
+        if self.config.mode == "realtime":
+            self.create_timer(1.0 / self.config.rate_hz, self._tick)
+        else:
+            self.create_timer(self.config.lockstep_repeat_s, self._repeat)
+        self._since_obs = 0
+        self._publish_table()
+        if self.config.episode_id:
+            ok, msg = self._start_episode(self.config.episode_split, self.config.episode_id)
+            if not ok:
+                raise ValueError(msg)
+        self.status.ok(f"house seed {self.world.house.seed} ({len(self.world.house.rooms)} rooms, "
+                       f"{len(self.world.house.objects)} objects), renderer "
+                       f"{self.world.renderer}, {self.config.image_width}x"
+                       f"{self.config.image_height} {self.config.hfov_deg:.0f} deg, "
+                       f"{self.config.mode}", phase="ready")
         self._publish_observation(0.0, 0.0)
 
-    def _on_cmd(self, msg: Twist) -> None:
-        lin, ang = msg.linear.x, msg.angular.z
+    # -- inputs ----------------------------------------------------------------------------
+    def _valid(self, msg: Twist) -> bool:
         values = (msg.linear.x, msg.linear.y, msg.linear.z,
                   msg.angular.x, msg.angular.y, msg.angular.z)
         if not all(math.isfinite(v) for v in values):
             self.status.warn("refused a /cmd_vel with NaN or inf; the robot holds still")
-            self._cmd = Twist()
-            return
-        if abs(lin) > ABSURD_LINEAR_MPS or abs(ang) > ABSURD_ANGULAR_RPS:
-            self.status.warn(f"refused an absurd /cmd_vel (linear.x={lin:g} m/s, "
-                             f"angular.z={ang:g} rad/s); the robot holds still")
-            self._cmd = Twist()
-            return
-        self._cmd = msg
+            return False
+        if abs(msg.linear.x) > ABSURD_LINEAR_MPS or abs(msg.angular.z) > ABSURD_ANGULAR_RPS:
+            self.status.warn(f"refused an absurd /cmd_vel (linear.x={msg.linear.x:g} m/s, "
+                             f"angular.z={msg.angular.z:g} rad/s); the robot holds still")
+            return False
+        return True
+
+    def _on_cmd(self, msg: Twist) -> None:
+        cmd = msg if self._valid(msg) else Twist()
+        if self.config.mode == "lockstep":
+            self._advance(cmd)  # the answer to the current observation: one step
+        else:
+            self._cmd = cmd
+
+    def _on_frontier(self, msg: PoseStamped) -> None:
+        p = msg.pose.position
+        if math.isfinite(p.x) and math.isfinite(p.y):
+            self._frontier = (p.x, p.y)
+
+    # -- episodes --------------------------------------------------------------------------
+    def _rebuild(self, seed: int) -> None:
+        if seed != self.world.house.seed:
+            self.world.close()
+            self.world = World(self.config, generate_house(seed))
+            self._publish_table()
+
+    def _start_episode(self, split: str, episode_id: str) -> tuple[bool, str]:
+        try:
+            ep = next((e for e in load_split(split) if e.episode_id == episode_id), None)
+            if ep is None:
+                return False, f"split {split!r} has no episode {episode_id!r}"
+            self._rebuild(ep.house_seed)
+            field = check_episode(ep, self.world.house, self.world.nav)
+        except EpisodeError as exc:
+            return False, str(exc)
+        self.world.pose = ep.start
+        self._episode = ep
+        self._meter = EpisodeMeter(field, ep.d0_m, ep.start[:2], self.config.max_steps)
+        self._goal_ids = field.instance_ids
+        self._frontier = None
+        return True, f"episode {ep.episode_id}: find a {ep.goal} (d0 {ep.d0_m:.2f} m)"
 
     def _on_reset(self, req: ResetEpisode.Request,
                   resp: ResetEpisode.Response) -> ResetEpisode.Response:
         if req.episode_id:
-            resp.success = False
-            resp.message = (f"episode {req.split}/{req.episode_id}: no episode datasets are "
-                            "installed yet; give house_seed and a start pose instead")
-            return resp
-        vals = (req.start_x, req.start_y, req.start_yaw)
-        if not all(math.isfinite(v) for v in vals):
-            resp.success, resp.message = False, "start pose is not finite"
-            return resp
-        if req.house_seed != self.world.config.house_seed:
-            resp.success = False
-            resp.message = "this bridge serves one house; restart it with another house_seed"
-            return resp
-        if self.world.collides(req.start_x, req.start_y):
-            resp.success, resp.message = False, "start pose collides with the scene"
-            return resp
-        self.world.pose = vals
-        self.world.step(0.0, 0.0)
-        self._cmd = Twist()
-        resp.success, resp.goal, resp.house_seed = True, req.goal, req.house_seed
-        resp.message = f"episode started at ({vals[0]:.2f}, {vals[1]:.2f}, {vals[2]:.2f})"
-        self.status.ok(resp.message, phase="episode")
+            ok, message = self._start_episode(req.split, req.episode_id)
+        else:
+            vals = (req.start_x, req.start_y, req.start_yaw)
+            ok, message = True, ""
+            if not all(math.isfinite(v) for v in vals):
+                ok, message = False, "start pose is not finite"
+            elif req.house_seed < 0:
+                ok, message = False, f"house seed must be >= 0, got {req.house_seed}"
+            else:
+                self._rebuild(int(req.house_seed))
+                if self.world.collides(req.start_x, req.start_y):
+                    ok, message = False, "start pose collides with the house"
+                else:
+                    self.world.pose = vals
+                    self._episode, self._meter = None, None
+                    message = f"robot placed at ({vals[0]:.2f}, {vals[1]:.2f}, {vals[2]:.2f})"
+        resp.success, resp.message = ok, message
+        resp.house_seed = self.world.house.seed
+        resp.episode_id = self._episode.episode_id if ok and self._episode else ""
+        resp.goal = self._episode.goal if ok and self._episode else req.goal
+        if ok:
+            self._cmd = Twist()
+            self.status.ok(message, phase="episode")
+            self._publish_observation(0.0, 0.0)
+        else:
+            self.status.error(f"reset refused: {message}")
         return resp
 
+    def _on_stop(self, _req: Trigger.Request, resp: Trigger.Response) -> Trigger.Response:
+        if self._meter is None or self._meter.done:
+            resp.success, resp.message = False, "no episode is running"
+            return resp
+        x, y, _ = self.world.pose
+        self._meter.update(StepInfo(x, y, stopped=True, chosen_frontier=self._frontier))
+        self._finish("stopped")
+        r = self._meter.result()
+        resp.success = True
+        resp.message = f"success={r.success} spl={r.spl:.3f} softspl={r.softspl:.3f}"
+        return resp
+
+    def _finish(self, reason: str) -> None:
+        assert self._meter is not None and self._episode is not None
+        r = self._meter.result()
+        m = EpisodeMetrics()
+        m.header.stamp = self._stamp()
+        m.episode_id, m.house_seed, m.goal = (self._episode.episode_id,
+                                              self._episode.house_seed, self._episode.goal)
+        m.reason, m.success, m.spl, m.softspl = reason, r.success, r.spl, r.softspl
+        m.d0_m, m.distance_to_goal_m = r.d0_m, min(r.distance_to_goal_m, 1e9)
+        m.path_length_m, m.steps = r.path_length_m, r.steps
+        m.goal_ever_in_view, m.stuck = r.goal_ever_in_view, r.stuck
+        m.frontier_distances_m = [min(d, 1e9) for d in r.frontier_distances_m]
+        self._pub_metrics.publish(m)
+        self.status.ok(f"episode {m.episode_id} over ({reason}): success={r.success} "
+                       f"spl={r.spl:.3f} softspl={r.softspl:.3f} steps={r.steps}",
+                       phase="episode_over")
+
+    # -- stepping --------------------------------------------------------------------------
     def _tick(self) -> None:
-        dt = self.config.step_period_s
         cmd, self._cmd = self._cmd, Twist()  # a command lasts one step
+        self._advance(cmd)
+
+    def _repeat(self) -> None:
+        self._since_obs += 1
+        if self._since_obs >= 1:  # no answer for lockstep_repeat_s: the frame may be lost
+            self._publish_observation(0.0, 0.0, advance_clock=False)
+
+    def _advance(self, cmd: Twist) -> None:
+        dt = self.config.step_period_s
         moved = self.world.step(cmd.linear.x * dt, cmd.angular.z * dt)
         self._step += 1
         self._publish_observation(moved / dt, cmd.angular.z)
 
-    def _publish_observation(self, vx: float, wz: float) -> None:
-        ns = round(self._step * self.config.step_period_s * 1e9)
-        stamp = convert.ns_to_time(ns)
-        self._pub_clock.publish(Clock(clock=stamp))
-        rgb, depth, _ = self.world.render()
+    def _stamp(self) -> Any:
+        return convert.ns_to_time(round(self._step * self.config.step_period_s * 1e9))
+
+    def _publish_observation(self, vx: float, wz: float, advance_clock: bool = True) -> None:
+        self._since_obs = 0
+        stamp = self._stamp()
+        if advance_clock:
+            self._pub_clock.publish(Clock(clock=stamp))
+        rgb, depth, inst = self.world.render()
         self._pub_rgb.publish(convert.array_to_image(rgb, "rgb8", stamp, CAMERA_FRAME))
         self._pub_depth.publish(convert.array_to_image(depth, "32FC1", stamp, CAMERA_FRAME))
+        self._pub_sem.publish(convert.array_to_image(inst, "32SC1", stamp, CAMERA_FRAME))
         self._pub_info.publish(convert.camera_info_msg(self.world.intrinsics, stamp,
                                                        CAMERA_FRAME))
         x, y, yaw = self.world.pose
         self._pub_odom.publish(convert.odometry_msg(x, y, yaw, vx, wz, stamp))
+        if advance_clock and self._meter is not None and not self._meter.done and self._step:
+            self._meter.update(StepInfo(x, y, goal_pixels_fraction=goal_pixel_fraction(
+                inst, self._goal_ids), chosen_frontier=self._frontier))
+            if self._meter.done:
+                self._finish("max_steps")
+
+    def _publish_table(self) -> None:
+        t = InstanceTable()
+        t.header.stamp = self._stamp()
+        t.header.frame_id = "map"
+        t.house_seed = self.world.house.seed
+        items = sorted(self.world.instances.values(), key=lambda i: i.id)
+        t.ids = [i.id for i in items]
+        t.categories = [i.category for i in items]
+        t.rooms = [i.room for i in items]
+        t.room_types = [i.room_type for i in items]
+        self._pub_table.publish(t)
 
     def destroy_node(self) -> None:
         """Close the PyBullet client with the node."""

@@ -187,7 +187,105 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return 1 if "crashed" in summary else 0
 
 
+# -- sim and episodes ---------------------------------------------------------------------
+def cmd_sim(args: argparse.Namespace) -> int:
+    from esc.sim.episodes import load_split
+    from esc.sim.house import generate_house
+    from esc.sim.navgrid import NavGrid
+    from esc.sim.topdown import draw_house, save
+
+    house = generate_house(args.seed)
+    nav = NavGrid.from_house(house)
+    starts, goals = [], []
+    if args.split:
+        eps = [e for e in load_split(args.split) if e.house_seed == args.seed]
+        starts, goals = [e.start for e in eps], sorted({e.goal for e in eps})
+    out = Path(args.out or f"results/sim/house_{args.seed}.png")
+    save(draw_house(house, starts, goals), out)
+    w, h = house.size_m
+    counts: dict[str, int] = {}
+    for o in house.objects:
+        counts[o.category] = counts.get(o.category, 0) + 1
+    info = {"seed": house.seed, "digest": house.digest(), "size_m": [round(w, 2), round(h, 2)],
+            "rooms": [{"name": r.name, "type": r.type, "area_m2": round(r.area_m2, 2)}
+                      for r in house.rooms],
+            "doors": len(house.doors), "objects": len(house.objects), "categories": counts,
+            "navigable_m2": round(float(nav.navigable.sum()) * nav.resolution**2, 2),
+            "episodes_drawn": len(starts), "picture": str(out)}
+    print(f"house {house.seed} ({info['digest']}): {w:.1f} x {h:.1f} m, {len(house.rooms)} rooms, "
+          f"{len(house.doors)} doors, {len(house.objects)} objects, "
+          f"{info['navigable_m2']} m^2 navigable")
+    for r in info["rooms"]:
+        print(f"  {r['name']:<16} {r['type']:<13} {r['area_m2']:6.1f} m^2")
+    print("  objects: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
+    print(f"picture: {out}")
+    if args.json:
+        _emit_json(info)
+    return 0
+
+
+def cmd_episodes(args: argparse.Namespace) -> int:
+    from esc.sim.episodes import EpisodeError, generate_split, load_split, save_split, summary
+
+    if args.regenerate:
+        def progress(i: int, n: int) -> None:
+            print(f"\r  houses {i}/{n}", end="", flush=True, file=sys.stderr)
+
+        path = save_split(generate_split(args.split, progress))
+        print(file=sys.stderr)
+        print(f"wrote {path}")
+    try:
+        eps = load_split(args.split)
+    except EpisodeError as exc:
+        raise UserError(str(exc)) from None
+    s = summary(eps)
+    s["split"] = args.split
+    print(f"split {args.split}: {s['episodes']} episodes over {s['houses']} houses; d0 median "
+          f"{s['d0_m']['median']:.2f} m (min {s['d0_m']['min']:.2f}, max {s['d0_m']['max']:.2f})")
+    print("  goals: " + ", ".join(f"{k} {v}" for k, v in s["goals"].items()))
+    if args.list:
+        for e in eps:
+            print(f"  {e.episode_id:<8} house {e.house_seed:<5} {e.goal:<16} d0 {e.d0_m:6.2f} m "
+                  f"start ({e.start[0]:.2f}, {e.start[1]:.2f}, {e.start[2]:.2f})")
+    if args.json:
+        _emit_json(s)
+    return 0
+
+
 # -- bench ------------------------------------------------------------------------------
+def cmd_bench_render(args: argparse.Namespace) -> int:
+    import time
+
+    import numpy as np
+
+    from esc.sim.config import SimConfig
+    from esc.sim.world import World
+
+    res: dict[str, Any] = {"frames": args.frames, "house_seed": args.seed}
+    for w, h in ((640, 480), (320, 240)):
+        world = World(SimConfig(image_width=w, image_height=h, house_seed=args.seed,
+                                renderer=args.renderer))
+        world.render()  # warm-up
+        times = []
+        for _ in range(args.frames):
+            world.step(0.0, 0.5)
+            t0 = time.perf_counter()
+            world.render()
+            times.append(time.perf_counter() - t0)
+        res["renderer"] = world.renderer
+        world.close()
+        med = float(np.median(times))
+        res[f"fps_{w}x{h}"] = round(1.0 / med, 1)
+        res[f"ms_median_{w}x{h}"] = round(1000 * med, 2)
+        print(f"{w}x{h} RGB + depth + semantic: median {1000 * med:.1f} ms/frame = "
+              f"{1 / med:.1f} FPS ({res['renderer']}, {args.frames} frames, house {args.seed})",
+              flush=True)
+    if args.json:
+        _emit_json(res)
+    return 0
+
+
+
 def cmd_bench_transport(args: argparse.Namespace) -> int:
     from esc.ros.bench_transport import run
 
@@ -313,6 +411,26 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--domain-id", type=int, default=199, help="ROS domain (default: %(default)s)")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func=cmd_bench_transport)
+    sp = bsub2.add_parser("render", help="RGB + depth + semantic frames per second")
+    sp.add_argument("--frames", type=int, default=50)
+    sp.add_argument("--seed", type=int, default=0, help="house seed (default: %(default)s)")
+    sp.add_argument("--renderer", choices=("auto", "egl", "tiny"), default="auto")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func=cmd_bench_render)
+
+    sp = sub.add_parser("sim", help="generate a house and write a top-down picture of it")
+    sp.add_argument("--seed", type=int, default=0, help="house seed (default: %(default)s)")
+    sp.add_argument("--split", help="also draw this split's episode starts and goals")
+    sp.add_argument("--out", help="picture path (default: results/sim/house_SEED.png)")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func=cmd_sim)
+
+    sp = sub.add_parser("episodes", help="summarise, list or regenerate an episode split")
+    sp.add_argument("--split", default="val", help="smoke, val or test (default: %(default)s)")
+    sp.add_argument("--list", action="store_true", help="print every episode")
+    sp.add_argument("--regenerate", action="store_true", help="rebuild the split file")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func=cmd_episodes)
 
     sp = sub.add_parser("info", help="versions, installed executables and the topic table")
     sp.add_argument("--topics", action="store_true", help="print the topic/QoS table")

@@ -131,6 +131,13 @@ TOPICS: tuple[TopicSpec, ...] = (
        ("mapping_node", "planner_node"), "RViz view of the latest frontiers."),
     _t("/esc/frontier", "geometry_msgs/msg/PoseStamped", LATCHED, ("planner_node",),
        "The frontier the planner chose; other stacks that subscribe late get the current one."),
+    _t("/sim/semantic/instances", "sensor_msgs/msg/Image", SENSOR_PUB, SIM,
+       "Per-pixel instance ids (32SC1) of the simulator's semantic sensor, like a camera "
+       "stream; only the simulated detector reads it.", SENSOR_SUB),
+    _t("/sim/semantic/instance_table", "esc_interfaces/msg/InstanceTable", LATCHED, SIM,
+       "What each instance id is (category, room); changes only with the house."),
+    _t("/sim/episode_metrics", "esc_interfaces/msg/EpisodeMetrics", LATCHED, SIM,
+       "Metrics of the last finished episode, for an evaluator that asks after the end."),
     _t("/esc/status", "esc_interfaces/msg/Status", STREAM,
        ("perception_node", "mapping_node", "reasoning_node", "planner_node", "sim_bridge_node"),
        "Health and phase lines from every node; none may be lost."),

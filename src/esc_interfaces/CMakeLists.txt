@@ -28,6 +28,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   # Node status.
   "msg/Status.msg"
   # Simulation.
+  "msg/InstanceTable.msg"
+  "msg/EpisodeMetrics.msg"
   "srv/ResetEpisode.srv"
   # Object search.
   "action/FindObject.action"

@@ -40,6 +40,13 @@ class SimConfig:
                       choices=("realtime", "lockstep"))
     renderer: str = param("auto", "auto: EGL plugin when it loads, else TinyRenderer.",
                           choices=("auto", "egl", "tiny"))
+    lockstep_repeat_s: float = param(2.0, "Lockstep: re-publish the current observation after "
+                                     "this long without an answer (lost frames).", unit="s",
+                                     min=0.1, max=60.0)
+    episode_split: str = param("", "Split of the episode to start with (empty: none).")
+    episode_id: str = param("", "Episode to start with, from episode_split.")
+    max_steps: int = param(500, "Steps after which an episode ends unsuccessfully.", min=1,
+                           max=100000)
 
     def intrinsics(self) -> CameraIntrinsics:
         """Camera intrinsics from the configured size and horizontal field of view."""

@@ -3,8 +3,9 @@
 Frames: the world frame is ``odom`` (= ``map`` in simulation), z up, metres; the robot pose is
 ``(x, y, yaw)`` of ``base_link`` in it, yaw counter-clockwise from +x in radians.
 
-The scene builder here is a small fixed room (``demo_room``); the procedural houses of the
-benchmark plug in through :class:`Scene` the same way.
+The scene is a generated :class:`esc.sim.house.House`; every PyBullet body maps to an instance
+(object, or a room's floor or walls) with a category and a room, which is what the semantic
+sensor reports per pixel.
 """
 
 from __future__ import annotations
@@ -12,98 +13,113 @@ from __future__ import annotations
 import logging
 import math
 import pkgutil
-from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 import pybullet as pb
 
 from esc.sim.config import SimConfig
+from esc.sim.house import House, Part, generate_house
+from esc.sim.navgrid import NavGrid
 
 log = logging.getLogger(__name__)
 
-WALL_HEIGHT_M = 2.5
+FLOOR_ID_BASE = 1000  # instance id of room k's floor: 1000 + k
+WALL_ID_BASE = 2000  # instance id of room k's walls: 2000 + k
 
 
-@dataclass
-class Body:
-    """One static body of the scene with its semantics.
+@dataclass(frozen=True)
+class Instance:
+    """What the semantic sensor reports for an instance id."""
 
-    :param body_id: PyBullet body id.
-    :param category: object category (``wall``, ``floor``, ``chair``, ...).
-    :param room: name of the room it stands in, empty when none.
-    """
-
-    body_id: int
+    id: int
     category: str
-    room: str = ""
+    room: str
+    room_type: str
 
 
-@dataclass
-class Scene:
-    """What a scene builder returns: its bodies and a free start pose."""
-
-    bodies: list[Body] = field(default_factory=list)
-    start: tuple[float, float, float] = (0.0, 0.0, 0.0)
-
-
-def _box(client: int, center: tuple[float, float, float], half: tuple[float, float, float],
-         rgba: tuple[float, float, float, float]) -> int:
-    col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=half, physicsClientId=client)
-    vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=half, rgbaColor=rgba,
-                               physicsClientId=client)
-    return int(pb.createMultiBody(0, col, vis, basePosition=center, physicsClientId=client))
-
-
-def demo_room(client: int, seed: int) -> Scene:
-    """A 6 m x 4 m room with a few furniture-sized boxes; ``seed`` shifts their colours.
-
-    Room spans x in [-3, 3], y in [-2, 2]; walls 0.1 m thick, 2.5 m high.
-    """
-    rng = np.random.default_rng(seed)
-    s = Scene(start=(-1.5, 0.0, 0.0))
-    s.bodies.append(Body(_box(client, (0, 0, -0.05), (3.2, 2.2, 0.05), (0.75, 0.7, 0.6, 1)),
-                         "floor", "living room"))
-    h = WALL_HEIGHT_M / 2
-    wall = (0.9, 0.9, 0.85, 1.0)
-    for center, half in (
-        ((0.0, 2.05, h), (3.1, 0.05, h)),
-        ((0.0, -2.05, h), (3.1, 0.05, h)),
-        ((3.05, 0.0, h), (0.05, 2.1, h)),
-        ((-3.05, 0.0, h), (0.05, 2.1, h)),
-    ):
-        s.bodies.append(Body(_box(client, center, half, wall), "wall", "living room"))
-    furniture = (
-        ("sofa", (1.8, 1.5, 0.4), (0.9, 0.4, 0.4)),
-        ("table", (1.0, -0.6, 0.375), (0.6, 0.4, 0.375)),
-        ("cabinet", (2.7, -1.6, 0.5), (0.25, 0.35, 0.5)),
-    )
-    for category, center, half in furniture:
-        rgba = (*rng.uniform(0.2, 0.9, 3).tolist(), 1.0)
-        s.bodies.append(Body(_box(client, center, half, tuple(rgba)), category, "living room"))
-    return s
-
-
-SceneBuilder = Callable[[int, int], Scene]
+def _shape(client: int, part: Part) -> tuple[int, int]:
+    rgba = (*part.rgb, 1.0)
+    if part.shape == "cylinder":
+        r, hz = part.half[0], part.half[2]
+        col = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=r, height=2 * hz,
+                                      physicsClientId=client)
+        vis = pb.createVisualShape(pb.GEOM_CYLINDER, radius=r, length=2 * hz, rgbaColor=rgba,
+                                   physicsClientId=client)
+    else:
+        col = pb.createCollisionShape(pb.GEOM_BOX, halfExtents=part.half, physicsClientId=client)
+        vis = pb.createVisualShape(pb.GEOM_BOX, halfExtents=part.half, rgbaColor=rgba,
+                                   physicsClientId=client)
+    return col, vis
 
 
 class World:
     """The simulated robot in a static scene.
 
     :param config: robot, camera and stepping configuration.
-    :param scene: builds the scene in a PyBullet client from the house seed.
+    :param house: the house to build; ``generate_house(config.house_seed)`` when None.
     """
 
-    def __init__(self, config: SimConfig, scene: SceneBuilder = demo_room) -> None:
+    def __init__(self, config: SimConfig, house: House | None = None) -> None:
         self.config = config
         self.intrinsics = config.intrinsics()
+        self.house = house if house is not None else generate_house(config.house_seed)
+        self.nav = NavGrid.from_house(self.house, robot_radius=config.robot_radius_m)
         self.client = pb.connect(pb.DIRECT)
         self.renderer = self._choose_renderer(config.renderer)
-        self.scene = scene(self.client, config.house_seed)
+        self.instances: dict[int, Instance] = {}
+        self._body_instance: dict[int, int] = {}
+        self._obstacles: set[int] = set()
+        self._build()
+        self._lut = self._make_lut()
         self._robot = self._make_robot()
-        self.pose = self.scene.start
+        self.pose = self.default_start()
         self._place_robot()
+
+    def _add(self, part: Part, instance: int, obstacle: bool) -> None:
+        col, vis = _shape(self.client, part)
+        body = int(pb.createMultiBody(0, col, vis, basePosition=part.center,
+                                      physicsClientId=self.client))
+        self._body_instance[body] = instance
+        if obstacle:
+            self._obstacles.add(body)
+
+    def _build(self) -> None:
+        h = self.house
+        for k, r in enumerate(h.rooms):
+            x0, y0, x1, y1 = r.rect
+            self.instances[FLOOR_ID_BASE + k] = Instance(FLOOR_ID_BASE + k, "floor", r.name, r.type)
+            self.instances[WALL_ID_BASE + k] = Instance(WALL_ID_BASE + k, "wall", r.name, r.type)
+            floor = Part(((x0 + x1) / 2, (y0 + y1) / 2, -0.01), ((x1 - x0) / 2, (y1 - y0) / 2,
+                                                                  0.01), r.floor_rgb)
+            self._add(floor, FLOOR_ID_BASE + k, obstacle=False)
+        index = {r.name: k for k, r in enumerate(h.rooms)}
+        for wb in h.walls:
+            room = h.room(wb.room)
+            self._add(Part(wb.center, wb.half, room.wall_rgb), WALL_ID_BASE + index[wb.room],
+                      obstacle=True)
+        for o in h.objects:
+            room = h.room(o.room)
+            self.instances[o.id] = Instance(o.id, o.category, o.room, room.type)
+            for part in o.parts:
+                self._add(part, o.id, obstacle=o.blocks)
+
+    def _make_lut(self) -> npt.NDArray[np.int32]:
+        """Body id → instance id (0 for none), for the segmentation mask."""
+        lut = np.zeros(max(self._body_instance, default=0) + 2, np.int32)
+        for body, inst in self._body_instance.items():
+            lut[body] = inst
+        return lut
+
+    def default_start(self) -> tuple[float, float, float]:
+        """A navigable pose nearest the centre of the first living room, facing +x."""
+        room = next((r for r in self.house.rooms if r.type == "living room"), self.house.rooms[0])
+        x0, y0, x1, y1 = room.rect
+        ii, jj = np.nonzero(self.nav.navigable)
+        xs, ys = self.nav.to_world(ii, jj)
+        k = int(np.argmin(np.hypot(xs - (x0 + x1) / 2, ys - (y0 + y1) / 2)))
+        return float(xs[k]), float(ys[k]), 0.0
 
     # -- setup -----------------------------------------------------------------------------
     def _choose_renderer(self, wanted: str) -> str:
@@ -126,8 +142,8 @@ class World:
         r = self.config.robot_radius_m
         col = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=r, height=1.0,
                                       physicsClientId=self.client)
-        # Invisible to the camera: the camera sits inside the robot.
-        return int(pb.createMultiBody(0, col, -1, basePosition=(0, 0, 0.55),
+        # Invisible to the camera (the camera sits inside it); not an obstacle of itself.
+        return int(pb.createMultiBody(0, col, -1, basePosition=(0, 0, -5.0),
                                       physicsClientId=self.client))
 
     def _place_robot(self) -> None:
@@ -138,16 +154,19 @@ class World:
 
     # -- motion ----------------------------------------------------------------------------
     def collides(self, x: float, y: float) -> bool:
-        """Whether the robot cylinder at ``(x, y)`` touches any body other than the floor."""
+        """Whether the robot cylinder at ``(x, y)`` touches a wall or blocking furniture."""
+        r = self.config.robot_radius_m
+        near = pb.getOverlappingObjects((x - r - 0.05, y - r - 0.05, 0.05),
+                                        (x + r + 0.05, y + r + 0.05, 1.05),
+                                        physicsClientId=self.client) or []
+        bodies = {b for b, _ in near if b in self._obstacles}
+        if not bodies:
+            return False
         pb.resetBasePositionAndOrientation(self._robot, (x, y, 0.55), (0, 0, 0, 1),
                                            physicsClientId=self.client)
         try:
-            for b in self.scene.bodies:
-                if b.category == "floor":
-                    continue
-                if pb.getClosestPoints(self._robot, b.body_id, 0.0, physicsClientId=self.client):
-                    return True
-            return False
+            return any(pb.getClosestPoints(self._robot, b, 0.0, physicsClientId=self.client)
+                       for b in bodies)
         finally:
             self._place_robot()
 
@@ -187,8 +206,8 @@ class World:
         """Render the camera view.
 
         :return: RGB (H, W, 3) uint8; z-depth (H, W) float32 in metres along the optical axis,
-            clipped to ``[depth_min_m, depth_max_m]``; segmentation (H, W) int32 of PyBullet
-            body ids (-1 for background).
+            clipped to ``[depth_min_m, depth_max_m]``; instance ids (H, W) int32 (0 for
+            nothing; see :attr:`instances`).
         """
         c, k = self.config, self.intrinsics
         x, y, yaw = self.pose
@@ -207,8 +226,10 @@ class World:
         depth = far * near / (far - (far - near) * z)
         depth32: npt.NDArray[np.float32] = np.clip(depth, near, far).astype(np.float32)
         seg_ids = np.asarray(seg, dtype=np.int64).reshape(k.height, k.width)
-        body = np.where(seg_ids < 0, -1, seg_ids & 0xFFFFFF).astype(np.int32)
-        return rgb, depth32, body
+        body = np.where(seg_ids < 0, -1, seg_ids & 0xFFFFFF)
+        ok = (body >= 0) & (body < self._lut.size)
+        inst = np.where(ok, self._lut[np.clip(body, 0, self._lut.size - 1)], 0).astype(np.int32)
+        return rgb, depth32, inst
 
     def close(self) -> None:
         """Disconnect from PyBullet."""
