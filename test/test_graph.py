@@ -21,7 +21,13 @@ from sensor_msgs.msg import CameraInfo, Image
 
 from esc.ros.qos import sub_qos
 from esc.topics import TOPICS
-from esc_interfaces.msg import Detection2DArray, FrontierArray, PriorTable, SemanticMap
+from esc_interfaces.msg import (
+    Detection2DArray,
+    FrontierArray,
+    InstanceTable,
+    PriorTable,
+    SemanticMap,
+)
 
 
 def _graph_pids(domain_id: int) -> list[int]:
@@ -60,6 +66,7 @@ def test_launch_runs_the_graph_and_stops_cleanly(tmp_path: Path, ros_context: An
              "/esc/map": OccupancyGrid, "/esc/semantic_map": SemanticMap,
              "/esc/frontiers": FrontierArray, "/esc/prior": PriorTable,
              "/esc/detections/objects": Detection2DArray,
+             "/sim/semantic/instances": Image, "/sim/semantic/instance_table": InstanceTable,
              "/esc/detections/rooms": Detection2DArray}
     got: dict[str, list[Any]] = {t: [] for t in types}
     for name, cls in types.items():
@@ -72,7 +79,7 @@ def test_launch_runs_the_graph_and_stops_cleanly(tmp_path: Path, ros_context: An
         assert ok, f"no messages on {missing}"
         published = dict(probe.get_topic_names_and_types())
         for spec in TOPICS:
-            if spec.name in ("/esc/frontier",):  # published on a choice; none yet
+            if spec.name in ("/esc/frontier", "/sim/episode_metrics"):  # none published yet
                 continue
             assert published.get(spec.name) == [spec.type], spec.name
         img = got["/camera/color/image_raw"][-1]

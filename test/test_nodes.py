@@ -39,8 +39,9 @@ SMALL_SIM = [Parameter("image_width", value=64), Parameter("image_height", value
 NODES: dict[str, tuple[type, type, dict[str, list[str]], dict[str, list[str]]]] = {
     "sim_bridge_node": (SimBridgeNode, SimConfig, {
         "pub": ["/camera/color/image_raw", "/camera/depth/image_raw", "/camera/camera_info",
-                "/odom", "/clock", "/esc/status"],
-        "sub": ["/cmd_vel"]}, {}),
+                "/odom", "/clock", "/esc/status", "/sim/semantic/instances",
+                "/sim/semantic/instance_table", "/sim/episode_metrics"],
+        "sub": ["/cmd_vel", "/esc/frontier"]}, {}),
     "perception_node": (PerceptionNode, PerceptionConfig, {
         "pub": ["/esc/detections/objects", "/esc/detections/rooms", "/esc/status"],
         "sub": ["/camera/color/image_raw", "/esc/goal"]}, {}),
@@ -162,16 +163,91 @@ def test_sim_bridge_publishes_and_refuses_bad_twist(ros_context: Any) -> None:
                 probe.got["/odom"][-1])[0] > before[0] + 0.05
 
         assert spin_until(ex, moved, 10.0)
-        # The reset service puts the robot back.
+        # The reset service places the robot, and refuses a pose inside a wall.
         client = probe.node.create_client(ResetEpisode, "/sim/reset_episode")
         assert client.wait_for_service(timeout_sec=5.0)
-        fut = client.call_async(ResetEpisode.Request(house_seed=0, start_x=-1.0, start_y=0.5,
-                                                     start_yaw=0.0, goal="toilet"))
+        x0, y0, _ = node.world.default_start()
+        fut = client.call_async(ResetEpisode.Request(house_seed=0, start_x=x0, start_y=y0))
         assert spin_until(ex, fut.done, 5.0)
-        assert fut.result().success
-        fut = client.call_async(ResetEpisode.Request(house_seed=0, start_x=3.0, start_y=0.0))
+        assert fut.result().success, fut.result().message
+        wall = node.world.house.walls[0].center
+        fut = client.call_async(ResetEpisode.Request(house_seed=0, start_x=wall[0],
+                                                     start_y=wall[1]))
         assert spin_until(ex, fut.done, 5.0)
         assert not fut.result().success and "collides" in fut.result().message
+
+
+def _call(ex: Any, client: Any, req: Any) -> Any:
+    assert client.wait_for_service(timeout_sec=5.0)
+    fut = client.call_async(req)
+    assert spin_until(ex, fut.done, 20.0)
+    return fut.result()
+
+
+def test_sim_bridge_runs_an_episode_and_reports_metrics(ros_context: Any) -> None:
+    from std_srvs.srv import Trigger
+
+    from esc.sim.episodes import load_split
+    from esc_interfaces.msg import EpisodeMetrics, InstanceTable
+
+    ep = load_split("smoke")[0]
+    node = _make("sim_bridge_node", ros_context)
+    probe = Probe(ros_context, {"/sim/episode_metrics": EpisodeMetrics,
+                                "/sim/semantic/instance_table": InstanceTable,
+                                "/sim/semantic/instances": Image, "/odom": Odometry})
+    reset = probe.node.create_client(ResetEpisode, "/sim/reset_episode")
+    stop = probe.node.create_client(Trigger, "/sim/stop")
+    with spinning(ros_context, node, probe.node) as ex:
+        bad = _call(ex, reset, ResetEpisode.Request(split="smoke", episode_id="no-such"))
+        assert not bad.success and "no episode" in bad.message
+        ok = _call(ex, reset, ResetEpisode.Request(split="smoke", episode_id=ep.episode_id))
+        assert ok.success, ok.message
+        assert (ok.goal, ok.house_seed) == (ep.goal, ep.house_seed)
+        assert spin_until(ex, lambda: any(t.house_seed == ep.house_seed
+                                          for t in probe.got["/sim/semantic/instance_table"]),
+                          10.0)
+        table = probe.got["/sim/semantic/instance_table"][-1]
+        assert ep.goal in table.categories and len(table.ids) == len(table.rooms)
+        assert spin_until(ex, lambda: bool(probe.got["/sim/semantic/instances"]), 5.0)
+        assert probe.got["/sim/semantic/instances"][-1].encoding == "32SC1"
+        res = _call(ex, stop, Trigger.Request())
+        assert res.success
+        assert spin_until(ex, lambda: bool(probe.got["/sim/episode_metrics"]), 5.0)
+        m = probe.got["/sim/episode_metrics"][-1]
+        assert (m.episode_id, m.reason, m.success) == (ep.episode_id, "stopped", False)
+        assert m.d0_m == pytest.approx(ep.d0_m, abs=1e-3) and m.spl == 0.0
+        again = _call(ex, stop, Trigger.Request())
+        assert not again.success  # no episode running any more
+
+
+def _lockstep_trace(ctx: Any, commands: list[tuple[float, float]]) -> list[tuple[float, ...]]:
+    node = _make("sim_bridge_node", ctx, [Parameter("mode", value="lockstep"),
+                                          Parameter("house_seed", value=4)])
+    probe = Probe(ctx, {"/odom": Odometry})
+    pub = probe.node.create_publisher(Twist, "/cmd_vel", pub_qos("/cmd_vel"))
+    with spinning(ctx, node, probe.node) as ex:
+        assert spin_until(ex, lambda: pub.get_subscription_count() > 0, 5.0)
+        spin_until(ex, lambda: False, 0.3)
+        for k, (v, w) in enumerate(commands):
+            cmd = Twist()
+            cmd.linear.x, cmd.angular.z = v, w
+            pub.publish(cmd)
+            assert spin_until(ex, lambda k=k: node._step >= k + 1, 10.0)  # one step per answer
+        spin_until(ex, lambda: False, 0.3)
+        poses = [tuple(round(v, 9) for v in convert.odometry_to_pose2d(o))
+                 for o in probe.got["/odom"]]
+        stamps = sorted({convert.time_to_ns(o.header.stamp) for o in probe.got["/odom"]})
+    assert node._step == len(commands)
+    assert stamps[-1] == len(commands) * 100_000_000  # /clock advanced once per step
+    return sorted(set(poses), key=poses.index)
+
+
+def test_lockstep_gives_the_same_poses_twice(ros_context: Any) -> None:
+    rng = np.random.default_rng(1)
+    commands = [(float(rng.uniform(0, 2.5)), float(rng.uniform(-3, 3))) for _ in range(25)]
+    first = _lockstep_trace(ros_context, commands)
+    second = _lockstep_trace(ros_context, commands)
+    assert first == second and len(first) > 10
 
 
 def test_perception_stamps_detections_and_survives_bad_frames(ros_context: Any) -> None:

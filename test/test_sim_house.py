@@ -74,8 +74,8 @@ def test_goal_categories_cover_the_papers_list() -> None:
 def test_same_seed_same_bytes_across_processes() -> None:
     a = generate_house(7).to_json()
     assert a == generate_house(7).to_json()
-    code = ("import sys; sys.path.insert(0, %r); from esc.sim.house import generate_house; "
-            "sys.stdout.write(generate_house(7).to_json())" % str(ROOT / "src"))
+    code = ("import sys; sys.path.insert(0, {!r}); from esc.sim.house import generate_house; "
+            "sys.stdout.write(generate_house(7).to_json())".format(str(ROOT / "src")))
     b = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                        env={"PYTHONHASHSEED": "123", "PATH": "/usr/bin:/bin"}).stdout
     assert a == b

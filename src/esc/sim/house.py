@@ -22,7 +22,7 @@ import numpy as np
 from esc.sim.catalog import Catalog, ObjectSpec, load_catalog
 
 WALL_HEIGHT_M = 2.5
-WALL_HALF_THICKNESS_M = 0.05
+WALL_THICKNESS_M = 0.05  # per room: two rooms back to back make a 10 cm wall
 HALLWAY_WIDTH_M = 1.4
 DOOR_WIDTH_M = (0.9, 1.1)
 DOOR_CLEARANCE_M = 1.0  # kept free of furniture in front of and behind every doorway
@@ -298,12 +298,12 @@ def _spanning_tree(rng: np.random.Generator, names: list[str],
 
 def _walls(rooms: list[Room], doors: list[Door]) -> list[WallBox]:
     """Each room's four walls, 5 cm thick inside its rectangle, minus its doorways."""
-    t, h = WALL_HALF_THICKNESS_M, WALL_HEIGHT_M / 2
+    t, h = WALL_THICKNESS_M, WALL_HEIGHT_M / 2
     boxes: list[WallBox] = []
     for r in rooms:
         x0, y0, x1, y1 = r.rect
-        sides = (("x", y0, x0, x1, y0 + t), ("x", y1, x0, x1, y1 - t),
-                 ("y", x0, y0, y1, x0 + t), ("y", x1, y0, y1, x1 - t))
+        sides = (("x", y0, x0, x1, y0 + t / 2), ("x", y1, x0, x1, y1 - t / 2),
+                 ("y", x0, y0, y1, x0 + t / 2), ("y", x1, y0, y1, x1 - t / 2))
         for axis, at, lo, hi, mid in sides:
             gaps = sorted((d.lo, d.hi) for d in doors if r.name in d.rooms and d.axis == axis
                           and abs(d.at - at) < 1e-6)
@@ -313,9 +313,9 @@ def _walls(rooms: list[Room], doors: list[Door]) -> list[WallBox]:
                     c = (cursor + glo) / 2
                     half = (glo - cursor) / 2
                     if axis == "x":
-                        boxes.append(WallBox(r.name, (c, mid, h), (half, t, h)))
+                        boxes.append(WallBox(r.name, (c, mid, h), (half, t / 2, h)))
                     else:
-                        boxes.append(WallBox(r.name, (mid, c, h), (t, half, h)))
+                        boxes.append(WallBox(r.name, (mid, c, h), (t / 2, half, h)))
                 cursor = max(cursor, ghi)
     return boxes
 
@@ -344,7 +344,7 @@ class _Placer:
              mounted: bool = False) -> bool:
         x0, y0, x1, y1 = box
         rx0, ry0, rx1, ry1 = room.rect
-        t = WALL_HALF_THICKNESS_M - 1e-6
+        t = WALL_THICKNESS_M - 1e-6
         if x0 < rx0 + t or y0 < ry0 + t or x1 > rx1 - t or y1 > ry1 - t:
             return False
         if any(_overlap(box, k) for k in self.keepout(room)):  # nothing hangs in a doorway
@@ -418,7 +418,7 @@ def _place(p: _Placer, room: Room, spec: ObjectSpec, oid: int, on: list[ObjectIn
     w, d, h = (rng.uniform(*r) for r in spec.size_m)
     rgb = _colour(rng, BASE_RGB.get(spec.category, (0.5, 0.5, 0.5)))
     x0, y0, x1, y1 = room.rect
-    t = WALL_HALF_THICKNESS_M
+    t = WALL_THICKNESS_M
     for _ in range(40):
         if spec.place == "on_top":
             hosts = [o for o in on if o.room == room.name and o.category in spec.on]

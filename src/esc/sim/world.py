@@ -27,6 +27,7 @@ log = logging.getLogger(__name__)
 
 FLOOR_ID_BASE = 1000  # instance id of room k's floor: 1000 + k
 WALL_ID_BASE = 2000  # instance id of room k's walls: 2000 + k
+PARKED = (0.0, 0.0, -50.0)  # where the robot's collision body waits between checks
 
 
 @dataclass(frozen=True)
@@ -75,7 +76,6 @@ class World:
         self._lut = self._make_lut()
         self._robot = self._make_robot()
         self.pose = self.default_start()
-        self._place_robot()
 
     def _add(self, part: Part, instance: int, obstacle: bool) -> None:
         col, vis = _shape(self.client, part)
@@ -139,18 +139,16 @@ class World:
         return "tiny"
 
     def _make_robot(self) -> int:
+        """The robot's collision cylinder (z 0.05 .. 1.05 m when placed).
+
+        It is parked far below the house between collision checks: PyBullet draws the
+        collision shape of a body that has no visual shape, and the camera must not see it.
+        """
         r = self.config.robot_radius_m
         col = pb.createCollisionShape(pb.GEOM_CYLINDER, radius=r, height=1.0,
                                       physicsClientId=self.client)
-        # Invisible to the camera (the camera sits inside it); not an obstacle of itself.
-        return int(pb.createMultiBody(0, col, -1, basePosition=(0, 0, -5.0),
+        return int(pb.createMultiBody(0, col, -1, basePosition=PARKED,
                                       physicsClientId=self.client))
-
-    def _place_robot(self) -> None:
-        x, y, yaw = self.pose
-        pb.resetBasePositionAndOrientation(
-            self._robot, (x, y, 0.55), pb.getQuaternionFromEuler((0, 0, yaw)),
-            physicsClientId=self.client)
 
     # -- motion ----------------------------------------------------------------------------
     def collides(self, x: float, y: float) -> bool:
@@ -168,7 +166,8 @@ class World:
             return any(pb.getClosestPoints(self._robot, b, 0.0, physicsClientId=self.client)
                        for b in bodies)
         finally:
-            self._place_robot()
+            pb.resetBasePositionAndOrientation(self._robot, PARKED, (0, 0, 0, 1),
+                                               physicsClientId=self.client)
 
     def step(self, forward_m: float, turn_rad: float) -> float:
         """Turn, then move forward in sub-steps, stopping before a collision.
@@ -196,7 +195,6 @@ class World:
             x, y = nx, ny
             moved += abs(d) / n
         self.pose = (x, y, yaw)
-        self._place_robot()
         return moved
 
     # -- sensing ---------------------------------------------------------------------------
