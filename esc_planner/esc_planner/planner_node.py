@@ -45,6 +45,7 @@ class PlannerNode(Node):
         self.pose: tuple[float, float, float] | None = None
         self._turn_steps_left = 0
         self._steps = 0
+        self._last_stamp_ns = -1
         self._pub_cmd = self.create_publisher(Twist, "/cmd_vel", pub_qos("/cmd_vel"))
         self._pub_frontier = self.create_publisher(PoseStamped, "/esc/frontier",
                                                    pub_qos("/esc/frontier"))
@@ -95,12 +96,17 @@ class PlannerNode(Node):
         except convert.ConversionError as exc:
             self.status.error(f"ignored odometry: {exc}")
             return
+        stamp = convert.time_to_ns(msg.header.stamp)
+        if stamp == self._last_stamp_ns or not self.goal:
+            # Answered already (lockstep re-sends an observation when the answer seems lost),
+            # or nothing to do yet: without an answer a lockstep simulator waits, so an
+            # episode's steps start with the goal.
+            return
+        self._last_stamp_ns = stamp
         self._control()
 
     def _control(self) -> None:
         """Answer one observation (an odometry message) with one command."""
-        if not self.goal:
-            return
         cmd = Twist()
         if self._turn_steps_left > 0:
             cmd.angular.z = math.radians(LOOK_AROUND_STEP_DEG) / self.config.control_period_s

@@ -117,11 +117,21 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
     env = _launch_env(args)
     if args.domain_id is not None:
         os.environ["ROS_DOMAIN_ID"] = str(args.domain_id)
+    import tempfile
+
+    scratch = tempfile.TemporaryDirectory(prefix="esc-launch-")
     argvs = []
     for spec in launch.GRAPH:
-        overrides = {"house_seed": str(args.seed)} if (
-            args.seed is not None and spec.executable == "sim_bridge_node") else {}
-        argvs.append((spec.name, launch.node_argv(spec, params, overrides, env)))
+        overrides: dict[str, object] = {}
+        if spec.executable == "sim_bridge_node":
+            if args.seed is not None:
+                overrides["house_seed"] = int(args.seed)
+            if args.lockstep:
+                overrides["mode"] = "lockstep"
+        files = [params]
+        if overrides:
+            files.append(launch.write_overrides(spec, overrides, Path(scratch.name)))
+        argvs.append((spec.name, launch.node_argv(spec, files, env)))
     if args.record:
         from esc.bag.io import check_new_bag_dir
 
@@ -144,7 +154,8 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
               f"{' and a recorder' if args.record else ''} (Ctrl-C to stop)", flush=True)
         from esc.ros.goal import GoalPublisher
 
-        goal_pub = GoalPublisher(args.goal or "")
+        # perception, reasoning and planner subscribe to the goal, and the recorder if any
+        goal_pub = GoalPublisher(args.goal or "", wait_for=3 + bool(args.record))
         reason, child = launch.supervise(sup, stop, args.duration)
         summary["stopped_by"] = reason
         if child is not None:
@@ -158,6 +169,7 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
             for n, s in goal_pub.last_status.items()
         }
         goal_pub.close()
+    scratch.cleanup()
     return summary
 
 
@@ -188,7 +200,51 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 
 # -- sim and episodes ---------------------------------------------------------------------
+def _survey(first: int, n: int) -> dict[str, Any]:
+    import numpy as np
+
+    from esc.sim.house import generate_house
+    from esc.sim.navgrid import NavGrid
+
+    rows: dict[str, list[float]] = {k: [] for k in (
+        "rooms", "doors", "objects", "floor_m2", "navigable_m2", "room_side_m", "door_m",
+        "attempts", "hallway")}
+    cats: dict[str, int] = {}
+    for seed in range(first, first + n):
+        h = generate_house(seed)
+        nav = NavGrid.from_house(h)
+        typed = [r for r in h.rooms if r.type != "hallway"]
+        rows["rooms"].append(len(typed))
+        rows["doors"].append(len(h.doors))
+        rows["objects"].append(len(h.objects))
+        rows["floor_m2"].append(sum(r.area_m2 for r in h.rooms))
+        rows["navigable_m2"].append(float(nav.navigable.sum()) * nav.resolution**2)
+        rows["room_side_m"] += [min(r.rect[2] - r.rect[0], r.rect[3] - r.rect[1]) for r in typed]
+        rows["door_m"] += [d.width_m for d in h.doors]
+        rows["attempts"].append(h.attempts)
+        rows["hallway"].append(float(len(h.rooms) > len(typed)))
+        for c in h.categories():
+            cats[c] = cats.get(c, 0) + 1
+    stats = {k: {"min": round(float(np.min(v)), 2), "median": round(float(np.median(v)), 2),
+                 "max": round(float(np.max(v)), 2)} for k, v in rows.items()}
+    stats["hallway"] = {"fraction": round(float(np.mean(rows["hallway"])), 2)}
+    return {"houses": n, "first_seed": first, "stats": stats,
+            "houses_with_category": dict(sorted(cats.items()))}
+
+
 def cmd_sim(args: argparse.Namespace) -> int:
+    if args.survey:
+        res = _survey(args.seed, args.survey)
+        print(f"{args.survey} houses from seed {args.seed}:  min / median / max")
+        for k, v in res["stats"].items():
+            if "median" in v:
+                print(f"  {k:<13} {v['min']:>7} {v['median']:>7} {v['max']:>7}")
+        print(f"  houses with a hallway: {res['stats']['hallway']['fraction']:.0%}")
+        print("  houses containing each category: " + ", ".join(
+            f"{k} {v}" for k, v in res["houses_with_category"].items()))
+        if args.json:
+            _emit_json(res)
+        return 0
     from esc.sim.episodes import load_split
     from esc.sim.house import generate_house
     from esc.sim.navgrid import NavGrid
@@ -206,17 +262,18 @@ def cmd_sim(args: argparse.Namespace) -> int:
     counts: dict[str, int] = {}
     for o in house.objects:
         counts[o.category] = counts.get(o.category, 0) + 1
+    rooms = [{"name": r.name, "type": r.type, "area_m2": round(r.area_m2, 2)}
+             for r in house.rooms]
     info = {"seed": house.seed, "digest": house.digest(), "size_m": [round(w, 2), round(h, 2)],
-            "rooms": [{"name": r.name, "type": r.type, "area_m2": round(r.area_m2, 2)}
-                      for r in house.rooms],
+            "rooms": rooms,
             "doors": len(house.doors), "objects": len(house.objects), "categories": counts,
             "navigable_m2": round(float(nav.navigable.sum()) * nav.resolution**2, 2),
             "episodes_drawn": len(starts), "picture": str(out)}
     print(f"house {house.seed} ({info['digest']}): {w:.1f} x {h:.1f} m, {len(house.rooms)} rooms, "
           f"{len(house.doors)} doors, {len(house.objects)} objects, "
           f"{info['navigable_m2']} m^2 navigable")
-    for r in info["rooms"]:
-        print(f"  {r['name']:<16} {r['type']:<13} {r['area_m2']:6.1f} m^2")
+    for r in rooms:
+        print(f"  {r['name']!s:<16} {r['type']!s:<13} {r['area_m2']:6.1f} m^2")
     print("  objects: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
     print(f"picture: {out}")
     if args.json:
@@ -358,6 +415,8 @@ def build_parser() -> argparse.ArgumentParser:
         sp.add_argument("--seed", type=int, help="house seed for the simulator")
         sp.add_argument("--duration", type=float, help="stop after this many seconds")
         sp.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID for the graph")
+        sp.add_argument("--lockstep", action="store_true",
+                        help="simulator steps once per planner answer (reproducible)")
         sp.add_argument("--compression", choices=("none", "zstd"), default="zstd",
                         help="MCAP chunk compression of the recording (default: %(default)s)")
         sp.add_argument("--json", action="store_true", help="print a JSON summary last")
@@ -371,7 +430,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "write a picture of the run")
     graph_args(sp)
     sp.add_argument("--out", default="results/demo", help="output folder (default: %(default)s)")
-    sp.set_defaults(func=cmd_demo, goal="toilet", duration=20.0, seed=0)
+    sp.set_defaults(func=cmd_demo, goal="toilet", duration=20.0, seed=0, lockstep=True)
 
     bag = sub.add_parser("bag", help="record, play and inspect MCAP bags")
     bsub = bag.add_subparsers(dest="bag_command", required=True, metavar="BAG_COMMAND")
@@ -421,6 +480,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("sim", help="generate a house and write a top-down picture of it")
     sp.add_argument("--seed", type=int, default=0, help="house seed (default: %(default)s)")
     sp.add_argument("--split", help="also draw this split's episode starts and goals")
+    sp.add_argument("--survey", type=int, metavar="N",
+                    help="instead: statistics of N houses from --seed on")
     sp.add_argument("--out", help="picture path (default: results/sim/house_SEED.png)")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func=cmd_sim)

@@ -77,12 +77,17 @@ def report(bag: Path, out: Path, summary: dict[str, Any]) -> dict[str, Any]:
     last_rgb: Any = None
     last_depth: Any = None
     poses: list[tuple[float, float, float]] = []
+    stamps: set[int] = set()
     with BagReader(bag) as reader:
         info = reader.info()
         wanted = ["/camera/color/image_raw", "/camera/depth/image_raw", "/odom"]
         for m in reader.messages([t for t in wanted if t in reader.topics]):
             msg: Any = store.deserialize_cdr(m.data, m.msgtype)
             if m.topic == "/odom":
+                stamp = int(msg.header.stamp.sec) * 10**9 + int(msg.header.stamp.nanosec)
+                if stamp in stamps:
+                    continue  # a re-sent observation (lockstep), not a step
+                stamps.add(stamp)
                 p, q = msg.pose.pose.position, msg.pose.pose.orientation
                 yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y**2 + q.z**2))
                 poses.append((p.x, p.y, yaw))
@@ -109,7 +114,7 @@ def report(bag: Path, out: Path, summary: dict[str, Any]) -> dict[str, Any]:
         "goal": summary.get("goal"),
         "stopped_by": summary.get("stopped_by"),
         "node_exit_codes": summary.get("nodes", {}),
-        "steps": len(poses),
+        "steps": max(0, len(poses) - 1),
         "path_length_m": round(path_m, 3),
         "turned_deg": round(math.degrees(turned), 1),
         "messages": info.messages,
@@ -122,7 +127,7 @@ def report(bag: Path, out: Path, summary: dict[str, Any]) -> dict[str, Any]:
     print(f"goal:            {result['goal']}")
     print(f"stopped by:      {result['stopped_by']}; node exits: "
           + ", ".join(f"{k}={v}" for k, v in result["node_exit_codes"].items()))
-    print(f"steps (odom):    {result['steps']}, path {path_m:.2f} m, "
+    print(f"steps:           {result['steps']}, path {path_m:.2f} m, "
           f"turned {result['turned_deg']:.0f} deg")
     print(f"bag:             {bag} ({info.messages} messages, "
           f"{info.size_bytes / 2**20:.1f} MiB)")

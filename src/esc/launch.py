@@ -22,6 +22,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO
 
+import yaml
+
 from esc import ament
 
 
@@ -137,16 +139,26 @@ class Supervisor:
         return {c.name: int(c.proc.returncode) for c in self.children}
 
 
-def node_argv(spec: NodeSpec, params_file: Path, overrides: dict[str, str] | None = None,
+def write_overrides(spec: NodeSpec, overrides: dict[str, object], folder: Path) -> Path:
+    """A parameter file with ``overrides`` for one node.
+
+    Given after the main file, its node section wins. (A plain ``-p name:=value`` lands in
+    the ``/**`` section, which a node's own section in the main file overrides in rclpy.)
+    """
+    path = folder / f"{spec.name}_overrides.yaml"
+    path.write_text(yaml.safe_dump({spec.name: {"ros__parameters": dict(overrides)}}))
+    return path
+
+
+def node_argv(spec: NodeSpec, params_files: Sequence[Path],
               env: dict[str, str] | None = None) -> list[str]:
-    """The command line that starts one node, as ``ros2 run`` would.
+    """The command line that starts one node, as ``ros2 run`` would; later files win.
 
     :raises ament.NotInstalledError: when the executable is not installed.
     """
-    argv = [str(ament.executable(spec.package, spec.executable, env)), "--ros-args",
-            "--params-file", str(params_file)]
-    for key, value in (overrides or {}).items():
-        argv += ["-p", f"{key}:={value}"]
+    argv = [str(ament.executable(spec.package, spec.executable, env)), "--ros-args"]
+    for f in params_files:
+        argv += ["--params-file", str(f)]
     return argv
 
 

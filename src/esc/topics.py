@@ -58,6 +58,8 @@ STREAM = QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 10)
 LATCHED = QosSpec(Reliability.RELIABLE, Durability.TRANSIENT_LOCAL, 1)
 # Two prior tables (object and room) share /esc/prior: keep both for late subscribers.
 LATCHED_PRIOR = QosSpec(Reliability.RELIABLE, Durability.TRANSIENT_LOCAL, 2)
+# Durability is per writer: each node keeps its own last lines for late subscribers.
+STATUS = QosSpec(Reliability.RELIABLE, Durability.TRANSIENT_LOCAL, 10)
 
 
 @dataclass(frozen=True)
@@ -138,9 +140,10 @@ TOPICS: tuple[TopicSpec, ...] = (
        "What each instance id is (category, room); changes only with the house."),
     _t("/sim/episode_metrics", "esc_interfaces/msg/EpisodeMetrics", LATCHED, SIM,
        "Metrics of the last finished episode, for an evaluator that asks after the end."),
-    _t("/esc/status", "esc_interfaces/msg/Status", STREAM,
+    _t("/esc/status", "esc_interfaces/msg/Status", STATUS,
        ("perception_node", "mapping_node", "reasoning_node", "planner_node", "sim_bridge_node"),
-       "Health and phase lines from every node; none may be lost."),
+       "Health and phase lines from every node; none may be lost, and a supervisor that joins "
+       "late still gets each node's last 10 lines (transient local is kept per publisher)."),
 )
 
 _BY_NAME = {t.name: t for t in TOPICS}

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Callable
 
 import rclpy
@@ -21,9 +22,13 @@ class GoalPublisher:
 
     :param goal: object name; published once, latched for late subscribers.
     :param on_status: called with every ``Status`` message (from the spin thread).
+    :param wait_for: publish only once this many subscribers of ``/esc/goal`` are matched
+        (plus ``settle_s`` for the rest of the graph to match), so a fast lockstep run does not
+        start before the nodes and the recorder see each other; at most ``timeout_s``.
     """
 
-    def __init__(self, goal: str, on_status: Callable[[Status], None] | None = None) -> None:
+    def __init__(self, goal: str, on_status: Callable[[Status], None] | None = None,
+                 wait_for: int = 0, settle_s: float = 2.0, timeout_s: float = 30.0) -> None:
         self.context = Context()
         rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
         self.node = Node("esc_launch", context=self.context)
@@ -38,16 +43,30 @@ class GoalPublisher:
         self.node.create_subscription(Status, "/esc/status", on_msg, sub_qos("/esc/status"))
         self._executor = SingleThreadedExecutor(context=self.context)
         self._executor.add_node(self.node)
+        self._goal, self._wait_for = goal, wait_for
+        self._settle_s, self._deadline = settle_s, time.monotonic() + timeout_s
+        self._ready_at: float | None = None
+        self.published = threading.Event()
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
-        if goal:
-            self._pub.publish(String(data=goal))
+
+    def _maybe_publish(self) -> None:
+        if self.published.is_set() or not self._goal:
+            return
+        now = time.monotonic()
+        if self._ready_at is None and (self._pub.get_subscription_count() >= self._wait_for
+                                       or now > self._deadline):
+            self._ready_at = now + (self._settle_s if self._wait_for else 0.0)
+        if self._ready_at is not None and now >= self._ready_at:
+            self._pub.publish(String(data=self._goal))
+            self.published.set()
 
     def _spin(self) -> None:
         while self.context.ok():
             try:
+                self._maybe_publish()
                 self._executor.spin_once(timeout_sec=0.1)
-            except Exception:
+            except Exception:  # the context was shut down under us: stop spinning
                 break
 
     def close(self) -> None:

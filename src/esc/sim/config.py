@@ -38,7 +38,8 @@ class SimConfig:
     mode: str = param("realtime", "realtime: step on a wall-clock timer; lockstep: step when "
                       "the planner has answered the current observation.",
                       choices=("realtime", "lockstep"))
-    renderer: str = param("auto", "auto: EGL plugin when it loads, else TinyRenderer.",
+    renderer: str = param("auto", "auto: EGL plugin above 320x240 when it loads, else "
+                          "TinyRenderer.",
                           choices=("auto", "egl", "tiny"))
     lockstep_repeat_s: float = param(2.0, "Lockstep: re-publish the current observation after "
                                      "this long without an answer (lost frames).", unit="s",

@@ -20,7 +20,7 @@ import numpy.typing as npt
 import pybullet as pb
 
 from esc.sim.config import SimConfig
-from esc.sim.house import House, Part, generate_house
+from esc.sim.house import WALL_HEIGHT_M, House, Part, generate_house
 from esc.sim.navgrid import NavGrid
 
 log = logging.getLogger(__name__)
@@ -94,6 +94,9 @@ class World:
             floor = Part(((x0 + x1) / 2, (y0 + y1) / 2, -0.01), ((x1 - x0) / 2, (y1 - y0) / 2,
                                                                   0.01), r.floor_rgb)
             self._add(floor, FLOOR_ID_BASE + k, obstacle=False)
+            ceiling = Part((*floor.center[:2], WALL_HEIGHT_M + 0.01), floor.half,
+                           (0.93, 0.93, 0.92))
+            self._add(ceiling, WALL_ID_BASE + k, obstacle=False)  # counts as the room's walls
         index = {r.name: k for k, r in enumerate(h.rooms)}
         for wb in h.walls:
             room = h.room(wb.room)
@@ -123,7 +126,17 @@ class World:
 
     # -- setup -----------------------------------------------------------------------------
     def _choose_renderer(self, wanted: str) -> str:
-        """Load the EGL plugin before any body exists (it must), else use TinyRenderer."""
+        """Load the EGL plugin before any body exists (it must), or use TinyRenderer.
+
+        ``auto`` takes EGL above 320x240 pixels and TinyRenderer at or below, the faster of
+        the two at each size on this project's CPU-only machines (``esc bench render``); a
+        fixed rule, so one configuration renders the same images everywhere.
+        """
+        small = self.config.image_width * self.config.image_height <= 320 * 240
+        if wanted == "auto" and small:
+            log.info("renderer: TinyRenderer (auto: %dx%d is at most 320x240)",
+                     self.config.image_width, self.config.image_height)
+            return "tiny"
         if wanted in ("auto", "egl"):
             loader = pkgutil.get_loader("eglRenderer")
             plugin = -1
@@ -131,7 +144,7 @@ class World:
                 plugin = pb.loadPlugin(loader.get_filename(), "_eglRendererPlugin",  # type: ignore[attr-defined]
                                        physicsClientId=self.client)
             if plugin >= 0:
-                log.info("renderer: EGL plugin (hardware OpenGL path, software Mesa here)")
+                log.info("renderer: EGL plugin")
                 return "egl"
             if wanted == "egl":
                 raise RuntimeError("renderer 'egl' requested but the EGL plugin did not load")

@@ -21,6 +21,19 @@
   </transport_descriptors>
   <participant profile_name="esc_participant" is_default_profile="true">
     <rtps>
+      <!-- Discovery: FastDDS announces a new participant 5 times at 100 ms and then only every
+           3 s; a process that misses the first burst (seen here in 2 of 3 starts) hears of the
+           others 3 s late, and a recorder loses the first 3 s of a fast lockstep run. Announce
+           for 2 s at start, then every second. -->
+      <builtin>
+        <discovery_config>
+          <initialAnnouncements>
+            <count>20</count>
+            <period><nanosec>100000000</nanosec></period>
+          </initialAnnouncements>
+          <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+        </discovery_config>
+      </builtin>
       <userTransports>
         <transport_id>esc_shm</transport_id>
         <transport_id>esc_udp</transport_id>
