@@ -151,6 +151,13 @@ def test_sim_bridge_publishes_and_refuses_bad_twist(ros_context: Any) -> None:
             ex.spin_once(timeout_sec=0.05)
         assert spin_until(ex, lambda: any("NaN" in s.message for s in probe.got["/esc/status"]),
                           5.0)
+        absurd = Twist()
+        absurd.linear.x = 1e6
+        for _ in range(3):
+            pub.publish(absurd)
+            ex.spin_once(timeout_sec=0.05)
+        assert spin_until(ex, lambda: any("absurd" in s.message
+                                          for s in probe.got["/esc/status"]), 5.0)
         after = convert.odometry_to_pose2d(probe.got["/odom"][-1])
         assert after == before
         good = Twist()

@@ -119,3 +119,29 @@ def test_supervise_duration() -> None:
         reason, _ = supervise(sup, stop, duration_s=0.5)
     assert reason == "duration" and 0.4 < time.monotonic() - t0 < 3
     sup.stop(grace_s=2)
+
+
+def test_override_file_wins_over_the_node_section(tmp_path: Path) -> None:
+    """What `esc launch --seed/--lockstep` relies on, through a real node executable."""
+    import yaml
+
+    from esc.launch import GRAPH, node_argv, write_overrides
+
+    spec = GRAPH[0]  # sim_bridge_node
+    main = tmp_path / "main.yaml"
+    main.write_text(yaml.safe_dump({spec.name: {"ros__parameters": {
+        "house_seed": 1, "mode": "realtime", "image_width": 64, "image_height": 48}}}))
+    override = write_overrides(spec, {"house_seed": 5, "mode": "lockstep"}, tmp_path)
+    env = dict(os.environ, ROS_DOMAIN_ID=str(150 + os.getpid() % 50))
+    proc = subprocess.Popen(node_argv(spec, [main, override]), env=env, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    assert proc.stdout is not None
+    line = ""
+    deadline = time.monotonic() + 30
+    for line in proc.stdout:
+        if "[ready]" in line or time.monotonic() > deadline:
+            break
+    proc.send_signal(signal.SIGINT)
+    proc.communicate(timeout=30)
+    assert "house seed 5" in line and "lockstep" in line, line
+    assert proc.returncode == 0
