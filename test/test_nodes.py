@@ -133,13 +133,24 @@ class Probe:
             self.node.create_subscription(cls, t, self.got[t].append, sub_qos(t))
 
 
+def _open_pose(world: Any) -> tuple[float, float, float]:
+    nav = world.nav
+    for i, j in zip(*np.nonzero(nav.navigable), strict=True):
+        x, y = (float(v) for v in nav.to_world(i, j))
+        if all(nav.is_navigable(x + d, y) for d in np.arange(0.05, 1.0, 0.05)):
+            return (x, y, 0.0)
+    raise AssertionError("no open pose")
+
+
 def test_sim_bridge_publishes_and_refuses_bad_twist(ros_context: Any) -> None:
     node = _make("sim_bridge_node", ros_context)
     probe = Probe(ros_context, {"/odom": Odometry, "/camera/depth/image_raw": Image,
                                 "/esc/status": Status})
     pub = probe.node.create_publisher(Twist, "/cmd_vel", pub_qos("/cmd_vel"))
     with spinning(ros_context, node, probe.node) as ex:
-        assert spin_until(ex, lambda: len(probe.got["/odom"]) >= 2, 10.0)
+        node.world.pose = _open_pose(node.world)  # 1 m of free floor ahead
+        n_odom = len(probe.got["/odom"])
+        assert spin_until(ex, lambda: len(probe.got["/odom"]) >= n_odom + 2, 10.0)
         depth = convert.image_to_array(probe.got["/camera/depth/image_raw"][-1], ("32FC1",))
         assert depth.shape == (48, 64) and np.isfinite(depth).all()
         assert depth.max() <= 5.0 + 1e-5

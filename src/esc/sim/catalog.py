@@ -39,6 +39,8 @@ class ObjectSpec:
     mount_m: tuple[float, float]
     procthor: tuple[str, ...]
     overrides: tuple[str, ...]
+    on_top_p: float = 1.0  # chance to go on a host when ``place`` is not ``on_top``
+    on_top_scale: float = 1.0  # size factor when on a host
 
 
 @dataclass(frozen=True)
@@ -85,5 +87,7 @@ def load_catalog() -> Catalog:
         objects[name] = ObjectSpec(
             name, weights, size, o["place"], req, tuple(o.get("on_top_of", ())),  # type: ignore[arg-type]
             _pair(o.get("mount_m", (0.0, 0.0))), tuple(o.get("procthor", ())),
-            tuple(o.get("overrides", ())))
+            tuple(o.get("overrides", ())), float(o.get("on_top_p", 1.0 if o["place"] ==
+                                                           "on_top" else 0.0)),
+            float(o.get("on_top_scale", 1.0)))
     return Catalog(room_types, rooms, objects)

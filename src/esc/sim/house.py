@@ -419,18 +419,23 @@ def _place(p: _Placer, room: Room, spec: ObjectSpec, oid: int, on: list[ObjectIn
     rgb = _colour(rng, BASE_RGB.get(spec.category, (0.5, 0.5, 0.5)))
     x0, y0, x1, y1 = room.rect
     t = WALL_THICKNESS_M
-    for _ in range(40):
-        if spec.place == "on_top":
-            hosts = [o for o in on if o.room == room.name and o.category in spec.on]
-            if not hosts:
-                return None
+    on_top = spec.place == "on_top" or (spec.on and rng.random() < spec.on_top_p)
+    if on_top:
+        hosts = [o for o in on if o.room == room.name and o.category in spec.on
+                 and o.bounds[1][2] < 1.2]
+        if hosts:
+            k = spec.on_top_scale
             host = hosts[int(rng.integers(len(hosts)))]
             (hx0, hy0, _), (hx1, hy1, hz1) = host.bounds
-            cx, cy = rng.uniform(hx0 + w / 2, max(hx0 + w / 2, hx1 - w / 2)), rng.uniform(
-                hy0 + d / 2, max(hy0 + d / 2, hy1 - d / 2))
+            w, d, h = min(w * k, hx1 - hx0), min(d * k, hy1 - hy0), h * k
+            cx = rng.uniform(hx0 + w / 2, max(hx0 + w / 2, hx1 - w / 2))
+            cy = rng.uniform(hy0 + d / 2, max(hy0 + d / 2, hy1 - d / 2))
             return ObjectInstance(oid, spec.category, room.name,
                                   (Part((cx, cy, hz1 + h / 2), (w / 2, d / 2, h / 2),
                                         rgb),), blocks=False)  # type: ignore[arg-type]
+        if spec.place == "on_top":
+            return None
+    for _ in range(40):
         if spec.place in ("wall", "wall_mounted"):
             side = int(rng.integers(4))
             axis_x = side < 2
@@ -476,7 +481,7 @@ def _furnish(rng: np.random.Generator, cat: Catalog, rooms: list[Room], doors: l
         probs = np.array([s.weights[r.type] for s in names], float)
         for i in rng.choice(len(names), size=n, p=probs / probs.sum()):
             wanted.append((r, names[int(i)]))
-    wanted.sort(key=lambda rs: rs[1].place == "on_top")  # hosts before what goes on them
+    wanted.sort(key=lambda rs: rs[1].place == "on_top" or bool(rs[1].on))  # hosts first
     for room, spec in wanted:
         if len(objects) >= 40:
             break

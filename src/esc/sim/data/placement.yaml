@@ -14,6 +14,8 @@
 #   furniture dimensions.
 # place: wall (back against a wall), floor (free-standing), wall_mounted (hung on a wall at
 #   mount_m height), on_top (on top of one of `on_top_of`); chairs also go around dining tables.
+#   A category placed otherwise may still go on top of a host (`on_top_of`) with probability
+#   `on_top_p`, at `on_top_scale` of its size (a pot plant on a table, clothes on a bed).
 # required: room types that always get one (so every room type is recognisable).
 
 room_types: [bedroom, living room, bathroom, kitchen, dining room, office room, gym, lounge,
@@ -115,6 +117,9 @@ objects:
     judgement: "house plants are found in any living space"
     size_m: [[0.3, 0.5], [0.3, 0.5], [0.6, 1.4]]
     place: floor
+    on_top_of: [table, counter, chest_of_drawers]
+    on_top_p: 0.4
+    on_top_scale: 0.45
   sink:
     procthor: [Sink]
     weights: {kitchen: 2, living room: 0, bedroom: 0, bathroom: 2, dining room: 0,
@@ -210,6 +215,9 @@ objects:
     judgement: "laundry rooms are where clothes pile up; gym clothes in gyms"
     size_m: [[0.45, 0.7], [0.4, 0.55], [0.25, 0.6]]
     place: floor
+    on_top_of: [bed, sofa, seating, table]
+    on_top_p: 0.4
+    on_top_scale: 0.5
   washing_machine:
     procthor: [WashingMachine, ClothesDryer]
     weights: {kitchen: 1, living room: 0, bedroom: 0, bathroom: 1, dining room: 0,
