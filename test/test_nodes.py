@@ -291,8 +291,8 @@ def test_perception_stamps_detections_and_survives_bad_frames(ros_context: Any) 
         assert spin_until(ex, sent, 10.0)
         out = probe.got["/esc/detections/objects"][-1]
         assert out.header.stamp.sec == 7 and "washing machine" in out.phrases
-        assert any(s.level == Status.ERROR and "encoding" in s.message
-                   for s in probe.got["/esc/status"])
+        assert spin_until(ex, lambda: any(s.level == Status.ERROR and "encoding" in s.message
+                                          for s in probe.got["/esc/status"]), 5.0)
 
 
 def test_reasoning_latches_both_tables_for_a_late_subscriber(ros_context: Any) -> None:

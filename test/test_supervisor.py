@@ -33,8 +33,8 @@ def test_sigint_stops_a_well_behaved_child() -> None:
     sup = Supervisor(out)
     child = sup.start("polite", _py("""
         import signal, sys, time
-        print("ready", flush=True)
         try:
+            print("ready", flush=True)
             time.sleep(60)
         except KeyboardInterrupt:
             print("bye", flush=True)
