@@ -1,0 +1,129 @@
+"""``esc launch`` and ``esc demo``: the node graph as processes."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+from esc.commands import UserError, emit_json
+
+
+def _default_params() -> Path:
+    from esc import ament
+
+    try:
+        return ament.share_dir("esc_bringup") / "params" / "esc.yaml"
+    except ament.NotInstalledError:
+        return Path(__file__).resolve().parents[2] / "esc_bringup" / "params" / "esc.yaml"
+
+
+def _launch_env(args: argparse.Namespace) -> dict[str, str]:
+    env = dict(os.environ)
+    if args.domain_id is not None:
+        env["ROS_DOMAIN_ID"] = str(args.domain_id)
+    profile = Path(__file__).resolve().parents[2] / "esc_bringup" / "config" / "fastdds_shm.xml"
+    try:
+        from esc import ament
+
+        profile = ament.share_dir("esc_bringup") / "config" / "fastdds_shm.xml"
+    except Exception:
+        pass
+    env.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(profile))
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+def run_graph(args: argparse.Namespace) -> dict[str, Any]:
+    """Start the graph (and a recorder), supervise it, stop it; return a summary."""
+    from esc import launch
+    from esc.params import load_param_file
+
+    params = Path(args.params) if args.params else _default_params()
+    load_param_file(params)  # refuse a bad file before any node starts
+    env = _launch_env(args)
+    if args.domain_id is not None:
+        os.environ["ROS_DOMAIN_ID"] = str(args.domain_id)
+    import tempfile
+
+    scratch = tempfile.TemporaryDirectory(prefix="esc-launch-")
+    argvs = []
+    for spec in launch.GRAPH:
+        overrides: dict[str, object] = {}
+        if spec.executable == "sim_bridge_node":
+            if args.seed is not None:
+                overrides["house_seed"] = int(args.seed)
+            if args.lockstep:
+                overrides["mode"] = "lockstep"
+        files = [params]
+        if overrides:
+            files.append(launch.write_overrides(spec, overrides, Path(scratch.name)))
+        argvs.append((spec.name, launch.node_argv(spec, files, env)))
+    if args.record:
+        from esc.bag.io import check_new_bag_dir
+
+        check_new_bag_dir(Path(args.record))
+
+    sup = launch.Supervisor()
+    summary: dict[str, Any] = {"params": str(params), "goal": args.goal, "nodes": {}}
+    goal_pub = None
+    with launch.StopRequested() as stop:
+        if args.record:
+            rec = sup.start("recorder", [sys.executable, "-m", "esc.cli", "bag", "record",
+                                         args.record, "--compression", args.compression],
+                            env, ready_marker="recording to ")
+            if not rec.ready.wait(timeout=30.0):
+                sup.stop()
+                raise UserError("the recorder did not start within 30 s")
+        for name, argv in argvs:
+            sup.start(name, argv, env)
+        print(f"esc launch: started {len(argvs)} nodes"
+              f"{' and a recorder' if args.record else ''} (Ctrl-C to stop)", flush=True)
+        from esc.ros.goal import GoalPublisher
+
+        # perception, reasoning and planner subscribe to the goal, and the recorder if any
+        goal_pub = GoalPublisher(args.goal or "", wait_for=3 + bool(args.record))
+        reason, child = launch.supervise(sup, stop, args.duration)
+        summary["stopped_by"] = reason
+        if child is not None:
+            summary["crashed"] = child.name
+            print(f"esc launch: {child.name} exited with status {child.proc.returncode}; "
+                  "stopping the graph", file=sys.stderr, flush=True)
+        codes = sup.stop()
+        summary["nodes"] = codes
+        summary["status"] = {
+            n: {"level": int(s.level), "phase": s.phase, "message": s.message}
+            for n, s in goal_pub.last_status.items()
+        }
+        goal_pub.close()
+    scratch.cleanup()
+    return summary
+
+
+def cmd_launch(args: argparse.Namespace) -> int:
+    summary = run_graph(args)
+    print("esc launch: stopped:", ", ".join(f"{k}={v}" for k, v in summary["nodes"].items()))
+    if args.json:
+        emit_json(summary)
+    return 1 if "crashed" in summary else 0
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    from esc.demo import report
+
+    out = Path(args.out)
+    bag = out / "bag"
+    if bag.exists():
+        import shutil
+
+        shutil.rmtree(bag)  # the demo's own output folder: rerunning replaces it
+    out.mkdir(parents=True, exist_ok=True)
+    args.record = str(bag)
+    summary = run_graph(args)
+    result = report(bag, out, summary)
+    if args.json:
+        emit_json(result)
+    return 1 if "crashed" in summary else 0
