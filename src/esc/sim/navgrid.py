@@ -5,7 +5,7 @@ metres); ``resolution`` metres per cell. Navigable = inside a room, at least the
 away from walls and from furniture that reaches below the robot's top (1.05 m). Geodesic
 distances are solved with the fast marching method (scikit-fmm, first/second order
 upwind, Sethian 1996) on the navigable cells: unlike 8-connected Dijkstra, whose paths are
-up to 8% too long off the grid axes, FMM's error shrinks with the cell size.
+up to 8% too long off the grid axes, FMM's error shrinks with the cell size (esc.geodesic).
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 import numpy.typing as npt
-import skfmm
 
+from esc.geodesic import geodesic_distance, inflate
 from esc.sim.house import House, ObjectInstance
 
 ROBOT_TOP_M = 1.05
@@ -76,10 +76,7 @@ class NavGrid:
             (x0, y0, _), (x1, y1, z1) = o.bounds
             if z1 > CAMERA_HEIGHT_M:  # hides what is behind it from the camera
                 labels[cells(x0, y0, x1, y1)] = o.id
-        k = int(np.ceil(robot_radius / resolution))
-        disk = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * k + 1, 2 * k + 1))
-        inflated = cv2.dilate(obstacle.astype(np.uint8), disk).astype(bool)
-        navigable = inside & ~inflated & ~obstacle
+        navigable = inside & ~inflate(obstacle, robot_radius, resolution) & ~obstacle
         return cls(resolution, origin, inside, obstacle, navigable, labels, robot_radius,
                    room_cells)
 
@@ -119,23 +116,9 @@ class NavGrid:
     def geodesic(self, sources: npt.NDArray[np.bool_]) -> npt.NDArray[np.float64]:
         """Geodesic distance (m) from every navigable cell to the nearest source cell.
 
-        :param sources: cells to measure to (only navigable ones count).
-        :return: metres; 0 on sources; ``inf`` off the navigable space or where no source is
-            reachable.
+        :return: 0 on sources; ``inf`` off the navigable space or where no source is reachable.
         """
-        src = sources & self.navigable
-        out = np.full(self.navigable.shape, np.inf)
-        if not src.any():
-            return out
-        lab = self.components()
-        reach = np.isin(lab, np.unique(lab[src]))
-        phi = np.where(src, -1.0, 1.0)
-        d = skfmm.distance(np.ma.MaskedArray(phi, ~reach), dx=self.resolution)
-        dist = np.ma.filled(d, np.inf).astype(np.float64)
-        # skfmm measures to the zero level set, half a cell outside the sources.
-        dist = np.where(src, 0.0, np.maximum(dist, 0.0))
-        out[reach] = dist[reach]
-        return out
+        return geodesic_distance(self.navigable, sources, self.resolution)
 
     def view_points(self, obj: ObjectInstance, radius: float = VIEW_RADIUS_M
                     ) -> npt.NDArray[np.bool_]:

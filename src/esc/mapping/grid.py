@@ -1,0 +1,85 @@
+"""The 2D navigation map built from back-projected depth (paper section 3.1).
+
+Cells (row ``i`` along y, column ``j`` along x; cell (0, 0)'s corner at ``origin``, metres)
+accumulate two counts: points near the floor (``z < floor_band_m``), which make a cell free,
+and points in the robot's height band (``floor_band_m <= z <= robot_top_m``), which make it
+occupied. Occupied wins over free; a cell with neither is unknown. Points above the robot are
+ignored (it drives under them). Output follows nav_msgs/OccupancyGrid: 0 free, 100 occupied,
+-1 unknown.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+FREE, OCCUPIED, UNKNOWN = 0, 100, -1
+
+
+@dataclass
+class NavigationMap:
+    """Accumulated free/occupied evidence on a fixed grid.
+
+    :param cells: (rows, cols) of the grid.
+    :param resolution_m: cell side, metres.
+    :param origin: map-frame ``(x, y)`` of the corner of cell (0, 0), metres.
+    :param floor_band_m: points below this height count as floor.
+    :param robot_top_m: points between ``floor_band_m`` and this height are obstacles.
+    :param min_obstacle_hits: obstacle points a cell needs to be occupied (rejects specks).
+    """
+
+    cells: tuple[int, int]
+    resolution_m: float
+    origin: tuple[float, float]
+    floor_band_m: float = 0.1
+    robot_top_m: float = 1.05
+    min_obstacle_hits: int = 2
+    floor_hits: npt.NDArray[np.int32] = field(init=False)
+    obstacle_hits: npt.NDArray[np.int32] = field(init=False)
+
+    def __post_init__(self) -> None:
+        if self.resolution_m <= 0:
+            raise ValueError(f"resolution must be > 0, got {self.resolution_m}")
+        self.floor_hits = np.zeros(self.cells, np.int32)
+        self.obstacle_hits = np.zeros(self.cells, np.int32)
+
+    def to_cell(self, x: npt.ArrayLike, y: npt.ArrayLike) -> tuple[npt.NDArray[np.int64],
+                                                                     npt.NDArray[np.int64]]:
+        """Cell indices ``(i, j)`` of map-frame points (may lie outside the grid)."""
+        j = np.floor((np.asarray(x) - self.origin[0]) / self.resolution_m).astype(np.int64)
+        i = np.floor((np.asarray(y) - self.origin[1]) / self.resolution_m).astype(np.int64)
+        return i, j
+
+    def to_world(self, i: npt.ArrayLike, j: npt.ArrayLike) -> tuple[npt.NDArray[np.float64],
+                                                                     npt.NDArray[np.float64]]:
+        """Map-frame ``(x, y)`` of cell centres."""
+        return (self.origin[0] + (np.asarray(j) + 0.5) * self.resolution_m,
+                self.origin[1] + (np.asarray(i) + 0.5) * self.resolution_m)
+
+    def integrate(self, points: npt.NDArray[np.floating]) -> int:
+        """Add (N, 3) map-frame points; return how many fell on the grid."""
+        if points.size == 0:
+            return 0
+        i, j = self.to_cell(points[:, 0], points[:, 1])
+        z = points[:, 2]
+        rows, cols = self.cells
+        inside = (i >= 0) & (i < rows) & (j >= 0) & (j < cols) & np.isfinite(z)
+        flat = i[inside] * cols + j[inside]
+        zin = z[inside]
+        floor = zin < self.floor_band_m
+        obstacle = ~floor & (zin <= self.robot_top_m)
+        n = rows * cols
+        self.floor_hits += np.bincount(flat[floor], minlength=n).reshape(rows, cols).astype(
+            np.int32)
+        self.obstacle_hits += np.bincount(flat[obstacle], minlength=n).reshape(
+            rows, cols).astype(np.int32)
+        return int(inside.sum())
+
+    def grid(self) -> npt.NDArray[np.int8]:
+        """The occupancy grid: 0 free, 100 occupied, -1 unknown."""
+        out = np.full(self.cells, UNKNOWN, np.int8)
+        out[self.floor_hits > 0] = FREE
+        out[self.obstacle_hits >= self.min_obstacle_hits] = OCCUPIED
+        return out

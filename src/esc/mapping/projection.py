@@ -1,0 +1,74 @@
+"""Depth back-projection into the map frame.
+
+Frames: camera optical frame (z forward, x right, y down, metres; REP-103 ``*_optical_frame``);
+``map`` (x, y on the floor, z up, metres, the floor at z = 0). ``map_T_camera`` is the 4x4
+homogeneous transform taking optical-frame points to ``map``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import numpy.typing as npt
+
+from esc.camera import CameraIntrinsics
+
+# Optical axes expressed in a forward-looking, z-up body frame: x_body = z_opt,
+# y_body = -x_opt, z_body = -y_opt.
+_BODY_R_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+
+
+def map_T_camera(x: float, y: float, yaw: float, camera_height_m: float,  # noqa: N802
+                 pitch: float = 0.0) -> npt.NDArray[np.float64]:
+    """Pose of a forward-looking camera on a planar robot at ``(x, y, yaw)`` (m, rad).
+
+    :param camera_height_m: height of the optical centre above the floor.
+    :param pitch: downward tilt of the camera, radians (positive looks down).
+    :return: 4x4 ``map_T_camera``.
+
+    >>> T = map_T_camera(1.0, 2.0, 0.0, 0.88)
+    >>> T[:3, :3] @ [0.0, 0.0, 1.0]  # the optical axis points along map +x
+    array([1., 0., 0.])
+    """
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    map_r_body = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
+    body_r_tilted = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    t = np.eye(4)
+    t[:3, :3] = map_r_body @ body_r_tilted @ _BODY_R_OPTICAL
+    t[:3, 3] = (x, y, camera_height_m)
+    return t
+
+
+def back_project(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
+                 map_t_camera: npt.NDArray[np.float64], max_depth_m: float,
+                 stride: int = 1) -> npt.NDArray[np.float32]:
+    """Points of the valid depth pixels in the ``map`` frame.
+
+    Valid: finite, > 0 and below ``max_depth_m`` (a reading at the range limit means "nothing
+    within range", not a surface). Explicit multiply-adds rather than an (N, 3) @ (3, 3)
+    product: many times faster on this project's machines (FEASIBILITY.md).
+
+    :param depth_m: (H, W) z-depth along the optical axis, metres.
+    :param stride: use every ``stride``-th pixel in both directions.
+    :return: (N, 3) float32 points, metres.
+    :raises ValueError: when the image does not match the intrinsics.
+    """
+    if depth_m.shape != (k.height, k.width):
+        raise ValueError(f"depth is {depth_m.shape[1]}x{depth_m.shape[0]}, camera_info says "
+                         f"{k.width}x{k.height}")
+    d = depth_m[::stride, ::stride].astype(np.float32, copy=False)
+    vs = np.arange(0, k.height, stride, dtype=np.float32)
+    us = np.arange(0, k.width, stride, dtype=np.float32)
+    valid = np.isfinite(d) & (d > 0.0) & (d < max_depth_m - 1e-3)
+    z = d[valid]
+    vi, ui = np.nonzero(valid)
+    xo = (us[ui] - np.float32(k.cx)) * (z / np.float32(k.fx))
+    yo = (vs[vi] - np.float32(k.cy)) * (z / np.float32(k.fy))
+    r = map_t_camera[:3, :3].astype(np.float32)
+    t = map_t_camera[:3, 3].astype(np.float32)
+    out = np.empty((z.size, 3), np.float32)
+    for row in range(3):
+        out[:, row] = r[row, 0] * xo + r[row, 1] * yo + r[row, 2] * z + t[row]
+    return out
