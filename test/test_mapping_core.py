@@ -128,3 +128,28 @@ def test_small_clusters_are_dropped() -> None:
     g[5, 5] = FREE  # a lone free cell next to unknown: one frontier cell
     assert extract_frontiers(g, 0.1, (0, 0), (0.55, 0.55), 0.0, min_size_cells=2) == []
     assert len(extract_frontiers(g, 0.1, (0, 0), (0.55, 0.55), 0.0, min_size_cells=1)) == 1
+
+
+def test_free_rays_fill_the_blind_ring_up_to_the_wall() -> None:
+    from esc.mapping.config import MappingConfig
+    from esc.mapping.mapper import Mapper
+
+    k = CameraIntrinsics.from_hfov(160, 120, 79.0)
+    # A wall 2 m ahead filling the upper image; the floor in the lower rows ends at the wall.
+    depth = np.full((120, 160), 2.0, np.float32)
+    for v in range(120):
+        if v > k.cy:
+            depth[v, :] = min(2.0, 0.88 * k.fy / (v - k.cy))
+    cfg = MappingConfig(size_m=6.0, origin_x_m=-3.0, origin_y_m=-3.0)
+    with_rays = Mapper(cfg)
+    with_rays.update(depth, k, (0.0, 0.0, 0.0))
+    g = with_rays.grid()
+    i = int(3.0 / 0.05)  # y = 0
+    assert (g[i, int(3.3 / 0.05):int(4.85 / 0.05)] == FREE).all()  # 0.3 .. 1.85 m ahead
+    assert g[i, int(5.02 / 0.05)] == OCCUPIED  # the wall at 2 m
+    assert g[i, int(5.3 / 0.05)] == UNKNOWN  # behind it
+    import dataclasses
+
+    no_rays = Mapper(dataclasses.replace(cfg, carve_free_rays=False))
+    no_rays.update(depth, k, (0.0, 0.0, 0.0))
+    assert no_rays.grid()[i, int(3.5 / 0.05)] == UNKNOWN  # 0.5 m ahead: below the image

@@ -18,7 +18,7 @@ from nav_msgs.msg import OccupancyGrid, Odometry
 from rcl_interfaces.msg import ParameterType
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from sensor_msgs.msg import Image
+from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import String
 
 from esc.config import fields_of
@@ -48,7 +48,7 @@ NODES: dict[str, tuple[type, type, dict[str, list[str]], dict[str, list[str]]]] 
     "mapping_node": (MappingNode, MappingConfig, {
         "pub": ["/esc/map", "/esc/semantic_map", "/esc/frontiers", "/esc/frontiers/markers",
                 "/esc/status"],
-        "sub": ["/camera/depth/image_raw", "/camera/camera_info", "/odom",
+        "sub": ["/camera/depth/image_raw", "/camera/camera_info", "/odom", "/esc/goal",
                 "/esc/detections/objects", "/esc/detections/rooms"]}, {}),
     "reasoning_node": (ReasoningNode, ReasoningConfig, {
         "pub": ["/esc/prior", "/esc/status"], "sub": ["/esc/goal"]}, {}),
@@ -314,23 +314,70 @@ def test_reasoning_latches_both_tables_for_a_late_subscriber(ros_context: Any) -
         late.node.destroy_node()
 
 
-def test_mapping_stamps_the_map_with_the_depth_frame(ros_context: Any) -> None:
-    node = _make("mapping_node", ros_context, [Parameter("size_m", value=4.0)])
-    probe = Probe(ros_context, {"/esc/map": OccupancyGrid})
-    pub = probe.node.create_publisher(Image, "/camera/depth/image_raw",
-                                      pub_qos("/camera/depth/image_raw"))
-    depth = np.full((4, 4), np.nan, np.float32)  # NaN depth must not hurt
-    with spinning(ros_context, node, probe.node) as ex:
-        def sent() -> bool:
-            pub.publish(convert.array_to_image(depth, "32FC1", convert.ns_to_time(3_000_000_000),
-                                               "cam"))
+def test_mapping_builds_the_map_from_depth_and_survives_bad_frames(ros_context: Any) -> None:
+    from esc.camera import CameraIntrinsics
+    from esc_interfaces.msg import FrontierArray
+
+    node = _make("mapping_node", ros_context, [Parameter("size_m", value=10.0),
+                                               Parameter("origin_x_m", value=-5.0),
+                                               Parameter("origin_y_m", value=-5.0)])
+    probe = Probe(ros_context, {"/esc/map": OccupancyGrid, "/esc/frontiers": FrontierArray,
+                                "/esc/status": Status})
+    helper = Node("h", context=ros_context)
+    depth_pub = helper.create_publisher(Image, "/camera/depth/image_raw",
+                                        pub_qos("/camera/depth/image_raw"))
+    info_pub = helper.create_publisher(CameraInfo, "/camera/camera_info",
+                                       pub_qos("/camera/camera_info"))
+    odom_pub = helper.create_publisher(Odometry, "/odom", pub_qos("/odom"))
+    k = CameraIntrinsics.from_hfov(64, 48, 79.0)
+    # The floor seen by a level camera 0.88 m up: rows below the centre hit it at z = 0.
+    depth = np.full((48, 64), np.nan, np.float32)
+    for v in range(30, 48):
+        depth[v, :] = 0.88 * k.fy / (v - k.cy)
+    depth[28, 5] = np.inf  # bad pixels must not hurt
+    with spinning(ros_context, node, probe.node, helper) as ex:
+        def send(stamp_s: int, img: Any, info: bool = True, odom: bool = True) -> None:
+            stamp = convert.ns_to_time(stamp_s * 1_000_000_000)
+            if odom:
+                odom_pub.publish(convert.odometry_msg(0.0, 0.0, 0.0, 0.0, 0.0, stamp))
+            if info:
+                info_pub.publish(convert.camera_info_msg(k, stamp, "cam"))
+            img.header.stamp = stamp
+            depth_pub.publish(img)
+
+        def mapped() -> bool:
+            send(3, convert.array_to_image(depth, "32FC1", convert.ns_to_time(0), "cam"))
             return bool(probe.got["/esc/map"])
 
-        assert spin_until(ex, sent, 10.0)
-        grid = probe.got["/esc/map"][-1]
-        assert grid.header.stamp.sec == 3 and grid.header.frame_id == "map"
-        assert (grid.info.width, grid.info.height) == (80, 80)
-        assert set(convert.msg_to_grid(grid).ravel().tolist()) <= {-1, 0, 100}
+        assert spin_until(ex, mapped, 10.0)
+        grid_msg = probe.got["/esc/map"][-1]
+        assert grid_msg.header.stamp.sec == 3 and grid_msg.header.frame_id == "map"
+        grid = convert.msg_to_grid(grid_msg)
+        assert (grid.shape) == (200, 200)
+        i = int((0.0 + 5.0) / 0.05)  # the row of cells along the robot's heading (y = 0)
+        ahead = grid[i, int(6.45 / 0.05):int(9.6 / 0.05)]  # x in [1.45, 4.6] m: seen floor
+        assert (ahead == 0).sum() >= 15 and not (ahead == 100).any()
+        assert (grid[i, int(10.0 / 0.05):] == -1).all()  # beyond 5 m: never seen
+        assert spin_until(ex, lambda: any(m.frontiers for m in probe.got["/esc/frontiers"]), 5.0)
+        f = next(m for m in probe.got["/esc/frontiers"] if m.frontiers).frontiers[0]
+        assert math.isfinite(f.path_distance_m) and f.candidate
+        # Bad frames: a wrong encoding, a size that disagrees with camera_info, and millimetres.
+        n_maps = len(probe.got["/esc/map"])
+        send(4, convert.array_to_image(np.zeros((48, 64, 3), np.uint8), "rgb8",
+                                       convert.ns_to_time(0), "cam"))
+        send(5, convert.array_to_image(np.zeros((10, 10), np.float32), "32FC1",
+                                       convert.ns_to_time(0), "cam"))
+        assert spin_until(ex, lambda: sum("dropped" in s.message
+                                          for s in probe.got["/esc/status"]) >= 2, 5.0)
+        mm = np.nan_to_num(depth * 1000.0, nan=0.0, posinf=0.0).astype(np.uint16)
+        def mapped_mm() -> bool:  # re-sent: depth may overtake its odometry on the wire
+            send(6, convert.array_to_image(mm, "16UC1", convert.ns_to_time(0), "cam"))
+            return any(m.header.stamp.sec == 6 for m in probe.got["/esc/map"][n_maps:])
+
+        assert spin_until(ex, mapped_mm, 10.0)
+        again = convert.msg_to_grid(next(m for m in probe.got["/esc/map"]
+                                         if m.header.stamp.sec == 6))
+        assert (again == grid).all()  # the same floor in metres or millimetres
 
 
 def test_planner_looks_around_once_a_goal_arrives(ros_context: Any) -> None:

@@ -1,30 +1,43 @@
 """mapping_node: navigation map, semantic map and frontiers from depth, pose and detections.
 
-Subscribes ``/camera/depth/image_raw``, ``/camera/camera_info``, ``/odom`` and the detection
-topics; publishes ``/esc/map``, ``/esc/semantic_map``, ``/esc/frontiers`` and
-``/esc/frontiers/markers``, each stamped with the depth frame it includes last.
+Subscribes ``/camera/depth/image_raw`` (32FC1 metres, or 16UC1 millimetres),
+``/camera/camera_info``, ``/odom`` and the detection topics; publishes ``/esc/map``,
+``/esc/semantic_map``, ``/esc/frontiers`` and ``/esc/frontiers/markers``, each stamped with the
+depth frame it includes last. The camera sits ``camera_height_m`` above the floor on the
+robot's forward axis, tilted down by ``camera_pitch_deg`` (no tf2 here).
 
-Depth projection is not built yet: the published grid stays all unknown (-1) and carries no
-frontiers; the node reports this on ``/esc/status``.
+Built: depth projection, the navigation map and frontiers with path distances. Not built yet:
+the semantic map (object instances and room labels) — it is published empty, and the node
+says so on ``/esc/status``.
 """
 
 from __future__ import annotations
 
+import math
+from collections import OrderedDict
 from typing import Any
 
-import numpy as np
+from geometry_msgs.msg import Point
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image
-from visualization_msgs.msg import MarkerArray
+from std_msgs.msg import String
+from visualization_msgs.msg import Marker, MarkerArray
 
+from esc.camera import CameraIntrinsics
 from esc.mapping.config import MappingConfig
+from esc.mapping.frontiers import Frontier
+from esc.mapping.mapper import Mapper, depth_from_16uc1
 from esc.ros import convert
 from esc.ros.node import run
 from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
 from esc_interfaces.msg import Detection2DArray, FrontierArray, SemanticMap
+from esc_interfaces.msg import Frontier as FrontierMsg
+
+POSE_BUFFER = 200  # odometry messages kept for matching depth stamps
+PENDING_DEPTH = 5  # depth frames kept while their odometry is still on its way
 
 
 class MappingNode(Node):
@@ -35,10 +48,10 @@ class MappingNode(Node):
         super().__init__("mapping_node", **kwargs)
         self.config = declare_config(self, MappingConfig)
         self.status = StatusReporter(self)
-        n = self.config.cells
-        self.grid = np.full((n, n), -1, dtype=np.int8)
-        self.intrinsics = None
-        self.pose: tuple[float, float, float] | None = None
+        self.mapper = Mapper(self.config)
+        self.intrinsics: CameraIntrinsics | None = None
+        self._poses: OrderedDict[int, tuple[float, float, float]] = OrderedDict()
+        self._pending: list[tuple[int, Any, Any]] = []  # (stamp ns, depth m, header stamp)
         self._pub_map = self.create_publisher(OccupancyGrid, "/esc/map", pub_qos("/esc/map"))
         self._pub_sem = self.create_publisher(SemanticMap, "/esc/semantic_map",
                                               pub_qos("/esc/semantic_map"))
@@ -51,10 +64,17 @@ class MappingNode(Node):
         self.create_subscription(CameraInfo, "/camera/camera_info", self._on_info,
                                  sub_qos("/camera/camera_info"))
         self.create_subscription(Odometry, "/odom", self._on_odom, sub_qos("/odom"))
+        self.create_subscription(String, "/esc/goal", self._on_goal, sub_qos("/esc/goal"))
         for name in ("/esc/detections/objects", "/esc/detections/rooms"):
             self.create_subscription(Detection2DArray, name, self._on_detections, sub_qos(name))
-        self.status.warn("depth projection is not implemented yet: the map stays unknown",
-                         phase="idle")
+        self.status.warn("the semantic map (objects, rooms) is not implemented yet: it is "
+                         "published empty", phase="mapping")
+
+    # -- inputs ----------------------------------------------------------------------------
+    def _on_goal(self, msg: String) -> None:
+        self.mapper.reset()
+        self._poses.clear()
+        self.status.ok(f"new goal {msg.data!r}: map cleared")
 
     def _on_info(self, msg: CameraInfo) -> None:
         try:
@@ -64,34 +84,114 @@ class MappingNode(Node):
 
     def _on_odom(self, msg: Odometry) -> None:
         try:
-            self.pose = convert.odometry_to_pose2d(msg)
+            pose = convert.odometry_to_pose2d(msg)
         except convert.ConversionError as exc:
             self.status.error(f"ignored odometry: {exc}")
+            return
+        self._poses[convert.time_to_ns(msg.header.stamp)] = pose
+        while len(self._poses) > POSE_BUFFER:
+            self._poses.popitem(last=False)
+        waiting, self._pending = self._pending, []
+        for stamp_ns, depth, stamp in waiting:  # frames that arrived before their pose
+            self._integrate(stamp_ns, depth, stamp)
 
     def _on_detections(self, msg: Detection2DArray) -> None:
-        pass  # fused into the semantic map once projection exists
+        pass  # fused into the semantic map once it exists
+
+    def _pose_at(self, stamp_ns: int) -> tuple[float, float, float] | None:
+        if stamp_ns in self._poses:
+            return self._poses[stamp_ns]
+        if not self._poses:
+            return None
+        best = min(self._poses, key=lambda t: abs(t - stamp_ns))
+        if abs(best - stamp_ns) <= self.config.sync_tolerance_s * 1e9:
+            return self._poses[best]
+        return None
 
     def _on_depth(self, msg: Image) -> None:
         try:
-            convert.image_to_array(msg, expected=("32FC1", "16UC1"))
+            raw = convert.image_to_array(msg, expected=("32FC1", "16UC1"))
         except convert.ConversionError as exc:
             self.status.error(f"dropped a depth frame: {exc}")
             return
-        stamp = msg.header.stamp
+        depth = depth_from_16uc1(raw) if msg.encoding == "16UC1" else raw
+        if self.intrinsics is None:
+            self.status.warn("dropped a depth frame: no camera_info yet")
+            return
+        self._integrate(convert.time_to_ns(msg.header.stamp), depth, msg.header.stamp)
+
+    def _integrate(self, stamp_ns: int, depth: Any, stamp: Any) -> None:
+        """Map one depth frame, or keep it until its odometry arrives."""
+        assert self.intrinsics is not None
+        pose = self._pose_at(stamp_ns)
+        if pose is None:
+            newest = next(reversed(self._poses), None)
+            if newest is not None and newest > stamp_ns + self.config.sync_tolerance_s * 1e9:
+                self.status.warn("dropped a depth frame: no odometry within "
+                                 f"{self.config.sync_tolerance_s:g} s of its stamp")
+                return
+            self._pending.append((stamp_ns, depth, stamp))
+            if len(self._pending) > PENDING_DEPTH:
+                self._pending.pop(0)
+                self.status.warn("dropped a depth frame: its odometry never came")
+            return
+        try:
+            result = self.mapper.update(depth, self.intrinsics, pose)
+        except ValueError as exc:  # size mismatch with camera_info, non-finite pose
+            self.status.error(f"dropped a depth frame: {exc}")
+            return
+        if result.cleared:
+            self.status.warn(f"odometry jumped more than {self.config.max_jump_m:g} m: "
+                             "map cleared")
+        self._publish(stamp, pose)
+
+    # -- outputs ---------------------------------------------------------------------------
+    def _publish(self, stamp: Any, pose: tuple[float, float, float]) -> None:
         c = self.config
-        origin = (c.origin_x_m, c.origin_y_m)
-        grid_msg = convert.grid_to_msg(self.grid, c.resolution_m, origin, stamp)
+        grid = self.mapper.grid()
+        grid_msg = convert.grid_to_msg(grid, c.resolution_m, (c.origin_x_m, c.origin_y_m),
+                                       stamp)
         self._pub_map.publish(grid_msg)
         sem = SemanticMap()
         sem.header = grid_msg.header
         sem.info = grid_msg.info
-        sem.room_ids = bytes(self.grid.size)
-        sem.room_confidence = bytes(self.grid.size)
+        sem.room_ids = bytes(grid.size)
+        sem.room_confidence = bytes(grid.size)
         self._pub_sem.publish(sem)
-        fronts = FrontierArray()
-        fronts.header = grid_msg.header
-        self._pub_front.publish(fronts)
-        self._pub_markers.publish(MarkerArray())
+        fronts = self.mapper.frontiers(pose[:2])
+        out = FrontierArray()
+        out.header = grid_msg.header
+        out.frontiers = [self._frontier_msg(f) for f in fronts]
+        self._pub_front.publish(out)
+        self._pub_markers.publish(self._markers(fronts, grid_msg.header))
+
+    @staticmethod
+    def _frontier_msg(f: Frontier) -> FrontierMsg:
+        m = FrontierMsg()
+        m.id = f.id
+        m.position = Point(x=f.position[0], y=f.position[1], z=0.0)
+        m.size_cells = f.size_cells
+        m.path_distance_m = f.path_distance_m
+        m.candidate = math.isfinite(f.path_distance_m)
+        m.total_loss = math.nan
+        return m
+
+    def _markers(self, fronts: list[Frontier], header: Any) -> MarkerArray:
+        arr = MarkerArray()
+        clear = Marker()
+        clear.header, clear.action = header, Marker.DELETEALL
+        arr.markers.append(clear)
+        for f in fronts:
+            m = Marker()
+            m.header, m.ns, m.id = header, "frontiers", f.id
+            m.type, m.action = Marker.SPHERE, Marker.ADD
+            m.pose.position.x, m.pose.position.y = f.position
+            m.pose.orientation.w = 1.0
+            s = min(0.6, 0.1 + 0.01 * f.size_cells)
+            m.scale.x = m.scale.y = m.scale.z = s
+            m.color.r, m.color.g, m.color.b, m.color.a = 0.1, 0.6, 1.0, 0.8
+            arr.markers.append(m)
+        return arr
 
 
 def main(args: list[str] | None = None) -> int:

@@ -222,14 +222,15 @@ class SimBridgeNode(Node):
         stamp = self._stamp()
         if advance_clock:
             self._pub_clock.publish(Clock(clock=stamp))
+        # Pose and intrinsics first, then the images that need them (as robot drivers do).
+        x, y, yaw = self.world.pose
+        self._pub_odom.publish(convert.odometry_msg(x, y, yaw, vx, wz, stamp))
+        self._pub_info.publish(convert.camera_info_msg(self.world.intrinsics, stamp,
+                                                       CAMERA_FRAME))
         rgb, depth, inst = self.world.render()
         self._pub_rgb.publish(convert.array_to_image(rgb, "rgb8", stamp, CAMERA_FRAME))
         self._pub_depth.publish(convert.array_to_image(depth, "32FC1", stamp, CAMERA_FRAME))
         self._pub_sem.publish(convert.array_to_image(inst, "32SC1", stamp, CAMERA_FRAME))
-        self._pub_info.publish(convert.camera_info_msg(self.world.intrinsics, stamp,
-                                                       CAMERA_FRAME))
-        x, y, yaw = self.world.pose
-        self._pub_odom.publish(convert.odometry_msg(x, y, yaw, vx, wz, stamp))
         if advance_clock and self._meter is not None and not self._meter.done and self._step:
             self._meter.update(StepInfo(x, y, goal_pixels_fraction=goal_pixel_fraction(
                 inst, self._goal_ids), chosen_frontier=self._frontier))

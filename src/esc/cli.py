@@ -93,6 +93,16 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="bench:cmd_bench_render")
 
+    sp = bsub2.add_parser("mapping", help="map update and frontier times, free-space IoU of a "
+                          "scripted sweep")
+    sp.add_argument("--repeat", type=int, default=30, help="timing runs (default: %(default)s)")
+    sp.add_argument("--seeds", type=int, nargs="+", default=[300, 301, 302],
+                    help="houses to sweep (default: %(default)s, outside val and test)")
+    sp.add_argument("--width", type=int, default=320, help="sweep image width")
+    sp.add_argument("--height", type=int, default=240, help="sweep image height")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func="bench:cmd_bench_mapping")
+
     sp = sub.add_parser("sim", help="generate a house and write a top-down picture of it")
     sp.add_argument("--seed", type=int, default=0, help="house seed (default: %(default)s)")
     sp.add_argument("--split", help="also draw this split's episode starts and goals")

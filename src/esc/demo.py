@@ -41,25 +41,51 @@ def _fit(img: npt.NDArray[np.uint8], title: str) -> npt.NDArray[np.uint8]:
     return out
 
 
-def _trajectory(poses: list[tuple[float, float, float]]) -> npt.NDArray[np.uint8]:
+def _trajectory(poses: list[tuple[float, float, float]], grid_msg: Any = None
+                ) -> npt.NDArray[np.uint8]:
+    """The last navigation map (free light, occupied dark, unknown grey) with the path."""
     size = PANEL_H
     img = np.full((size, size, 3), 255, np.uint8)
     if not poses:
         return img
     xy = np.array([(p[0], p[1]) for p in poses])
     lo, hi = xy.min(axis=0) - 1.0, xy.max(axis=0) + 1.0
+    grid = None
+    if grid_msg is not None:
+        res = float(grid_msg.info.resolution)
+        ox, oy = grid_msg.info.origin.position.x, grid_msg.info.origin.position.y
+        grid = np.asarray(grid_msg.data, np.int8).reshape(grid_msg.info.height,
+                                                          grid_msg.info.width)
+        known = np.argwhere(grid >= 0)
+        if known.size:
+            lo = np.minimum(lo, [ox + known[:, 1].min() * res, oy + known[:, 0].min() * res])
+            hi = np.maximum(hi, [ox + (known[:, 1].max() + 1) * res,
+                                 oy + (known[:, 0].max() + 1) * res])
     scale = (size - 20) / max(float((hi - lo).max()), 1e-6)
 
     def px(x: float, y: float) -> tuple[int, int]:
         return int(10 + (x - lo[0]) * scale), int(size - 10 - (y - lo[1]) * scale)
 
+    if grid is not None:
+        # Paint every panel pixel from the cell under it (nearest cell: no gaps).
+        vv, uu = np.mgrid[0:size, 0:size]
+        xs = lo[0] + (uu - 10) / scale
+        ys = lo[1] + (size - 10 - vv) / scale
+        jj = np.floor((xs - ox) / res).astype(int)
+        ii = np.floor((ys - oy) / res).astype(int)
+        ok = (ii >= 0) & (ii < grid.shape[0]) & (jj >= 0) & (jj < grid.shape[1])
+        cell = np.full((size, size), -1, np.int8)
+        cell[ok] = grid[ii[ok], jj[ok]]
+        img[:] = 170
+        img[cell == 0] = 250
+        img[cell == 100] = 40
     pts = np.array([px(x, y) for x, y in xy], np.int32)
     cv2.polylines(img, [pts], False, (30, 90, 200), 2)
     for i, (x, y, yaw) in enumerate(poses[:: max(1, len(poses) // 12)]):
         a = px(x, y)
         b = px(x + 0.3 * math.cos(yaw), y + 0.3 * math.sin(yaw))
         cv2.arrowedLine(img, a, b, (200, 60, 30) if i else (0, 150, 0), 1, tipLength=0.4)
-    cv2.putText(img, "odom (x right, y up)", (8, 22), cv2.FONT_HERSHEY_SIMPLEX, 0.5,
+    cv2.putText(img, "map + path (x right, y up)", (8, 22), cv2.FONT_HERSHEY_SIMPLEX, 0.5,
                 (0, 0, 0), 1)
     return img
 
@@ -73,6 +99,7 @@ def report(bag: Path, out: Path, summary: dict[str, Any]) -> dict[str, Any]:
     :return: the printed figures as a dict (for ``--json``).
     """
     store = typestore()
+    last_map: Any = None
     first_rgb: Any = None
     last_rgb: Any = None
     last_depth: Any = None
@@ -80,7 +107,7 @@ def report(bag: Path, out: Path, summary: dict[str, Any]) -> dict[str, Any]:
     stamps: set[int] = set()
     with BagReader(bag) as reader:
         info = reader.info()
-        wanted = ["/camera/color/image_raw", "/camera/depth/image_raw", "/odom"]
+        wanted = ["/camera/color/image_raw", "/camera/depth/image_raw", "/odom", "/esc/map"]
         for m in reader.messages([t for t in wanted if t in reader.topics]):
             msg: Any = store.deserialize_cdr(m.data, m.msgtype)
             if m.topic == "/odom":
@@ -91,6 +118,8 @@ def report(bag: Path, out: Path, summary: dict[str, Any]) -> dict[str, Any]:
                 p, q = msg.pose.pose.position, msg.pose.pose.orientation
                 yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y**2 + q.z**2))
                 poses.append((p.x, p.y, yaw))
+            elif m.topic == "/esc/map":
+                last_map = msg
             elif m.topic == "/camera/color/image_raw":
                 last_rgb = msg
                 first_rgb = first_rgb or msg
@@ -105,7 +134,7 @@ def report(bag: Path, out: Path, summary: dict[str, Any]) -> dict[str, Any]:
         img = _image(msg) if msg is not None else None
         if img is not None:
             panels.append(_fit(img, title))
-    panels.append(_trajectory(poses))
+    panels.append(_trajectory(poses, last_map))
     picture = out / "demo.png"
     cv2.imwrite(str(picture), cv2.cvtColor(np.hstack(panels), cv2.COLOR_RGB2BGR))
 

@@ -55,3 +55,69 @@ def cmd_bench_transport(args: argparse.Namespace) -> int:
     if args.json:
         emit_json(res)
     return 0
+
+
+def cmd_bench_mapping(args: argparse.Namespace) -> int:
+    import time
+
+    import numpy as np
+
+    from esc.camera import CameraIntrinsics
+    from esc.mapping.config import MappingConfig
+    from esc.mapping.evaluate import sweep_house
+    from esc.mapping.frontiers import extract_frontiers
+    from esc.mapping.mapper import Mapper
+    from esc.sim.config import SimConfig
+    from esc.sim.world import World
+
+    res: dict[str, Any] = {}
+    # One map update from a real 640x480 depth frame of a simulated house.
+    sim = SimConfig(house_seed=args.seeds[0])
+    world = World(sim)
+    _, depth, _ = world.render()
+    k: CameraIntrinsics = world.intrinsics
+    pose = world.pose
+    world.close()
+    mapper = Mapper(MappingConfig())
+    times = []
+    for _ in range(args.repeat):
+        t0 = time.perf_counter()
+        mapper.update(depth, k, pose)
+        times.append(time.perf_counter() - t0)
+    res["update_ms_median"] = round(1000 * float(np.median(times)), 2)
+    print(f"map update, 640x480 depth -> 40 m x 40 m grid at 5 cm: median "
+          f"{res['update_ms_median']} ms ({args.repeat} runs)", flush=True)
+    # Frontier extraction + FMM path distances on a 40 m x 40 m map (800 x 800 cells).
+    rng = np.random.default_rng(0)
+    grid = np.full((800, 800), -1, np.int8)
+    grid[200:600, 200:600] = 0
+    for _ in range(60):  # furniture and walls
+        i, j = rng.integers(200, 590, 2)
+        grid[i:i + rng.integers(2, 30), j:j + rng.integers(2, 30)] = 100
+    times = []
+    for _ in range(args.repeat):
+        t0 = time.perf_counter()
+        fronts = extract_frontiers(grid, 0.05, (-20.0, -20.0), (0.0, 0.0), 0.18, 5)
+        times.append(time.perf_counter() - t0)
+    res["frontier_ms_median"] = round(1000 * float(np.median(times)), 2)
+    print(f"frontiers with path distances, 800 x 800 cells ({len(fronts)} clusters): median "
+          f"{res['frontier_ms_median']} ms ({args.repeat} runs)", flush=True)
+    # Accuracy: scripted sweep of whole houses (ground truth from the simulator).
+    ious = []
+    for seed in args.seeds:
+        r = sweep_house(seed, SimConfig(house_seed=seed, image_width=args.width,
+                                        image_height=args.height))
+        ious.append(r.free_iou)
+        print(f"house {seed}: {r.frames} frames, free IoU {r.free_iou:.3f} (precision "
+              f"{r.free_precision:.3f}, recall {r.free_recall:.3f})", flush=True)
+    res["free_iou"] = round(float(np.median(ious)), 4)
+    res["free_iou_per_house"] = {str(s): round(v, 4) for s, v in zip(args.seeds, ious,
+                                                                     strict=True)}
+    # Not built yet: the semantic map (object fusion, room labels).
+    res["object_error_m_median"] = None
+    res["room_accuracy"] = None
+    print(f"free-space IoU, median over {len(ious)} houses: {res['free_iou']}; object error "
+          "and room accuracy: not measured (the semantic map is not built yet)")
+    if args.json:
+        emit_json(res)
+    return 0

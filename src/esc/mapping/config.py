@@ -21,6 +21,25 @@ class MappingConfig:
                                    min=0.1, max=2.5)
     depth_max_m: float = param(5.0, "Depth range; farther readings are not mapped.",
                                unit="m", min=0.5, max=100.0)
+    camera_pitch_deg: float = param(0.0, "Downward tilt of the camera.", unit="deg",
+                                    min=-45.0, max=45.0)
+    floor_band_m: float = param(0.1, "Points lower than this are floor (free).", unit="m",
+                                min=0.01, max=0.5)
+    robot_top_m: float = param(1.05, "Points between floor_band_m and this are obstacles.",
+                               unit="m", min=0.2, max=3.0)
+    min_obstacle_hits: int = param(2, "Obstacle points a cell needs to be occupied.", min=1,
+                                   max=100)
+    carve_free_rays: bool = param(True, "Also mark free the floor each image column sees "
+                                  "before its first obstacle (fills the blind ring below the "
+                                  "camera's view).")
+    min_frontier_cells: int = param(5, "Smallest frontier cluster kept.", min=1, max=10000)
+    pixel_stride: int = param(1, "Use every n-th depth pixel in each direction.", min=1,
+                              max=16)
+    sync_tolerance_s: float = param(0.05, "Largest stamp gap between a depth frame and the "
+                                    "odometry used for it.", unit="s", min=0.0, max=1.0)
+    max_jump_m: float = param(1.0, "A pose jump larger than this between frames clears the "
+                              "map (teleport or odometry reset).", unit="m", min=0.1,
+                              max=100.0)
 
     @property
     def cells(self) -> int:

@@ -70,12 +70,27 @@ class NavigationMap:
         zin = z[inside]
         floor = zin < self.floor_band_m
         obstacle = ~floor & (zin <= self.robot_top_m)
-        n = rows * cols
-        self.floor_hits += np.bincount(flat[floor], minlength=n).reshape(rows, cols).astype(
-            np.int32)
-        self.obstacle_hits += np.bincount(flat[obstacle], minlength=n).reshape(
-            rows, cols).astype(np.int32)
+        for hits, sel in ((self.floor_hits, flat[floor]), (self.obstacle_hits, flat[obstacle])):
+            if sel.size:  # count only over the span of cells the points touch
+                lo, hi = int(sel.min()), int(sel.max()) + 1
+                hits.reshape(-1)[lo:hi] += np.bincount(sel - lo, minlength=hi - lo).astype(
+                    np.int32)
         return int(inside.sum())
+
+    def mark_free_disk(self, x: float, y: float, radius_m: float) -> None:
+        """Count one floor hit in every cell within ``radius_m`` of ``(x, y)`` (the robot's
+        own footprint: it stands there, so it is floor, though the camera cannot see it)."""
+        lo_i, lo_j = self.to_cell(x - radius_m, y - radius_m)
+        hi_i, hi_j = self.to_cell(x + radius_m, y + radius_m)
+        rows, cols = self.cells
+        i0, j0 = max(int(lo_i), 0), max(int(lo_j), 0)
+        i1, j1 = min(int(hi_i), rows - 1), min(int(hi_j), cols - 1)
+        if i0 > i1 or j0 > j1:
+            return
+        ii, jj = np.mgrid[i0:i1 + 1, j0:j1 + 1]
+        cx, cy = self.to_world(ii, jj)
+        inside = np.hypot(cx - x, cy - y) <= radius_m
+        self.floor_hits[ii[inside], jj[inside]] += 1
 
     def grid(self) -> npt.NDArray[np.int8]:
         """The occupancy grid: 0 free, 100 occupied, -1 unknown."""

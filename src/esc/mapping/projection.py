@@ -72,3 +72,52 @@ def back_project(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
     for row in range(3):
         out[:, row] = r[row, 0] * xo + r[row, 1] * yo + r[row, 2] * z + t[row]
     return out
+
+
+def visible_free_rays(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
+                      map_t_camera: npt.NDArray[np.float64], max_depth_m: float,
+                      floor_band_m: float, robot_top_m: float, resolution_m: float
+                      ) -> npt.NDArray[np.float32]:
+    """Floor points along each image column's ray, up to the first obstacle it sees.
+
+    The floor closer than ``h / tan(vfov / 2)`` (1.4 m for the paper's camera) is below the
+    image, so floor points alone leave a blind ring around the robot. Along each column's
+    horizontal ray, everything before the nearest obstacle point (or, with none, the farthest
+    floor point) of that column is visible free floor: these samples mark it, spaced half a
+    cell apart, at z = 0. Vectorised over columns and samples.
+
+    :return: (N, 3) float32 map-frame points on the floor.
+    """
+    # Every stride-th column: neighbouring rays at most one cell apart at the range limit.
+    stride = max(1, int(resolution_m * k.fx / max_depth_m))
+    d = depth_m[:, ::stride].astype(np.float32, copy=False)
+    valid = np.isfinite(d) & (d > 0.0) & (d < max_depth_m - 1e-3)
+    z = np.where(valid, d, np.nan)
+    us = np.arange(0, k.width, stride, dtype=np.float32)
+    vs = np.arange(k.height, dtype=np.float32)[:, None]
+    xo = (us[None, :] - np.float32(k.cx)) * (z / np.float32(k.fx))
+    yo = (vs - np.float32(k.cy)) * (z / np.float32(k.fy))
+    r = map_t_camera[:3, :3].astype(np.float32)
+    t = map_t_camera[:3, 3].astype(np.float32)
+    px = r[0, 0] * xo + r[0, 1] * yo + r[0, 2] * z
+    py = r[1, 0] * xo + r[1, 1] * yo + r[1, 2] * z
+    pz = r[2, 0] * xo + r[2, 1] * yo + r[2, 2] * z + t[2]
+    horiz = np.hypot(px, py)
+    with np.errstate(invalid="ignore"):
+        floor = valid & (pz < floor_band_m)
+        obstacle = valid & (pz >= floor_band_m) & (pz <= robot_top_m)
+    reach = np.where(floor, horiz, 0.0).max(axis=0)
+    block = np.where(obstacle, horiz, np.inf).min(axis=0)
+    reach = np.where(np.isfinite(block), block - resolution_m, reach).astype(np.float32)
+    n = us.size
+    dirs = r @ np.stack([(us - k.cx) / k.fx, np.zeros(n, np.float32), np.ones(n, np.float32)])
+    dxy = dirs[:2] / np.maximum(np.hypot(dirs[0], dirs[1]), 1e-9)
+    step = resolution_m / 2
+    steps = np.arange(0.0, float(max(reach.max(), 0.0)) + step, step, dtype=np.float32)
+    keep = steps[None, :] < reach[:, None]
+    ci, si = np.nonzero(keep)
+    ts = steps[si]
+    out = np.zeros((ts.size, 3), np.float32)
+    out[:, 0] = t[0] + dxy[0, ci] * ts
+    out[:, 1] = t[1] + dxy[1, ci] * ts
+    return out

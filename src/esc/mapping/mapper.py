@@ -1,0 +1,92 @@
+"""The mapping pipeline of one robot: depth + pose in, navigation map and frontiers out."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from esc.camera import CameraIntrinsics
+from esc.mapping.config import MappingConfig
+from esc.mapping.frontiers import Frontier, extract_frontiers
+from esc.mapping.grid import NavigationMap
+from esc.mapping.projection import back_project, map_T_camera, visible_free_rays
+
+
+@dataclass
+class UpdateResult:
+    """What one depth frame did to the map."""
+
+    points: int
+    cleared: bool
+
+
+class Mapper:
+    """Builds the navigation map from depth frames and robot poses.
+
+    :param config: grid geometry and thresholds.
+    """
+
+    def __init__(self, config: MappingConfig) -> None:
+        self.config = config
+        self.last_pose: tuple[float, float, float] | None = None
+        self.map = self._new_map()
+
+    def _new_map(self) -> NavigationMap:
+        c = self.config
+        n = c.cells
+        return NavigationMap((n, n), c.resolution_m, (c.origin_x_m, c.origin_y_m),
+                             c.floor_band_m, c.robot_top_m, c.min_obstacle_hits)
+
+    def reset(self) -> None:
+        """Forget everything (new episode)."""
+        self.map = self._new_map()
+        self.last_pose = None
+
+    def update(self, depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
+               pose: tuple[float, float, float]) -> UpdateResult:
+        """Integrate one depth frame taken at robot pose ``(x, y, yaw)`` (map frame).
+
+        A pose more than ``max_jump_m`` from the previous one clears the map first: the old
+        map would be in another frame (teleport, odometry reset).
+
+        :raises ValueError: when the frame does not match the intrinsics or the pose is not
+            finite.
+        """
+        if not all(math.isfinite(v) for v in pose):
+            raise ValueError(f"pose {pose} is not finite")
+        cleared = False
+        if self.last_pose is not None and math.dist(pose[:2], self.last_pose[:2]) > \
+                self.config.max_jump_m:
+            self.map = self._new_map()
+            cleared = True
+        c = self.config
+        t = map_T_camera(pose[0], pose[1], pose[2], c.camera_height_m,
+                         math.radians(c.camera_pitch_deg))
+        pts = back_project(depth_m, k, t, c.depth_max_m, c.pixel_stride)
+        n = self.map.integrate(pts)
+        if c.carve_free_rays:
+            self.map.integrate(visible_free_rays(depth_m, k, t, c.depth_max_m, c.floor_band_m,
+                                                 c.robot_top_m, c.resolution_m))
+        self.map.mark_free_disk(pose[0], pose[1], c.robot_radius_m)  # where the robot stands
+        self.last_pose = pose
+        return UpdateResult(n, cleared)
+
+    def grid(self) -> npt.NDArray[np.int8]:
+        """The current occupancy grid (0 free, 100 occupied, -1 unknown)."""
+        return self.map.grid()
+
+    def frontiers(self, robot_xy: tuple[float, float]) -> list[Frontier]:
+        """Frontier clusters with path distances from ``robot_xy``."""
+        c = self.config
+        return extract_frontiers(self.grid(), c.resolution_m, (c.origin_x_m, c.origin_y_m),
+                                 robot_xy, c.robot_radius_m, c.min_frontier_cells)
+
+
+def depth_from_16uc1(raw: npt.NDArray[np.uint16]) -> npt.NDArray[np.float32]:
+    """Millimetre depth (16UC1, 0 = no reading) in metres (NaN = no reading)."""
+    out = raw.astype(np.float32) / 1000.0
+    out[raw == 0] = np.nan
+    return out
