@@ -396,3 +396,62 @@ def test_planner_looks_around_once_a_goal_arrives(ros_context: Any) -> None:
         assert sum(turns) == pytest.approx(2 * math.pi, abs=1e-6)  # one full turn
         assert max(turns) <= math.radians(30) + 1e-9
         assert all(math.isfinite(c.linear.x) for c in probe.got["/cmd_vel"])
+
+
+def test_mapping_fuses_detections_into_the_semantic_map(ros_context: Any) -> None:
+    from esc.camera import CameraIntrinsics
+    from esc_interfaces.msg import Detection2D, ObjectHypothesisWithPose, SemanticMap
+
+    node = _make("mapping_node", ros_context, [Parameter("size_m", value=10.0),
+                                               Parameter("origin_x_m", value=-5.0),
+                                               Parameter("origin_y_m", value=-5.0)])
+    probe = Probe(ros_context, {"/esc/semantic_map": SemanticMap})
+    helper = Node("h", context=ros_context)
+    pubs = {t: helper.create_publisher(c, t, pub_qos(t)) for t, c in (
+        ("/camera/depth/image_raw", Image), ("/camera/camera_info", CameraInfo),
+        ("/odom", Odometry), ("/esc/detections/objects", Detection2DArray),
+        ("/esc/detections/rooms", Detection2DArray))}
+    k = CameraIntrinsics.from_hfov(64, 48, 79.0)
+    depth = np.full((48, 64), np.nan, np.float32)
+    for v in range(31, 48):
+        depth[v, :] = 0.88 * k.fy / (v - k.cy)  # floor
+    depth[10:30, 28:36] = 3.0  # an object 3 m ahead, on the optical axis
+
+    def detections(label: str, box: tuple[float, float, float, float], score: float) -> Any:
+        arr = Detection2DArray()
+        arr.header.stamp = convert.ns_to_time(2_000_000_000)
+        det = Detection2D()
+        det.bbox.center.position.x, det.bbox.center.position.y = box[0], box[1]
+        # floats: rclpy stores an int given to a float64 field as garbage (5e-324)
+        det.bbox.size_x, det.bbox.size_y = float(box[2]), float(box[3])
+        hyp = ObjectHypothesisWithPose()
+        hyp.hypothesis.class_id, hyp.hypothesis.score = label, score
+        det.results.append(hyp)
+        arr.detections.append(det)
+        return arr
+
+    with spinning(ros_context, node, probe.node, helper) as ex:
+        def fused() -> bool:
+            stamp = convert.ns_to_time(2_000_000_000)
+            pubs["/odom"].publish(convert.odometry_msg(0.0, 0.0, 0.0, 0.0, 0.0, stamp))
+            pubs["/camera/camera_info"].publish(convert.camera_info_msg(k, stamp, "cam"))
+            pubs["/camera/depth/image_raw"].publish(convert.array_to_image(depth, "32FC1",
+                                                                           stamp, "cam"))
+            for _ in range(10):  # let the node take all three before the detections
+                ex.spin_once(timeout_sec=0.02)
+            pubs["/esc/detections/objects"].publish(detections("toilet", (31.5, 20.0, 8, 20),
+                                                               0.8))
+            pubs["/esc/detections/rooms"].publish(detections("bathroom", (32.0, 40.0, 64, 16),
+                                                             0.7))
+            return any(m.objects and m.room_labels for m in probe.got["/esc/semantic_map"])
+
+        assert spin_until(ex, fused, 15.0)
+        sem = next(m for m in probe.got["/esc/semantic_map"] if m.objects and m.room_labels)
+        obj = sem.objects[0]
+        assert obj.label == "toilet" and obj.score == pytest.approx(0.8)
+        assert (obj.position.x, obj.position.y) == (pytest.approx(3.0, abs=0.05),
+                                                    pytest.approx(0.0, abs=0.05))
+        assert sem.room_labels == ["bathroom"]
+        ids = np.frombuffer(bytes(sem.room_ids), np.uint8)
+        conf = np.frombuffer(bytes(sem.room_confidence), np.uint8)
+        assert (ids == 1).sum() > 50 and set(conf[ids == 1].tolist()) == {70}

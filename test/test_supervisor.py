@@ -8,10 +8,12 @@ import signal
 import subprocess
 import sys
 import textwrap
+import threading
 import time
 from pathlib import Path
 
 from esc.launch import StopRequested, Supervisor, supervise
+from helpers import next_domain_id
 
 
 def _py(code: str) -> list[str]:
@@ -132,16 +134,27 @@ def test_override_file_wins_over_the_node_section(tmp_path: Path) -> None:
     main.write_text(yaml.safe_dump({spec.name: {"ros__parameters": {
         "house_seed": 1, "mode": "realtime", "image_width": 64, "image_height": 48}}}))
     override = write_overrides(spec, {"house_seed": 5, "mode": "lockstep"}, tmp_path)
-    env = dict(os.environ, ROS_DOMAIN_ID=str(150 + os.getpid() % 50))
+    env = dict(os.environ, ROS_DOMAIN_ID=str(next_domain_id()))
     proc = subprocess.Popen(node_argv(spec, [main, override]), env=env, text=True,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     assert proc.stdout is not None
-    line = ""
-    deadline = time.monotonic() + 30
-    for line in proc.stdout:
-        if "[ready]" in line or time.monotonic() > deadline:
-            break
+    lines: list[str] = []
+    ready = threading.Event()
+
+    def read(stream: io.TextIOBase) -> None:
+        for text in stream:
+            lines.append(text)
+            if "[ready]" in text:
+                ready.set()
+
+    reader = threading.Thread(target=read, args=(proc.stdout,), daemon=True)
+    reader.start()
+    started = ready.wait(timeout=60)
     proc.send_signal(signal.SIGINT)
-    proc.communicate(timeout=30)
-    assert "house seed 5" in line and "lockstep" in line, line
+    proc.wait(timeout=30)
+    reader.join(timeout=5)
+    output = "".join(lines)
+    assert started, f"the node never said it was ready:\n{output}"
+    line = next(text for text in lines if "[ready]" in text)
+    assert "house seed 5" in line and "lockstep" in line, output
     assert proc.returncode == 0

@@ -6,9 +6,8 @@ Subscribes ``/camera/depth/image_raw`` (32FC1 metres, or 16UC1 millimetres),
 depth frame it includes last. The camera sits ``camera_height_m`` above the floor on the
 robot's forward axis, tilted down by ``camera_pitch_deg`` (no tf2 here).
 
-Built: depth projection, the navigation map and frontiers with path distances. Not built yet:
-the semantic map (object instances and room labels) — it is published empty, and the node
-says so on ``/esc/status``.
+Detections are fused into the semantic map with the depth frame and pose of the same stamp
+(object box centres → instances, room boxes → per-cell room labels; :mod:`esc.mapping.semantic`).
 """
 
 from __future__ import annotations
@@ -17,6 +16,7 @@ import math
 from collections import OrderedDict
 from typing import Any
 
+import numpy as np
 from geometry_msgs.msg import Point
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rclpy.node import Node
@@ -28,16 +28,20 @@ from esc.camera import CameraIntrinsics
 from esc.mapping.config import MappingConfig
 from esc.mapping.frontiers import Frontier
 from esc.mapping.mapper import Mapper, depth_from_16uc1
+from esc.mapping.projection import map_T_camera
+from esc.mapping.semantic import SemanticMap as SemanticGrid
+from esc.mapping.semantic import box_center_depth, pixel_to_map
 from esc.ros import convert
 from esc.ros.node import run
 from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
-from esc_interfaces.msg import Detection2DArray, FrontierArray, SemanticMap
+from esc_interfaces.msg import Detection2DArray, FrontierArray, ObjectInstance, SemanticMap
 from esc_interfaces.msg import Frontier as FrontierMsg
 
 POSE_BUFFER = 200  # odometry messages kept for matching depth stamps
 PENDING_DEPTH = 5  # depth frames kept while their odometry is still on its way
+FRAMES_FOR_DETECTIONS = 10  # mapped frames kept for detections that come after them
 
 
 class MappingNode(Node):
@@ -52,6 +56,9 @@ class MappingNode(Node):
         self.intrinsics: CameraIntrinsics | None = None
         self._poses: OrderedDict[int, tuple[float, float, float]] = OrderedDict()
         self._pending: list[tuple[int, Any, Any]] = []  # (stamp ns, depth m, header stamp)
+        self._frames: OrderedDict[int, tuple[Any, tuple[float, float, float]]] = OrderedDict()
+        self.semantic = self._new_semantic()
+        self.goal = ""
         self._pub_map = self.create_publisher(OccupancyGrid, "/esc/map", pub_qos("/esc/map"))
         self._pub_sem = self.create_publisher(SemanticMap, "/esc/semantic_map",
                                               pub_qos("/esc/semantic_map"))
@@ -65,16 +72,24 @@ class MappingNode(Node):
                                  sub_qos("/camera/camera_info"))
         self.create_subscription(Odometry, "/odom", self._on_odom, sub_qos("/odom"))
         self.create_subscription(String, "/esc/goal", self._on_goal, sub_qos("/esc/goal"))
-        for name in ("/esc/detections/objects", "/esc/detections/rooms"):
-            self.create_subscription(Detection2DArray, name, self._on_detections, sub_qos(name))
-        self.status.warn("the semantic map (objects, rooms) is not implemented yet: it is "
-                         "published empty", phase="mapping")
+        self.create_subscription(Detection2DArray, "/esc/detections/objects", self._on_objects,
+                                 sub_qos("/esc/detections/objects"))
+        self.create_subscription(Detection2DArray, "/esc/detections/rooms", self._on_rooms,
+                                 sub_qos("/esc/detections/rooms"))
+        self.status.ok("mapping", phase="mapping")
 
     # -- inputs ----------------------------------------------------------------------------
+    def _new_semantic(self) -> SemanticGrid:
+        c = self.config
+        return SemanticGrid((c.cells, c.cells), c.resolution_m, (c.origin_x_m, c.origin_y_m))
+
     def _on_goal(self, msg: String) -> None:
         self.mapper.reset()
+        self.semantic = self._new_semantic()
         self._poses.clear()
-        self.status.ok(f"new goal {msg.data!r}: map cleared")
+        self._frames.clear()
+        self.goal = " ".join(msg.data.strip().lower().split())
+        self.status.ok(f"new goal {msg.data!r}: maps cleared")
 
     def _on_info(self, msg: CameraInfo) -> None:
         try:
@@ -95,8 +110,38 @@ class MappingNode(Node):
         for stamp_ns, depth, stamp in waiting:  # frames that arrived before their pose
             self._integrate(stamp_ns, depth, stamp)
 
-    def _on_detections(self, msg: Detection2DArray) -> None:
-        pass  # fused into the semantic map once it exists
+    def _on_objects(self, msg: Detection2DArray) -> None:
+        self._fuse(msg, rooms=False)
+
+    def _on_rooms(self, msg: Detection2DArray) -> None:
+        self._fuse(msg, rooms=True)
+
+    def _fuse(self, msg: Detection2DArray, rooms: bool) -> None:
+        """Put one frame's detections into the semantic map (with that frame's depth)."""
+        frame = self._frames.get(convert.time_to_ns(msg.header.stamp))
+        if frame is None or self.intrinsics is None:
+            return  # its depth frame was not mapped (dropped, or not yet here)
+        depth, pose = frame
+        c, k = self.config, self.intrinsics
+        t = map_T_camera(pose[0], pose[1], pose[2], c.camera_height_m,
+                         math.radians(c.camera_pitch_deg))
+        for det in msg.detections:
+            if not det.results:
+                continue
+            hyp = max(det.results, key=lambda r: r.hypothesis.score).hypothesis
+            b = det.bbox
+            box = (b.center.position.x, b.center.position.y, b.size_x, b.size_y)
+            if not all(math.isfinite(v) for v in (*box, hyp.score)):
+                continue
+            if rooms:
+                self.semantic.add_room_box(hyp.class_id, float(hyp.score), depth, box, k, t,
+                                           c.depth_max_m)
+                continue
+            z = box_center_depth(depth, *box, c.depth_max_m)
+            if not math.isfinite(z):
+                continue  # beyond the depth range: not recorded (long-range rule)
+            self.semantic.add_object(hyp.class_id, float(hyp.score),
+                                     pixel_to_map(box[0], box[1], z, k, t))
 
     def _pose_at(self, stamp_ns: int) -> tuple[float, float, float] | None:
         if stamp_ns in self._poses:
@@ -141,8 +186,12 @@ class MappingNode(Node):
             self.status.error(f"dropped a depth frame: {exc}")
             return
         if result.cleared:
+            self.semantic = self._new_semantic()
             self.status.warn(f"odometry jumped more than {self.config.max_jump_m:g} m: "
-                             "map cleared")
+                             "maps cleared")
+        self._frames[stamp_ns] = (depth, pose)
+        while len(self._frames) > FRAMES_FOR_DETECTIONS:
+            self._frames.popitem(last=False)
         self._publish(stamp, pose)
 
     # -- outputs ---------------------------------------------------------------------------
@@ -152,18 +201,28 @@ class MappingNode(Node):
         grid_msg = convert.grid_to_msg(grid, c.resolution_m, (c.origin_x_m, c.origin_y_m),
                                        stamp)
         self._pub_map.publish(grid_msg)
-        sem = SemanticMap()
-        sem.header = grid_msg.header
-        sem.info = grid_msg.info
-        sem.room_ids = bytes(grid.size)
-        sem.room_confidence = bytes(grid.size)
-        self._pub_sem.publish(sem)
+        self._pub_sem.publish(self._semantic_msg(grid_msg))
         fronts = self.mapper.frontiers(pose[:2])
         out = FrontierArray()
         out.header = grid_msg.header
         out.frontiers = [self._frontier_msg(f) for f in fronts]
         self._pub_front.publish(out)
         self._pub_markers.publish(self._markers(fronts, grid_msg.header))
+
+    def _semantic_msg(self, grid_msg: OccupancyGrid) -> SemanticMap:
+        sem = SemanticMap()
+        sem.header, sem.info = grid_msg.header, grid_msg.info
+        for inst in self.semantic.instances:
+            o = ObjectInstance()
+            o.id, o.label, o.score, o.observations = (inst.id, inst.label, inst.score,
+                                                      inst.observations)
+            o.position = Point(x=inst.position[0], y=inst.position[1], z=inst.position[2])
+            sem.objects.append(o)
+        sem.room_labels = list(self.semantic.room_labels)
+        sem.room_ids = self.semantic.room_ids.tobytes()
+        conf = np.clip(np.round(self.semantic.room_confidence * 100), 0, 100).astype(np.uint8)
+        sem.room_confidence = conf.tobytes()
+        return sem
 
     @staticmethod
     def _frontier_msg(f: Frontier) -> FrontierMsg:
