@@ -101,6 +101,22 @@ def test_launch_bad_param_file(tmp_path: Path, ros_env: dict[str, str]) -> None:
     _one_line_error(esc_cli("launch", "--params", str(bad), env=ros_env), "ros__parameters")
 
 
+def test_parse_sets() -> None:
+    from esc.commands import UserError
+    from esc.commands.graph import parse_sets
+
+    nodes = ["perception_node", "sim_bridge_node"]
+    assert parse_sets(["perception_node.backend=transformers", "perception_node.threshold=0.5",
+                       "sim_bridge_node.mode=lockstep"], nodes) == {
+        "perception_node": {"backend": "transformers", "threshold": 0.5},
+        "sim_bridge_node": {"mode": "lockstep"}}
+    for bad, why in (("perception_node.threshold", "NODE.PARAM=VALUE"),
+                     ("threshold=0.5", "NODE.PARAM=VALUE"),
+                     ("camera_node.fps=5", "no node 'camera_node'")):
+        with pytest.raises(UserError, match=why):
+            parse_sets([bad], nodes)
+
+
 def test_info_json() -> None:
     proc = esc_cli("info", "--json")
     assert proc.returncode == 0, proc.stderr

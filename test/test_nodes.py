@@ -44,7 +44,8 @@ NODES: dict[str, tuple[type, type, dict[str, list[str]], dict[str, list[str]]]] 
         "sub": ["/cmd_vel", "/esc/frontier"]}, {}),
     "perception_node": (PerceptionNode, PerceptionConfig, {
         "pub": ["/esc/detections/objects", "/esc/detections/rooms", "/esc/status"],
-        "sub": ["/camera/color/image_raw", "/esc/goal"]}, {}),
+        "sub": ["/camera/color/image_raw", "/esc/goal", "/camera/depth/image_raw",
+                "/sim/semantic/instances", "/sim/semantic/instance_table"]}, {}),
     "mapping_node": (MappingNode, MappingConfig, {
         "pub": ["/esc/map", "/esc/semantic_map", "/esc/frontiers", "/esc/frontiers/markers",
                 "/esc/status"],
@@ -268,31 +269,84 @@ def test_lockstep_gives_the_same_poses_twice(ros_context: Any) -> None:
     assert first == second and len(first) > 10
 
 
-def test_perception_stamps_detections_and_survives_bad_frames(ros_context: Any) -> None:
-    node = _make("perception_node", ros_context)
+def _semantic_frame(stamp_ns: int) -> tuple[Image, Image, Image, Any]:
+    """A 48x64 bathroom: walls, floor below row 30, a toilet (id 5) in rows 10:30, cols 20:40."""
+    from esc_interfaces.msg import InstanceTable
+
+    ids = np.full((48, 64), 2000, np.int32)
+    ids[30:] = 1000
+    ids[10:30, 20:40] = 5
+    t = convert.ns_to_time(stamp_ns)
+    rgb = convert.array_to_image(np.zeros((48, 64, 3), np.uint8), "rgb8", t, "cam")
+    depth = convert.array_to_image(np.full((48, 64), 2.0, np.float32), "32FC1", t, "cam")
+    sem = convert.array_to_image(ids, "32SC1", t, "cam")
+    table = InstanceTable(house_seed=1, ids=[5, 1000, 2000],
+                          categories=["toilet", "floor", "wall"],
+                          rooms=["bathroom_1"] * 3, room_types=["bathroom"] * 3)
+    return rgb, depth, sem, table
+
+
+def test_perception_grounds_the_sim_frame_and_survives_bad_frames(ros_context: Any) -> None:
+    from esc_interfaces.msg import InstanceTable
+
+    node = _make("perception_node", ros_context, [Parameter("sim_perfect", value=True),
+                                                  Parameter("sim_min_pixels", value=10)])
     probe = Probe(ros_context, {"/esc/detections/objects": Detection2DArray,
+                                "/esc/detections/rooms": Detection2DArray,
                                 "/esc/status": Status})
-    img_pub = probe.node.create_publisher(Image, "/camera/color/image_raw",
-                                          pub_qos("/camera/color/image_raw"))
-    goal_pub = probe.node.create_publisher(String, "/esc/goal", pub_qos("/esc/goal"))
+    pubs = {t: probe.node.create_publisher(cls, t, pub_qos(t)) for t, cls in (
+        ("/camera/color/image_raw", Image), ("/camera/depth/image_raw", Image),
+        ("/sim/semantic/instances", Image), ("/sim/semantic/instance_table", InstanceTable),
+        ("/esc/goal", String))}
     with spinning(ros_context, node, probe.node) as ex:
-        goal_pub.publish(String(data="Washing Machine"))
+        pubs["/esc/goal"].publish(String(data="Washing Machine"))
         assert spin_until(ex, lambda: "washing machine" in node.object_phrases, 5.0)
         bad = convert.array_to_image(np.zeros((4, 4), np.float32), "32FC1",
                                      convert.ns_to_time(1), "cam")
-        good = convert.array_to_image(np.zeros((4, 4, 3), np.uint8), "rgb8",
-                                      convert.ns_to_time(7_000_000_000), "cam")
+        rgb, depth, sem, table = _semantic_frame(7_000_000_000)
+        pubs["/sim/semantic/instance_table"].publish(table)
 
         def sent() -> bool:
-            img_pub.publish(bad)
-            img_pub.publish(good)
-            return bool(probe.got["/esc/detections/objects"])
+            pubs["/camera/color/image_raw"].publish(bad)
+            for t, m in (("/sim/semantic/instances", sem), ("/camera/depth/image_raw", depth),
+                         ("/camera/color/image_raw", rgb)):
+                pubs[t].publish(m)
+            return bool(probe.got["/esc/detections/objects"]) and bool(
+                probe.got["/esc/detections/rooms"])
 
-        assert spin_until(ex, sent, 10.0)
+        assert spin_until(ex, sent, 15.0)
         out = probe.got["/esc/detections/objects"][-1]
         assert out.header.stamp.sec == 7 and "washing machine" in out.phrases
+        assert out.backend == "sim"
+        [toilet] = out.detections
+        assert toilet.results[0].hypothesis.class_id == "toilet"
+        assert toilet.results[0].hypothesis.score >= 0.61
+        assert (toilet.bbox.center.position.x, toilet.bbox.center.position.y,
+                toilet.bbox.size_x, toilet.bbox.size_y) == (30.0, 20.0, 20.0, 20.0)
+        assert toilet.id == ""  # the simulator's instance ids are never published
+        rooms = probe.got["/esc/detections/rooms"][-1]
+        assert [d.results[0].hypothesis.class_id for d in rooms.detections] == ["bathroom"]
         assert spin_until(ex, lambda: any(s.level == Status.ERROR and "encoding" in s.message
                                           for s in probe.got["/esc/status"]), 5.0)
+
+
+def test_perception_reports_a_missing_model_and_stays_up(ros_context: Any,
+                                                         tmp_path: Any) -> None:
+    node = _make("perception_node", ros_context, [
+        Parameter("backend", value="transformers"),
+        Parameter("model", value=str(tmp_path / "no-such-model"))])
+    probe = Probe(ros_context, {"/esc/status": Status, "/esc/detections/objects":
+                                Detection2DArray})
+    img_pub = probe.node.create_publisher(Image, "/camera/color/image_raw",
+                                          pub_qos("/camera/color/image_raw"))
+    with spinning(ros_context, node, probe.node) as ex:
+        assert node.detector is None and node.status.phase == "failed"
+        img = convert.array_to_image(np.zeros((8, 8, 3), np.uint8), "rgb8",
+                                     convert.ns_to_time(5), "cam")
+        img_pub.publish(img)
+        spin_until(ex, lambda: False, 0.5)
+        assert probe.got["/esc/detections/objects"] == []
+        assert node.context.ok()
 
 
 def test_reasoning_latches_both_tables_for_a_late_subscriber(ros_context: Any) -> None:

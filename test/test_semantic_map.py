@@ -28,15 +28,18 @@ def test_same_label_nearby_fuses_keeping_the_best_score() -> None:
     assert [i.label for i in m.instances] == ["toilet", "sink", "toilet"]
 
 
-def test_room_cells_take_the_more_confident_label() -> None:
+def test_room_cells_take_the_label_with_most_evidence() -> None:
     m = _map()
-    xy = np.array([[1.02, 1.02], [1.07, 1.02], [9.0, 9.0]])
-    assert m.add_room("kitchen", 0.7, xy) == 2  # the third point is off the grid
+    xy = np.array([[1.02, 1.02], [1.03, 1.03], [1.07, 1.02], [9.0, 9.0]])
+    assert m.add_room("kitchen", 0.7, xy) == 2  # two points share a cell; one is off the grid
     assert m.room_labels == ["kitchen"] and m.room_ids[20, 20] == 1
-    assert m.add_room("bathroom", 0.6, xy[:1]) == 0  # less confident: kept as kitchen
-    assert m.add_room("bathroom", 0.8, xy[:1]) == 1
-    assert m.room_ids[20, 20] == 2 and m.room_ids[20, 21] == 1
-    assert m.room_confidence[20, 20] == pytest.approx(0.8)
+    assert m.room_confidence[20, 20] == pytest.approx(0.7)  # seen once, by one room
+    assert m.add_room("bathroom", 0.6, xy[:1]) == 1
+    assert m.room_ids[20, 20] == 1  # 0.7 of kitchen against 0.6 of bathroom
+    assert m.room_confidence[20, 20] == pytest.approx(0.7 * 0.7 / 1.3)
+    m.add_room("bathroom", 0.8, xy[:1])
+    assert m.room_ids[20, 20] == 2 and m.room_ids[20, 21] == 1  # 1.4 against 0.7
+    assert m.room_confidence[20, 20] == pytest.approx(0.7 * 1.4 / 2.1)
 
 
 def test_box_centre_projects_through_depth() -> None:

@@ -12,8 +12,9 @@ import threading
 import time
 from pathlib import Path
 
-from esc.launch import StopRequested, Supervisor, supervise
 from helpers import next_domain_id
+
+from esc.launch import StopRequested, Supervisor, supervise
 
 
 def _py(code: str) -> list[str]:

@@ -30,7 +30,7 @@ from esc.mapping.frontiers import Frontier
 from esc.mapping.mapper import Mapper, depth_from_16uc1
 from esc.mapping.projection import map_T_camera
 from esc.mapping.semantic import SemanticMap as SemanticGrid
-from esc.mapping.semantic import box_center_depth, pixel_to_map
+from esc.mapping.semantic import fuse_detections
 from esc.ros import convert
 from esc.ros.node import run
 from esc.ros.params import declare_config
@@ -125,23 +125,8 @@ class MappingNode(Node):
         c, k = self.config, self.intrinsics
         t = map_T_camera(pose[0], pose[1], pose[2], c.camera_height_m,
                          math.radians(c.camera_pitch_deg))
-        for det in msg.detections:
-            if not det.results:
-                continue
-            hyp = max(det.results, key=lambda r: r.hypothesis.score).hypothesis
-            b = det.bbox
-            box = (b.center.position.x, b.center.position.y, b.size_x, b.size_y)
-            if not all(math.isfinite(v) for v in (*box, hyp.score)):
-                continue
-            if rooms:
-                self.semantic.add_room_box(hyp.class_id, float(hyp.score), depth, box, k, t,
-                                           c.depth_max_m)
-                continue
-            z = box_center_depth(depth, *box, c.depth_max_m)
-            if not math.isfinite(z):
-                continue  # beyond the depth range: not recorded (long-range rule)
-            self.semantic.add_object(hyp.class_id, float(hyp.score),
-                                     pixel_to_map(box[0], box[1], z, k, t))
+        fuse_detections(self.semantic, convert.detections_from_msg(msg), rooms, depth, k, t,
+                        c.depth_max_m)
 
     def _pose_at(self, stamp_ns: int) -> tuple[float, float, float] | None:
         if stamp_ns in self._poses:

@@ -35,6 +35,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="simulator steps once per planner answer (reproducible)")
         sp.add_argument("--compression", choices=("none", "zstd"), default="zstd",
                         help="MCAP chunk compression of the recording (default: %(default)s)")
+        sp.add_argument("--set", action="append", default=[], metavar="NODE.PARAM=VALUE",
+                        help="override one node parameter, e.g. perception_node.backend="
+                        "transformers (repeatable; VALUE is read as YAML)")
         sp.add_argument("--json", action="store_true", help="print a JSON summary last")
 
     sp = sub.add_parser("launch", help="start the whole graph as separate node processes")
@@ -93,8 +96,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="bench:cmd_bench_render")
 
-    sp = bsub2.add_parser("mapping", help="map update and frontier times, free-space IoU of a "
-                          "scripted sweep")
+    sp = bsub2.add_parser("mapping", help="map update and frontier times; free-space IoU, object "
+                          "error and room accuracy of a scripted sweep with perfect detection")
     sp.add_argument("--repeat", type=int, default=30, help="timing runs (default: %(default)s)")
     sp.add_argument("--seeds", type=int, nargs="+", default=[300, 301, 302],
                     help="houses to sweep (default: %(default)s, outside val and test)")
@@ -102,6 +105,15 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--height", type=int, default=240, help="sweep image height")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="bench:cmd_bench_mapping")
+
+    sp = bsub2.add_parser("perception", help="sim detector: time per frame, precision and "
+                          "recall on a sweep, default noise vs perfect")
+    sp.add_argument("--seeds", type=int, nargs="+", default=[300, 301],
+                    help="houses to sweep (default: %(default)s, outside val and test)")
+    sp.add_argument("--width", type=int, default=640, help="image width")
+    sp.add_argument("--height", type=int, default=480, help="image height")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func="bench:cmd_bench_perception")
 
     sp = sub.add_parser("sim", help="generate a house and write a top-down picture of it")
     sp.add_argument("--seed", type=int, default=0, help="house seed (default: %(default)s)")

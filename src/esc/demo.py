@@ -41,9 +41,10 @@ def _fit(img: npt.NDArray[np.uint8], title: str) -> npt.NDArray[np.uint8]:
     return out
 
 
-def _trajectory(poses: list[tuple[float, float, float]], grid_msg: Any = None
-                ) -> npt.NDArray[np.uint8]:
-    """The last navigation map (free light, occupied dark, unknown grey) with the path."""
+def _trajectory(poses: list[tuple[float, float, float]], grid_msg: Any = None,
+                semantic_msg: Any = None) -> npt.NDArray[np.uint8]:
+    """The last navigation map (free light, occupied dark, unknown grey) with the path and
+    the semantic map's object instances."""
     size = PANEL_H
     img = np.full((size, size, 3), 255, np.uint8)
     if not poses:
@@ -81,11 +82,18 @@ def _trajectory(poses: list[tuple[float, float, float]], grid_msg: Any = None
         img[cell == 100] = 40
     pts = np.array([px(x, y) for x, y in xy], np.int32)
     cv2.polylines(img, [pts], False, (30, 90, 200), 2)
+    for obj in (semantic_msg.objects if semantic_msg is not None else []):
+        c = px(float(obj.position.x), float(obj.position.y))
+        if not (0 <= c[0] < size and 0 <= c[1] < size):
+            continue
+        cv2.circle(img, c, 4, (220, 120, 0), -1)
+        cv2.putText(img, f"{obj.label} {obj.score:.2f}", (c[0] + 5, c[1] - 3),
+                    cv2.FONT_HERSHEY_SIMPLEX, 0.35, (140, 70, 0), 1)
     for i, (x, y, yaw) in enumerate(poses[:: max(1, len(poses) // 12)]):
         a = px(x, y)
         b = px(x + 0.3 * math.cos(yaw), y + 0.3 * math.sin(yaw))
         cv2.arrowedLine(img, a, b, (200, 60, 30) if i else (0, 150, 0), 1, tipLength=0.4)
-    cv2.putText(img, "map + path (x right, y up)", (8, 22), cv2.FONT_HERSHEY_SIMPLEX, 0.5,
+    cv2.putText(img, "map, path, objects (x right, y up)", (8, 22), cv2.FONT_HERSHEY_SIMPLEX, 0.5,
                 (0, 0, 0), 1)
     return img
 
@@ -100,6 +108,8 @@ def report(bag: Path, out: Path, summary: dict[str, Any]) -> dict[str, Any]:
     """
     store = typestore()
     last_map: Any = None
+    last_semantic: Any = None
+    detected: dict[str, int] = {}
     first_rgb: Any = None
     last_rgb: Any = None
     last_depth: Any = None
@@ -107,7 +117,8 @@ def report(bag: Path, out: Path, summary: dict[str, Any]) -> dict[str, Any]:
     stamps: set[int] = set()
     with BagReader(bag) as reader:
         info = reader.info()
-        wanted = ["/camera/color/image_raw", "/camera/depth/image_raw", "/odom", "/esc/map"]
+        wanted = ["/camera/color/image_raw", "/camera/depth/image_raw", "/odom", "/esc/map",
+                  "/esc/semantic_map", "/esc/detections/objects"]
         for m in reader.messages([t for t in wanted if t in reader.topics]):
             msg: Any = store.deserialize_cdr(m.data, m.msgtype)
             if m.topic == "/odom":
@@ -120,6 +131,12 @@ def report(bag: Path, out: Path, summary: dict[str, Any]) -> dict[str, Any]:
                 poses.append((p.x, p.y, yaw))
             elif m.topic == "/esc/map":
                 last_map = msg
+            elif m.topic == "/esc/semantic_map":
+                last_semantic = msg
+            elif m.topic == "/esc/detections/objects":
+                for d in msg.detections:
+                    label = d.results[0].hypothesis.class_id if d.results else ""
+                    detected[label] = detected.get(label, 0) + 1
             elif m.topic == "/camera/color/image_raw":
                 last_rgb = msg
                 first_rgb = first_rgb or msg
@@ -134,7 +151,7 @@ def report(bag: Path, out: Path, summary: dict[str, Any]) -> dict[str, Any]:
         img = _image(msg) if msg is not None else None
         if img is not None:
             panels.append(_fit(img, title))
-    panels.append(_trajectory(poses, last_map))
+    panels.append(_trajectory(poses, last_map, last_semantic))
     picture = out / "demo.png"
     cv2.imwrite(str(picture), cv2.cvtColor(np.hstack(panels), cv2.COLOR_RGB2BGR))
 
@@ -147,6 +164,9 @@ def report(bag: Path, out: Path, summary: dict[str, Any]) -> dict[str, Any]:
         "path_length_m": round(path_m, 3),
         "turned_deg": round(math.degrees(turned), 1),
         "messages": info.messages,
+        "detections": dict(sorted(detected.items())),
+        "mapped_objects": sorted({o.label for o in last_semantic.objects}
+                                 if last_semantic is not None else []),
         "topic_counts": counts,
         "bag": str(bag),
         "picture": str(picture),
@@ -158,6 +178,9 @@ def report(bag: Path, out: Path, summary: dict[str, Any]) -> dict[str, Any]:
           + ", ".join(f"{k}={v}" for k, v in result["node_exit_codes"].items()))
     print(f"steps:           {result['steps']}, path {path_m:.2f} m, "
           f"turned {result['turned_deg']:.0f} deg")
+    print("detections:      " + (", ".join(f"{k} x{v}" for k, v in result["detections"].items())
+                                 or "none"))
+    print("semantic map:    " + (", ".join(result["mapped_objects"]) or "no objects"))
     print(f"bag:             {bag} ({info.messages} messages, "
           f"{info.size_bytes / 2**20:.1f} MiB)")
     for name, n in sorted(counts.items()):

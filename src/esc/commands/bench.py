@@ -102,22 +102,70 @@ def cmd_bench_mapping(args: argparse.Namespace) -> int:
     res["frontier_ms_median"] = round(1000 * float(np.median(times)), 2)
     print(f"frontiers with path distances, 800 x 800 cells ({len(fronts)} clusters): median "
           f"{res['frontier_ms_median']} ms ({args.repeat} runs)", flush=True)
-    # Accuracy: scripted sweep of whole houses (ground truth from the simulator).
-    ious = []
+    # Accuracy: scripted sweep of whole houses (ground truth from the simulator), with the
+    # sim detector on perfect settings feeding the semantic map.
+    ious, errors, surface, rooms_ok, rooms_n, seen, mapped = [], [], [], 0, 0, 0, 0
     for seed in args.seeds:
         r = sweep_house(seed, SimConfig(house_seed=seed, image_width=args.width,
-                                        image_height=args.height))
+                                        image_height=args.height), semantic=True)
         ious.append(r.free_iou)
+        errors += r.object_errors_m
+        surface += r.object_surface_errors_m
+        rooms_ok, rooms_n = rooms_ok + r.room_correct_cells, rooms_n + r.room_labelled_cells
+        seen, mapped = seen + r.objects_true_seen, mapped + r.objects_mapped
         print(f"house {seed}: {r.frames} frames, free IoU {r.free_iou:.3f} (precision "
-              f"{r.free_precision:.3f}, recall {r.free_recall:.3f})", flush=True)
+              f"{r.free_precision:.3f}, recall {r.free_recall:.3f}); objects: {r.objects_mapped} "
+              f"instances from {r.objects_true_seen} true objects detected, error to centre "
+              f"median {np.median(r.object_errors_m):.2f} m, to footprint "
+              f"{np.median(r.object_surface_errors_m):.2f} m; rooms: "
+              f"{r.room_labelled_cells / max(r.mapped_free_cells, 1):.0%} of mapped free cells "
+              f"labelled, {r.room_accuracy:.3f} right", flush=True)
     res["free_iou"] = round(float(np.median(ious)), 4)
     res["free_iou_per_house"] = {str(s): round(v, 4) for s, v in zip(args.seeds, ious,
                                                                      strict=True)}
-    # Not built yet: the semantic map (object fusion, room labels).
-    res["object_error_m_median"] = None
-    res["room_accuracy"] = None
-    print(f"free-space IoU, median over {len(ious)} houses: {res['free_iou']}; object error "
-          "and room accuracy: not measured (the semantic map is not built yet)")
+    res["object_error_m_median"] = round(float(np.median(errors)), 3) if errors else None
+    res["object_footprint_error_m_median"] = (round(float(np.median(surface)), 3)
+                                              if surface else None)
+    res["instances_per_true_object"] = round(mapped / max(seen, 1), 2)
+    res["room_accuracy"] = round(rooms_ok / max(rooms_n, 1), 4)
+    print(f"over {len(ious)} houses: free-space IoU median {res['free_iou']}; object error "
+          f"median {res['object_error_m_median']} m to the centre, "
+          f"{res['object_footprint_error_m_median']} m to the footprint "
+          f"({res['instances_per_true_object']} instances per true object); room accuracy "
+          f"{res['room_accuracy']}", flush=True)
+    if args.json:
+        emit_json(res)
+    return 0
+
+
+def cmd_bench_perception(args: argparse.Namespace) -> int:
+    """Sim detector: time per frame, precision and recall with default and perfect noise."""
+    from dataclasses import replace
+
+    import numpy as np
+
+    from esc.perception.evaluate import detector_quality
+    from esc.perception.sim_detector import SimNoise
+
+    res: dict[str, Any] = {}
+    for name, noise in (("default", SimNoise()), ("perfect", replace(SimNoise(), perfect=True))):
+        tot = {"frames": 0, "kept": 0, "correct": 0, "visible": 0, "found": 0}
+        ms: list[float] = []
+        for seed in args.seeds:
+            q = detector_quality(seed, noise, args.width, args.height)
+            for key in tot:
+                tot[key] += getattr(q, key)
+            ms += q.detect_ms
+            print(f"{name}, house {seed}: {q.frames} frames, precision {q.precision:.3f}, "
+                  f"recall {q.recall:.3f}, detect median {np.median(q.detect_ms):.1f} ms",
+                  flush=True)
+        res[f"{name}_precision"] = round(tot["correct"] / max(tot["kept"], 1), 4)
+        res[f"{name}_recall"] = round(tot["found"] / max(tot["visible"], 1), 4)
+        res[f"{name}_detect_ms_median"] = round(float(np.median(ms)), 2)
+        res[f"{name}_detections_per_frame"] = round(tot["kept"] / max(tot["frames"], 1), 2)
+        print(f"{name}: precision {res[f'{name}_precision']}, recall {res[f'{name}_recall']} "
+              f"over {tot['frames']} frames of {len(args.seeds)} houses at {args.width}x"
+              f"{args.height}; detect median {res[f'{name}_detect_ms_median']} ms", flush=True)
     if args.json:
         emit_json(res)
     return 0

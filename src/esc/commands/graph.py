@@ -37,6 +37,22 @@ def _launch_env(args: argparse.Namespace) -> dict[str, str]:
     return env
 
 
+def parse_sets(items: list[str], nodes: list[str]) -> dict[str, dict[str, object]]:
+    """``NODE.PARAM=VALUE`` overrides by node; raises UserError with the reason."""
+    import yaml
+
+    out: dict[str, dict[str, object]] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        node, dot, name = key.partition(".")
+        if not sep or not dot or not name:
+            raise UserError(f"--set {item!r}: expected NODE.PARAM=VALUE")
+        if node not in nodes:
+            raise UserError(f"--set {item!r}: no node {node!r} (nodes: {', '.join(nodes)})")
+        out.setdefault(node, {})[name] = yaml.safe_load(value) if value else ""
+    return out
+
+
 def run_graph(args: argparse.Namespace) -> dict[str, Any]:
     """Start the graph (and a recorder), supervise it, stop it; return a summary."""
     from esc import launch
@@ -51,8 +67,9 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
 
     scratch = tempfile.TemporaryDirectory(prefix="esc-launch-")
     argvs = []
+    sets = parse_sets(getattr(args, "set", []) or [], [spec.name for spec in launch.GRAPH])
     for spec in launch.GRAPH:
-        overrides: dict[str, object] = {}
+        overrides: dict[str, object] = dict(sets.get(spec.name, {}))
         if spec.executable == "sim_bridge_node":
             if args.seed is not None:
                 overrides["house_seed"] = int(args.seed)

@@ -6,14 +6,16 @@ map-frame point; a detection with the same label within ``merge_distance_m`` of 
 fused into it (position: score-weighted mean; score: the highest seen), else starts a new one.
 Rooms: "we project all the pixels in a bounding box into a 2D map and record the projected
 locations as the corresponding room" — every valid depth pixel of the box goes to its cell,
-which takes the room label when the detection's confidence is at least the cell's current
-one. Long-range rule (appendix A.4): an object whose box centre has no depth within range is
-not recorded unless it is the goal, which the planner heads towards instead.
+which collects score-weighted votes per room (see :meth:`SemanticMap.add_room`; the paper
+does not say how overlapping boxes are resolved). Long-range rule (appendix A.4): an object
+whose box centre has no depth within range is not recorded unless it is the goal, which the
+planner heads towards instead.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,6 +23,7 @@ import numpy.typing as npt
 
 from esc.camera import CameraIntrinsics
 from esc.mapping.projection import back_project
+from esc.perception.detection import Detection
 
 
 @dataclass
@@ -72,6 +75,8 @@ class SemanticMap:
         self.room_labels: list[str] = []
         self.room_ids = np.zeros(cells, np.uint8)  # 0 = none, k = room_labels[k - 1]
         self.room_confidence = np.zeros(cells, np.float32)
+        self._evidence: list[npt.NDArray[np.float32]] = []  # per room label, sum of scores
+        self._counts: list[npt.NDArray[np.uint16]] = []  # per room label, detections
 
     def add_object(self, label: str, score: float, position: tuple[float, float, float]
                    ) -> Instance:
@@ -95,22 +100,41 @@ class SemanticMap:
         return best
 
     def add_room(self, label: str, score: float, xy: npt.NDArray[np.floating]) -> int:
-        """Label the cells under map-frame points ``xy`` (N, 2) with a room; return cells set."""
+        """Vote for a room at the cells under map-frame points ``xy`` (N, 2); cells touched.
+
+        Each cell keeps, per room label, the sum and count of the scores of the detections
+        that covered it (once per call however many points land in it). Its label is the
+        room with the largest sum; its confidence the winner's mean score times the winner's
+        share of the sum over all labels. A room seen through a doorway from its neighbour is
+        outvoted once the robot looks at it from inside.
+        """
         if label not in self.room_labels:
             if len(self.room_labels) >= 255:
                 raise ValueError("more than 255 room labels")
             self.room_labels.append(label)
-        rid = self.room_labels.index(label) + 1
+            self._evidence.append(np.zeros(self.cells, np.float32))
+            self._counts.append(np.zeros(self.cells, np.uint16))
+        rid = self.room_labels.index(label)
         j = np.floor((xy[:, 0] - self.origin[0]) / self.resolution_m).astype(np.int64)
         i = np.floor((xy[:, 1] - self.origin[1]) / self.resolution_m).astype(np.int64)
         rows, cols = self.cells
         ok = (i >= 0) & (i < rows) & (j >= 0) & (j < cols)
-        i, j = i[ok], j[ok]
-        take = score >= self.room_confidence[i, j]
-        i, j = i[take], j[take]
-        self.room_ids[i, j] = rid
-        self.room_confidence[i, j] = score
-        return int(i.size)
+        flat = np.unique(i[ok] * cols + j[ok])
+        if not flat.size:
+            return 0
+        i, j = flat // cols, flat % cols
+        self._evidence[rid][i, j] += score
+        counts = self._counts[rid]
+        counts[i, j] = np.minimum(counts[i, j].astype(np.int64) + 1, 65535)
+        ev = np.stack([e[i, j] for e in self._evidence])  # (labels, cells)
+        win = np.argmax(ev, axis=0)
+        cols_ = np.arange(flat.size)
+        best = ev[win, cols_]
+        n = np.stack([c[i, j] for c in self._counts])[win, cols_].astype(np.float32)
+        self.room_ids[i, j] = (win + 1).astype(np.uint8)
+        self.room_confidence[i, j] = (best / np.maximum(n, 1)) * best / np.maximum(
+            ev.sum(axis=0), 1e-9)
+        return int(flat.size)
 
     def add_room_box(self, label: str, score: float, depth_m: npt.NDArray[np.floating],
                      box: tuple[float, float, float, float], k: CameraIntrinsics,
@@ -126,3 +150,26 @@ class SemanticMap:
         masked[v0:v1, u0:u1] = depth_m[v0:v1, u0:u1]
         pts = back_project(masked, k, map_t_camera, max_depth_m)
         return self.add_room(label, score, pts[:, :2])
+
+
+def fuse_detections(semantic: SemanticMap, detections: Sequence[Detection], rooms: bool,
+                    depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
+                    map_t_camera: npt.NDArray[np.float64], max_depth_m: float) -> int:
+    """Put one frame's object (or room) detections into ``semantic``; return how many went in.
+
+    Object boxes whose centre has no depth within range are skipped (the long-range rule).
+    """
+    used = 0
+    for d in detections:
+        if not all(math.isfinite(v) for v in (*d.box, d.score)):
+            continue
+        if rooms:
+            used += semantic.add_room_box(d.label, d.score, depth_m, d.box, k, map_t_camera,
+                                          max_depth_m) > 0
+            continue
+        z = box_center_depth(depth_m, *d.box, max_depth_m)
+        if math.isfinite(z):
+            semantic.add_object(d.label, d.score, pixel_to_map(d.box[0], d.box[1], z, k,
+                                                               map_t_camera))
+            used += 1
+    return used

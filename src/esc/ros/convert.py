@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import array
 import math
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -17,6 +18,7 @@ from nav_msgs.msg import MapMetaData, OccupancyGrid, Odometry
 from sensor_msgs.msg import CameraInfo, Image
 
 from esc.camera import CameraIntrinsics
+from esc.perception.detection import Detection
 
 # Largest image we accept (elements), 4K RGB: protects the nodes from absurd messages.
 MAX_IMAGE_PIXELS = 4096 * 2160
@@ -200,3 +202,56 @@ def msg_to_grid(msg: OccupancyGrid) -> npt.NDArray[np.int8]:
     if data.size != h * w:
         raise ConversionError(f"grid data has {data.size} cells, expected {w}x{h}")
     return data.reshape(h, w)
+
+
+def detections_msg(detections: list[Detection], header: object, phrases: list[str],
+                   backend: str, model: str) -> Any:
+    """An ``esc_interfaces/Detection2DArray`` of core detections (one hypothesis each).
+
+    The simulator's instance ids stay out of the message: only the sim detector knows them.
+    """
+    from esc_interfaces.msg import Detection2D, Detection2DArray, ObjectHypothesisWithPose
+
+    out = Detection2DArray()
+    out.header = header
+    out.phrases = list(phrases)
+    out.backend, out.model = backend, model
+    for d in detections:
+        m = Detection2D()
+        m.header = header
+        cx, cy, w, h = (float(v) for v in d.box)  # rclpy needs floats for float64 fields
+        m.bbox.center.position.x, m.bbox.center.position.y = cx, cy
+        m.bbox.size_x, m.bbox.size_y = w, h
+        hyp = ObjectHypothesisWithPose()
+        hyp.hypothesis.class_id = d.label
+        hyp.hypothesis.score = float(d.score)
+        m.results = [hyp]
+        out.detections.append(m)
+    return out
+
+
+def instance_table(msg: Any) -> tuple[dict[int, str], dict[int, str], dict[int, str]]:
+    """Categories, room types and room names by instance id of an ``InstanceTable``."""
+    n = len(msg.ids)
+    if not (len(msg.categories) == len(msg.room_types) == len(msg.rooms) == n):
+        raise ConversionError(f"instance table with {n} ids but {len(msg.categories)} "
+                              f"categories, {len(msg.room_types)} room types and "
+                              f"{len(msg.rooms)} rooms")
+    ids = [int(i) for i in msg.ids]
+    return (dict(zip(ids, msg.categories, strict=True)),
+            dict(zip(ids, msg.room_types, strict=True)),
+            dict(zip(ids, msg.rooms, strict=True)))
+
+
+def detections_from_msg(msg: Any) -> list[Detection]:
+    """Core detections of a ``Detection2DArray``: each one's best hypothesis."""
+    out = []
+    for det in msg.detections:
+        if not det.results:
+            continue
+        hyp = max(det.results, key=lambda r: r.hypothesis.score).hypothesis
+        b = det.bbox
+        out.append(Detection(hyp.class_id, float(hyp.score),
+                             (float(b.center.position.x), float(b.center.position.y),
+                              float(b.size_x), float(b.size_y))))
+    return out

@@ -19,6 +19,7 @@ perception_node:
   ros__parameters:
     threshold: 0.61
     backend: sim
+    sim_perfect: false
 
 mapping_node:
   ros__parameters:

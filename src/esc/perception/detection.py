@@ -1,0 +1,77 @@
+"""What every detector backend returns, and the interface they share.
+
+Image frame: pixels, x to the right, y down, origin at the top-left corner of the top-left
+pixel (as sensor_msgs/Image and vision_msgs/BoundingBox2D).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+import numpy.typing as npt
+
+
+@dataclass(frozen=True)
+class Detection:
+    """One grounded region: a prompt phrase, a confidence and an axis-aligned box.
+
+    :param label: the prompt phrase the region was grounded to (e.g. ``"toilet"``).
+    :param score: confidence in [0, 1].
+    :param box: ``(cx, cy, width, height)`` in pixels.
+    :param instance_id: the simulator's instance id behind the region (sim backend only, for
+        evaluation; 0 when unknown or a false positive). Never published.
+    """
+
+    label: str
+    score: float
+    box: tuple[float, float, float, float]
+    instance_id: int = 0
+
+
+@dataclass(frozen=True)
+class SemanticFrame:
+    """The simulator's semantic sensor for one frame (only the sim backend reads it).
+
+    :param instance_ids: (H, W) int instance id per pixel, 0 for none (sky, out of the house).
+    :param depth_m: (H, W) float32 z-depth in metres, NaN or >= max range where unknown.
+    :param categories: instance id -> category (``"toilet"``, ``"floor"``, ``"wall"``, ...).
+    :param room_types: instance id -> room type it belongs to (``"bathroom"``).
+    :param rooms: instance id -> room name (``"bathroom_1"``).
+    :param house_seed: the house, so that per-instance noise is fixed per house.
+    :param stamp_ns: the frame's stamp, so that per-frame noise is reproducible.
+    """
+
+    instance_ids: npt.NDArray[np.integer]
+    depth_m: npt.NDArray[np.floating]
+    categories: dict[int, str]
+    room_types: dict[int, str]
+    rooms: dict[int, str]
+    house_seed: int = 0
+    stamp_ns: int = 0
+
+
+class Detector(Protocol):
+    """One interface for every backend: an RGB image and phrases in, labelled boxes out."""
+
+    backend: str
+    model: str
+
+    def detect(self, rgb: npt.NDArray[np.uint8], phrases: Sequence[str],
+               semantics: SemanticFrame | None = None, kind: str = "object"
+               ) -> list[Detection]:
+        """Ground ``phrases`` in ``rgb`` (H, W, 3 uint8, RGB order).
+
+        ``kind`` is ``"object"`` or ``"room"``: which prompt the phrases are (the paper runs
+        GLIP once per prompt; the sim backend grounds rooms from floor and wall pixels).
+
+        Returns every detection with its score (no threshold applied: the caller filters), or
+        raises ``DetectorError`` with a message fit for a user.
+        """
+        ...
+
+
+class DetectorError(RuntimeError):
+    """A detector could not load or run; the message says why and what to do."""

@@ -1,0 +1,281 @@
+"""The ``sim`` detector backend: GLIP's stand-in in simulation, from the semantic sensor.
+
+It sees what the camera sees: the bridge's per-pixel instance ids (with each instance's
+category and room) and depth of the same frame. Each prompt phrase is grounded to the visible
+instances by text similarity between the phrase and the instance's category name (cosine of
+all-MiniLM-L6-v2 embeddings), so a user's synonym ("couch" for ``sofa``) or an unseen name
+works as with a language-grounded detector, and unrelated names ("laptop") find nothing.
+
+Score model (all constants below are documented assumptions, not fitted to any split)::
+
+    score = 0.9 · q_area · q_dist · q_occ · f_text  (+ N(0, score_sigma) unless perfect)
+
+- ``q_area`` = clip(0.55 + 0.15·log10(n / 100), 0.55, 1): n, the instance's visible pixels
+  scaled to a 640x480 image (100 px -> 0.55, 10^4 px -> 0.85, 10^5 px -> 1); under
+  ``min_pixels`` nothing is reported. Small objects are what open-vocabulary detectors miss.
+- ``q_dist`` = 1 up to 2 m, then -0.05 per metre (5 m -> 0.85); distance: mean depth of the
+  instance's pixels within range, 1.5 x the range when none is.
+- ``q_occ`` = 1 − 0.5·o, o: the fraction of the instance's box covered by nearer objects,
+  + 0.2 when the box touches the image border (truncated).
+- ``f_text`` = 0.85 + 0.15·(s − m)/(1 − m) for phrase–category similarity s ≥ m
+  (``match_similarity``); a phrase is grounded to every instance whose category it matches.
+
+Noise model (off with ``perfect``), seeded by (seed, house, instance) for what an instance *is*
+to the detector — fixed for the whole episode, as a real detector's errors on one object are —
+and by (seed, house, instance, frame stamp) for flicker:
+
+- ``blind_rate``: the instance is never detected;
+- ``confusion_rate``: it is reported under the prompt phrase most similar to its category
+  that does not match it (a stool as "toilet", a lounge as "living room");
+- ``hallucination_rate``: it is also reported as a random other phrase (a false positive);
+- ``miss_rate``: per frame, a detection is dropped.
+
+Rooms: one box per visible room, over its floor and wall pixels, grounded to the room phrases
+the same way, scored 0.9 · clip(0.65 + 1.4·a, 0.65, 1) · f_text with a the room's fraction of
+the image; rooms under 1% of the image are not reported; ``confusion_rate`` and ``miss_rate``
+apply per room.
+"""
+
+from __future__ import annotations
+
+import math
+import zlib
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+from scipy import ndimage
+
+from esc.perception.detection import Detection, DetectorError, SemanticFrame
+from esc.text import PhraseEmbedder
+
+STRUCTURE = frozenset({"floor", "wall", "ceiling"})
+BASE_SCORE = 0.9
+REFERENCE_PIXELS = 640 * 480
+
+
+@dataclass(frozen=True)
+class SimNoise:
+    """Error rates of the simulated detector (probabilities in [0, 1])."""
+
+    perfect: bool = False
+    seed: int = 0
+    match_similarity: float = 0.7
+    blind_rate: float = 0.08
+    confusion_rate: float = 0.06
+    hallucination_rate: float = 0.04
+    miss_rate: float = 0.15
+    score_sigma: float = 0.05
+    min_pixels: int = 60
+
+
+def area_quality(pixels: float) -> float:
+    """``q_area`` of a region of ``pixels`` (640x480-equivalent)."""
+    return float(np.clip(0.55 + 0.15 * math.log10(max(pixels, 1.0) / 100.0), 0.55, 1.0))
+
+
+def distance_quality(distance_m: float) -> float:
+    """``q_dist`` at ``distance_m`` metres."""
+    return float(max(0.0, 1.0 - 0.05 * max(distance_m - 2.0, 0.0)))
+
+
+def text_factor(similarity: float, match: float) -> float:
+    """``f_text`` of a phrase–category cosine similarity (0 below ``match``)."""
+    if similarity < match:
+        return 0.0
+    return 0.85 + 0.15 * min((similarity - match) / max(1.0 - match, 1e-6), 1.0)
+
+
+@dataclass
+class _Region:
+    """One visible instance (or room) in a frame."""
+
+    key: int
+    pixels: int
+    box: tuple[float, float, float, float]  # cx, cy, w, h
+    slices: tuple[slice, slice]
+    distance_m: float
+
+
+class SimDetector:
+    """Grounding from the semantic sensor with a seeded GLIP-like noise model.
+
+    :param embedder: phrase embeddings (all-MiniLM-L6-v2).
+    :param noise: error rates; ``SimNoise(perfect=True)`` for ablations.
+    :param max_depth_m: depth range of the camera, metres.
+    """
+
+    backend = "sim"
+
+    def __init__(self, embedder: PhraseEmbedder, noise: SimNoise | None = None,
+                 max_depth_m: float = 5.0) -> None:
+        self.embedder = embedder
+        self.noise = noise or SimNoise()
+        self.max_depth_m = max_depth_m
+        self.model = "semantic sensor + all-MiniLM-L6-v2"
+
+    # -- public ------------------------------------------------------------------------------
+    def detect(self, rgb: npt.NDArray[np.uint8], phrases: Sequence[str],
+               semantics: SemanticFrame | None = None, kind: str = "object"
+               ) -> list[Detection]:
+        """Detections of ``phrases`` (objects or rooms) in one frame; see the module doc."""
+        if semantics is None:
+            raise DetectorError("the sim backend needs the semantic sensor "
+                                "(/sim/semantic/instances); run it with the sim bridge")
+        ids = np.asarray(semantics.instance_ids)
+        if ids.ndim != 2 or ids.shape != np.asarray(semantics.depth_m).shape:
+            raise DetectorError(f"semantic frame {ids.shape} and depth "
+                                f"{np.asarray(semantics.depth_m).shape} differ in size")
+        if rgb.shape[:2] != ids.shape:
+            raise DetectorError(f"colour frame {rgb.shape[:2]} and semantic frame {ids.shape} "
+                                "differ in size")
+        phrases = [p for p in phrases if p.strip()]
+        if not phrases:
+            return []
+        if kind == "room":
+            return self._rooms(phrases, semantics)
+        if kind != "object":
+            raise DetectorError(f"unknown prompt kind {kind!r} (object or room)")
+        return self._objects(phrases, semantics)
+
+    # -- regions -------------------------------------------------------------------------------
+    def _regions(self, labels: npt.NDArray[np.int64], keys: npt.NDArray[np.int64],
+                 depth: npt.NDArray[np.floating]) -> list[_Region]:
+        """Pixels, box and distance of each label 1..len(keys) of a compact label image."""
+        n = len(keys)
+        flat = labels.ravel()
+        counts = np.bincount(flat, minlength=n + 1)
+        d = depth.ravel().astype(np.float64)
+        valid = np.isfinite(d) & (d > 0) & (d < self.max_depth_m - 1e-3)
+        sums = np.bincount(flat[valid], weights=d[valid], minlength=n + 1)
+        nvalid = np.bincount(flat[valid], minlength=n + 1)
+        out = []
+        for k, sl in enumerate(ndimage.find_objects(labels), start=1):
+            if sl is None or k > n:
+                continue
+            v, u = sl
+            box = ((u.start + u.stop) / 2.0, (v.start + v.stop) / 2.0,
+                   float(u.stop - u.start), float(v.stop - v.start))
+            dist = sums[k] / nvalid[k] if nvalid[k] else 1.5 * self.max_depth_m
+            out.append(_Region(int(keys[k - 1]), int(counts[k]), box, (v, u), float(dist)))
+        return out
+
+    def _occlusion(self, region: _Region, labels: npt.NDArray[np.int64],
+                   depth: npt.NDArray[np.floating], objects: npt.NDArray[np.bool_],
+                   label: int) -> float:
+        v, u = region.slices
+        lab, dep, obj = labels[v, u], depth[v, u], objects[v, u]
+        nearer = obj & (lab != label) & (dep < region.distance_m - 0.05)
+        o = float(nearer.sum()) / max(lab.size, 1)
+        h, w = labels.shape
+        if v.start == 0 or u.start == 0 or v.stop == h or u.stop == w:
+            o += 0.2
+        return min(o, 1.0)
+
+    # -- objects -------------------------------------------------------------------------------
+    def _objects(self, phrases: list[str], sem: SemanticFrame) -> list[Detection]:
+        ids = np.asarray(sem.instance_ids).astype(np.int64)
+        depth = np.asarray(sem.depth_m, np.float32)
+        keys, inv = np.unique(ids, return_inverse=True)
+        labels = (inv.reshape(ids.shape) + 1).astype(np.int64)
+        object_key = np.array([k != 0 and sem.categories.get(int(k), "") not in STRUCTURE
+                               and int(k) in sem.categories for k in keys])
+        objects = object_key[labels - 1]
+        regions = [r for r in self._regions(labels, keys, depth) if object_key[
+            int(np.searchsorted(keys, r.key))]]
+        if not regions:
+            return []
+        categories = sorted({sem.categories[r.key] for r in regions})
+        sim = self.embedder.similarity(phrases, categories)  # (P, C)
+        scale = REFERENCE_PIXELS / float(ids.size)
+        nz, out = self.noise, []
+        for r in regions:
+            n_ref = r.pixels * scale
+            if n_ref < nz.min_pixels:
+                continue
+            c = categories.index(sem.categories[r.key])
+            s = sim[:, c]
+            labels_for = [(phrases[p], text_factor(float(s[p]), nz.match_similarity))
+                          for p in range(len(phrases)) if s[p] >= nz.match_similarity]
+            if not nz.perfect:
+                labels_for = self._instance_noise(sem.house_seed, r.key, phrases, s,
+                                                  labels_for)
+            if not labels_for:
+                continue
+            label_idx = int(np.searchsorted(keys, r.key)) + 1
+            q = (BASE_SCORE * area_quality(n_ref) * distance_quality(r.distance_m)
+                 * (1.0 - 0.5 * self._occlusion(r, labels, depth, objects, label_idx)))
+            for i, (phrase, f) in enumerate(labels_for):
+                score = q * f
+                if not nz.perfect:
+                    rng = np.random.default_rng([nz.seed, sem.house_seed, r.key, i,
+                                                 sem.stamp_ns % (1 << 62)])
+                    if rng.random() < nz.miss_rate:
+                        continue
+                    score += rng.normal(0.0, nz.score_sigma)
+                out.append(Detection(phrase, float(np.clip(score, 0.0, 1.0)), r.box, r.key))
+        return out
+
+    def _instance_noise(self, house: int, key: int, phrases: list[str],
+                        s: npt.NDArray[np.float32], labels: list[tuple[str, float]]
+                        ) -> list[tuple[str, float]]:
+        """What this instance is to the detector for the whole episode."""
+        nz = self.noise
+        rng = np.random.default_rng([nz.seed, house, key, 7])
+        blind, confused, hallucinated, pick = rng.random(4)
+        if blind < nz.blind_rate:
+            return []
+        others = [p for p in range(len(phrases)) if s[p] < nz.match_similarity]
+        if confused < nz.confusion_rate and others:
+            best = max(others, key=lambda p: float(s[p]))
+            labels = [(phrases[best], 0.9)]
+        if hallucinated < nz.hallucination_rate and others:
+            labels = [*labels, (phrases[others[int(pick * len(others))]], 0.8)]
+        return labels
+
+    # -- rooms ---------------------------------------------------------------------------------
+    def _rooms(self, phrases: list[str], sem: SemanticFrame) -> list[Detection]:
+        ids = np.asarray(sem.instance_ids).astype(np.int64)
+        depth = np.asarray(sem.depth_m, np.float32)
+        names = sorted({sem.rooms[k] for k, c in sem.categories.items()
+                        if c in STRUCTURE and k in sem.rooms})
+        if not names:
+            return []
+        room_of = np.zeros(int(max(sem.categories, default=0)) + 1, np.int64)
+        types: dict[int, str] = {}
+        for k, c in sem.categories.items():
+            if c in STRUCTURE and k in sem.rooms:
+                j = names.index(sem.rooms[k]) + 1
+                room_of[k] = j
+                types[j] = sem.room_types.get(k, "")
+        safe = np.where((ids >= 0) & (ids < room_of.size), ids, 0)
+        labels = room_of[safe]
+        regions = self._regions(labels, np.arange(1, len(names) + 1), depth)
+        room_types = sorted(set(types.values()))
+        sim = self.embedder.similarity(phrases, room_types)
+        nz, out = self.noise, []
+        for r in regions:
+            frac = r.pixels / float(ids.size)
+            if frac < 0.01:
+                continue
+            s = sim[:, room_types.index(types[r.key])]
+            matched = [(phrases[p], text_factor(float(s[p]), nz.match_similarity))
+                       for p in range(len(phrases)) if s[p] >= nz.match_similarity]
+            name_key = zlib.crc32(names[r.key - 1].encode())
+            if not nz.perfect:
+                rng = np.random.default_rng([nz.seed, sem.house_seed, name_key, 11])
+                others = [p for p in range(len(phrases)) if s[p] < nz.match_similarity]
+                if rng.random() < nz.confusion_rate and others:
+                    matched = [(phrases[max(others, key=lambda p: float(s[p]))], 0.9)]
+            q = BASE_SCORE * float(np.clip(0.65 + 1.4 * frac, 0.65, 1.0))
+            for i, (phrase, f) in enumerate(matched):
+                score = q * f
+                if not nz.perfect:
+                    rng = np.random.default_rng([nz.seed, sem.house_seed, name_key, i,
+                                                 sem.stamp_ns % (1 << 62)])
+                    if rng.random() < nz.miss_rate:
+                        continue
+                    score += rng.normal(0.0, nz.score_sigma)
+                out.append(Detection(phrase, float(np.clip(score, 0.0, 1.0)), r.box, 0))
+        return out
