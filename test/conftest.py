@@ -36,3 +36,15 @@ def ros_context(domain_id: int) -> Iterator[object]:
     rclpy.init(context=ctx, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
     yield ctx
     ctx.try_shutdown()
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _prior_cache_in_tmp(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
+    """Tests (and the processes they start) never touch the user's prior cache."""
+    old = os.environ.get("ESC_CACHE_DIR")
+    os.environ["ESC_CACHE_DIR"] = str(tmp_path_factory.mktemp("prior-cache"))
+    yield
+    if old is None:
+        os.environ.pop("ESC_CACHE_DIR", None)
+    else:
+        os.environ["ESC_CACHE_DIR"] = old

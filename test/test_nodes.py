@@ -368,6 +368,37 @@ def test_reasoning_latches_both_tables_for_a_late_subscriber(ros_context: Any) -
         late.node.destroy_node()
 
 
+def test_reasoning_keeps_the_last_good_tables_when_the_backend_fails(ros_context: Any,
+                                                                     tmp_path: Any) -> None:
+    table = tmp_path / "prior.yaml"
+    rooms = ", ".join(f"{r}: {0.9 if r == 'bathroom' else 0.1}" for r in
+                      NODES["reasoning_node"][1]().room_candidates)
+    objs = ", ".join(f"{o}: 0.5" for o in NODES["reasoning_node"][1]().object_candidates)
+    table.write_text(f"toilet:\n  room: {{{rooms}}}\n  object: {{{objs}}}\n")
+    node = _make("reasoning_node", ros_context, [Parameter("backend", value="table"),
+                                                 Parameter("model", value=str(table))])
+    probe = Probe(ros_context, {"/esc/status": Status})
+    goal_pub = probe.node.create_publisher(String, "/esc/goal", pub_qos("/esc/goal"))
+    with spinning(ros_context, node, probe.node) as ex:
+        goal_pub.publish(String(data="toilet"))
+        assert spin_until(ex, lambda: node.goal == "toilet", 5.0)
+        assert spin_until(ex, lambda: any("rooms bathroom 0.90" in s.message
+                                          for s in probe.got["/esc/status"]), 5.0)
+        goal_pub.publish(String(data="bed"))  # not in the table: the backend fails
+        assert spin_until(ex, lambda: any(s.level == Status.ERROR and "'bed'" in s.message
+                                          for s in probe.got["/esc/status"]), 5.0)
+        goal_pub.publish(String(data="!!!"))  # absurd
+        assert spin_until(ex, lambda: any(s.level == Status.ERROR and "no letters" in s.message
+                                          for s in probe.got["/esc/status"]), 5.0)
+        late = Probe(ros_context, {"/esc/prior": PriorTable})
+        ex.add_node(late.node)
+        assert spin_until(ex, lambda: len(late.got["/esc/prior"]) == 2, 5.0)
+        assert {t.goal for t in late.got["/esc/prior"]} == {"toilet"}  # the last good tables
+        assert {t.backend for t in late.got["/esc/prior"]} == {"table"}
+        assert node.goal == "toilet" and node.context.ok()
+        late.node.destroy_node()
+
+
 def test_mapping_builds_the_map_from_depth_and_survives_bad_frames(ros_context: Any) -> None:
     from esc.camera import CameraIntrinsics
     from esc_interfaces.msg import FrontierArray

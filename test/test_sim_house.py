@@ -89,10 +89,9 @@ def test_negative_seed_is_refused() -> None:
 
 
 def test_placement_weights_follow_procthor_where_not_overridden() -> None:
-    path = ROOT.parent / "shared" / "data" / "procthor-room-placement.json"
-    if not path.is_file():
-        pytest.skip("shared/ is not beside this checkout")
-    ref = json.loads(path.read_text())["weights"]
+    from esc.reasoning.evaluate import default_data_path
+
+    ref = json.loads(default_data_path().read_text())["weights"]
     for name, spec in load_catalog().objects.items():
         if not spec.procthor:
             continue

@@ -1,10 +1,13 @@
-"""reasoning_node: commonsense prior tables for the current goal.
+"""reasoning_node: commonsense prior tables for the current goal (paper section 3.2).
 
 Subscribes ``/esc/goal``; on each new goal publishes an object table and a room table on
-``/esc/prior`` (transient local, depth 2, so a planner that starts later gets both).
+``/esc/prior`` (transient local, depth 2, so a planner that starts later gets both) and logs
+their top entries. Tables come through the on-disk cache (a cached goal loads no model); the
+backend is loaded on the first goal that misses the cache.
 
-Only the ``uniform`` backend (no commonsense) exists yet; the language-model backends report an
-error on ``/esc/status`` and publish nothing.
+A goal that is empty or absurd, or a backend that fails (missing model folder, endpoint down,
+unparsable answer), gives an error on ``/esc/status`` and the log; the last good tables stay
+published and the node keeps running.
 """
 
 from __future__ import annotations
@@ -14,16 +17,23 @@ from typing import Any
 from rclpy.node import Node
 from std_msgs.msg import String
 
-from esc.perception.prompts import normalise_phrase, with_goal
+from esc.perception.prompts import with_goal
+from esc.reasoning.backend import PriorError
 from esc.reasoning.config import ReasoningConfig
-from esc.reasoning.uniform import uniform_scores
+from esc.reasoning.service import PriorResult, PriorService, check_goal, non_english
 from esc.ros.node import run
 from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
 from esc_interfaces.msg import PriorTable
 
-PROMPT_VERSION = "uniform-1"
+TOP_LOGGED = 3
+
+
+def top_entries(result: PriorResult, n: int = TOP_LOGGED) -> str:
+    """``'bathroom 1.00, bedroom 0.62, ...'``: the best ``n`` candidates."""
+    pairs = sorted(zip(result.candidates, result.scores, strict=True), key=lambda p: -p[1])
+    return ", ".join(f"{c} {s:.2f}" for c, s in pairs[:n])
 
 
 class ReasoningNode(Node):
@@ -34,36 +44,55 @@ class ReasoningNode(Node):
         super().__init__("reasoning_node", **kwargs)
         self.config = declare_config(self, ReasoningConfig)
         self.status = StatusReporter(self)
+        self.service = PriorService(self.config)
         self._pub = self.create_publisher(PriorTable, "/esc/prior", pub_qos("/esc/prior"))
         self.create_subscription(String, "/esc/goal", self._on_goal, sub_qos("/esc/goal"))
-        self._goal = ""
+        self.goal = ""  # the goal of the tables now published
+        odd = non_english([*self.config.object_candidates, *self.config.room_candidates])
+        if odd and self.config.backend in ("embedding", "deberta"):
+            self.status.warn(f"candidates {', '.join(odd[:5])} are not English; the "
+                             f"{self.config.backend} model reads English and will score them "
+                             "poorly")
         self.status.ok(f"backend {self.config.backend!r}, waiting for a goal", phase="idle")
 
     def _on_goal(self, msg: String) -> None:
-        goal = normalise_phrase(msg.data)
-        if not goal:
-            self.status.error("ignored an empty goal; the last tables stay published")
+        try:
+            goal = check_goal(msg.data)
+        except PriorError as exc:
+            self.status.error(f"ignored goal {msg.data[:40]!r}: {exc}; the last tables stay "
+                              "published")
             return
-        if goal == self._goal:
+        if goal == self.goal:
             return
-        if self.config.backend != "uniform":
-            self.status.error(f"backend {self.config.backend!r} is not implemented yet; "
-                              "no tables for this goal", phase="error")
+        results = []
+        try:
+            for kind, cands in ((PriorTable.KIND_OBJECT, self.config.object_candidates),
+                                (PriorTable.KIND_ROOM, self.config.room_candidates)):
+                results.append(self.service.table(goal, list(with_goal(cands, "")), kind))
+        except PriorError as exc:
+            self.status.error(f"no prior for {goal!r} from {self.config.backend}: {exc}; the "
+                              "last tables stay published", phase="error")
             return
-        self._goal = goal
-        for kind, cands in ((PriorTable.KIND_OBJECT, self.config.object_candidates),
-                            (PriorTable.KIND_ROOM, self.config.room_candidates)):
-            labels = list(with_goal(cands, "")) if kind == PriorTable.KIND_ROOM else [
-                c for c in with_goal(cands, "") if c != goal]
+        except Exception as exc:
+            self.status.error(f"prior backend raised {type(exc).__name__}: {exc}",
+                              phase="error")
+            return
+        stamp = self.get_clock().now().to_msg()
+        for r in results:
             table = PriorTable()
-            table.header.stamp = self.get_clock().now().to_msg()
-            table.goal, table.kind = goal, kind
-            table.labels = labels
-            table.scores = uniform_scores(labels).tolist()
-            table.backend, table.model, table.prompt_version = "uniform", "", PROMPT_VERSION
+            table.header.stamp = stamp
+            table.goal, table.kind = r.goal, r.kind
+            table.labels = list(r.candidates)
+            table.scores = [float(s) for s in r.scores]
+            table.backend, table.model, table.prompt_version = r.backend, r.model, \
+                r.prompt_version
             self._pub.publish(table)
-        self.status.ok(f"published uniform object and room tables for {goal!r}",
-                       phase="ready")
+        self.goal = goal
+        obj, room = results
+        how = "from the cache" if all(r.cached for r in results) else (
+            f"in {sum(r.seconds for r in results):.1f} s")
+        self.status.ok(f"{goal!r} ({obj.backend}, {how}): rooms {top_entries(room)}; objects "
+                       f"{top_entries(obj)}", phase="ready")
 
 
 def main(args: list[str] | None = None) -> int:

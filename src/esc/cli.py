@@ -78,6 +78,24 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="bag:cmd_bag_info")
 
+    sp = sub.add_parser("prior", help="score how likely a goal is near each object or in each "
+                        "room, as reasoning_node does")
+    sp.add_argument("--goal", required=True, help="object to find, e.g. toilet")
+    sp.add_argument("--kind", choices=("object", "room"), default="object",
+                    help="object- or room-level reasoning (default: %(default)s)")
+    sp.add_argument("--candidates", help="comma-separated candidates (default: the prompt's)")
+    sp.add_argument("--backend", default="embedding",
+                    choices=("embedding", "deberta", "chat", "table", "uniform"),
+                    help="prior backend (default: %(default)s)")
+    sp.add_argument("--model", help="model folder / hub id (deberta), model name (chat), "
+                    "table file (table)")
+    sp.add_argument("--chat-base-url", help="chat: OpenAI-compatible base URL")
+    sp.add_argument("--device", help="torch device (default: auto)")
+    sp.add_argument("--cache-dir", help="prior cache folder (default: ~/.cache/esc/priors)")
+    sp.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func="prior:cmd_prior")
+
     bench = sub.add_parser("bench", help="measure speed (figures, not tests)")
     bsub2 = bench.add_subparsers(dest="bench_command", required=True, metavar="BENCH")
     sp = bsub2.add_parser("transport", help="image latency between processes, with and without "
@@ -105,6 +123,11 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--height", type=int, default=240, help="sweep image height")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="bench:cmd_bench_mapping")
+
+    sp = bsub2.add_parser("prior", help="prior rank quality against ProcTHOR placements, "
+                          "phrasings compared, HM3D top-1 rooms, load/score/cache times")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func="prior:cmd_bench_prior")
 
     sp = bsub2.add_parser("perception", help="sim detector: time per frame, precision and "
                           "recall on a sweep, default noise vs perfect")

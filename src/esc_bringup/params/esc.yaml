@@ -28,7 +28,7 @@ mapping_node:
 
 reasoning_node:
   ros__parameters:
-    backend: uniform
+    backend: embedding
 
 planner_node:
   ros__parameters:

@@ -1,0 +1,85 @@
+"""The interface every prior backend implements, and the paper's questions (appendix A.2).
+
+A backend answers: for goal G, how likely is G near each candidate object (``kind="object"``)
+or inside each candidate room (``kind="room"``)? Scores are in [0, 1]; they become the values
+of ``IsCooccur(G, O)`` / ``IsCooccur(G, R)`` in the PSL rules.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Protocol
+
+import numpy as np
+import numpy.typing as npt
+
+KINDS = ("object", "room")
+
+# The two questions of the paper's appendix (DeBERTa): object-level and room-level reasoning.
+QUESTIONS = {
+    "object": "What is a {goal} likely to be near?",
+    "room": "If you want to find a {goal}, where should you go?",
+}
+
+# The paper's ChatGPT prompt: "Among P_r / P_o, can you give the scores of likelihood to find
+# a Goal Object inside / nearby?"
+CHAT_PROMPTS = {
+    "object": "Among {candidates}, can you give the scores of likelihood to find a {goal} "
+              "nearby?",
+    "room": "Among {candidates}, can you give the scores of likelihood to find a {goal} "
+            "inside?",
+}
+
+
+class PriorError(RuntimeError):
+    """A backend could not score (model missing, endpoint down, unparsable answer...).
+
+    The message is one line, fit for ``/esc/status``; it never contains a secret.
+    """
+
+
+class PriorBackend(Protocol):
+    """Scores a goal against candidates of one kind."""
+
+    name: str  # "embedding", "deberta", "chat", "table"
+    model: str  # model folder, hub id, endpoint model name or table file
+    prompt_version: str  # changes whenever the wording or scoring changes (cache key)
+
+    def score(self, goal: str, candidates: Sequence[str], kind: str
+              ) -> npt.NDArray[np.float64]:
+        """Scores in [0, 1], one per candidate, in order; raises :class:`PriorError`."""
+        ...
+
+
+def check_kind(kind: str) -> None:
+    """Raise :class:`PriorError` unless ``kind`` is ``object`` or ``room``."""
+    if kind not in KINDS:
+        raise PriorError(f"unknown kind {kind!r} (object or room)")
+
+
+def linear_normalise(raw: Sequence[float] | npt.NDArray[np.floating]
+                     ) -> npt.NDArray[np.float64]:
+    """Map raw scores linearly onto [0, 1] (min -> 0, max -> 1), as the paper does.
+
+    All-equal scores carry no preference and map to 0.5; non-finite scores raise.
+
+    >>> linear_normalise([2.0, 4.0, 3.0]).tolist()
+    [0.0, 1.0, 0.5]
+    >>> linear_normalise([7.0, 7.0]).tolist()
+    [0.5, 0.5]
+    """
+    a = np.asarray(raw, np.float64)
+    if a.size == 0:
+        return a
+    if not np.all(np.isfinite(a)):
+        raise PriorError("the model returned non-finite scores")
+    lo, hi = float(a.min()), float(a.max())
+    if hi - lo < 1e-12:
+        return np.full(a.shape, 0.5)
+    return (a - lo) / (hi - lo)
+
+
+def readable(label: str) -> str:
+    """A candidate as a language model should read it: ``chest_of_drawers`` -> ``chest of
+    drawers``."""
+    return " ".join(label.replace("_", " ").split())
