@@ -53,6 +53,8 @@ class ReasoningNode(Node):
             self.status.warn(f"candidates {', '.join(odd[:5])} are not English; the "
                              f"{self.config.backend} model reads English and will score them "
                              "poorly")
+        if self.config.backend in ("embedding", "deberta"):
+            self.service.warm_up()  # load the model while the graph starts
         self.status.ok(f"backend {self.config.backend!r}, waiting for a goal", phase="idle")
 
     def _on_goal(self, msg: String) -> None:

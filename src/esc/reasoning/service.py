@@ -7,6 +7,7 @@ in the cache, so a cached goal never loads a model.
 from __future__ import annotations
 
 import re
+import threading
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -72,7 +73,23 @@ class PriorService:
         self.config = config
         self.cache = PriorCache(config.cache_dir or None) if config.use_cache else None
         self._backend: PriorBackend | None = None
+        self._lock = threading.Lock()
         self.load_seconds = 0.0
+        self.load_error: PriorError | None = None
+
+    def warm_up(self) -> threading.Thread:
+        """Start loading the backend in a background thread (a cache hit never waits for
+        it); a load failure is kept in ``load_error`` and raised again on first use."""
+
+        def load() -> None:
+            try:
+                self.backend()
+            except PriorError as exc:
+                self.load_error = exc
+
+        thread = threading.Thread(target=load, name="prior-warm-up", daemon=True)
+        thread.start()
+        return thread
 
     def identity(self) -> tuple[str, str, str]:
         """(backend, model, prompt version) — known without loading anything."""
@@ -94,8 +111,12 @@ class PriorService:
 
     def backend(self) -> PriorBackend:
         """The backend, built on first use (may load a model); raises PriorError."""
-        if self._backend is not None:
+        with self._lock:
+            if self._backend is None:
+                self._backend = self._build()
             return self._backend
+
+    def _build(self) -> PriorBackend:
         c = self.config
         t0 = time.perf_counter()
         backend: PriorBackend
@@ -130,7 +151,6 @@ class PriorService:
         else:
             raise PriorError(f"unknown prior backend {c.backend!r}")
         self.load_seconds = time.perf_counter() - t0
-        self._backend = backend
         return backend
 
     def table(self, goal: str, candidates: Sequence[str], kind: str) -> PriorResult:
