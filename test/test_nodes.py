@@ -30,7 +30,7 @@ from esc.ros import convert
 from esc.ros.qos import pub_qos, sub_qos
 from esc.sim.config import SimConfig
 from esc.topics import topic
-from esc_interfaces.msg import Detection2DArray, PriorTable, Status
+from esc_interfaces.msg import Detection2DArray, PriorTable, SemanticMap, Status
 from esc_interfaces.srv import ResetEpisode
 
 SMALL_SIM = [Parameter("image_width", value=64), Parameter("image_height", value=48),
@@ -57,7 +57,7 @@ NODES: dict[str, tuple[type, type, dict[str, list[str]], dict[str, list[str]]]] 
         "pub": ["/cmd_vel", "/esc/frontier", "/esc/frontiers", "/esc/frontiers/markers",
                 "/esc/status"],
         "sub": ["/esc/goal", "/esc/prior", "/esc/map", "/esc/semantic_map", "/esc/frontiers",
-                "/odom"]}, {}),
+                "/odom", "/esc/detections/objects", "/camera/camera_info"]}, {}),
 }
 
 
@@ -540,3 +540,36 @@ def test_mapping_fuses_detections_into_the_semantic_map(ros_context: Any) -> Non
         ids = np.frombuffer(bytes(sem.room_ids), np.uint8)
         conf = np.frombuffer(bytes(sem.room_confidence), np.uint8)
         assert (ids == 1).sum() > 50 and set(conf[ids == 1].tolist()) == {70}
+
+
+def test_planner_holds_still_on_inconsistent_maps_and_recovers(ros_context: Any) -> None:
+    from geometry_msgs.msg import Twist
+
+    from esc_interfaces.msg import FrontierArray
+
+    node = _make("planner_node", ros_context, [Parameter("method", value="gow")])
+    probe = Probe(ros_context, {"/cmd_vel": Twist, "/esc/status": Status})
+    pubs = {t: probe.node.create_publisher(cls, t, pub_qos(t)) for t, cls in (
+        ("/esc/goal", String), ("/odom", Odometry), ("/esc/map", OccupancyGrid),
+        ("/esc/semantic_map", SemanticMap), ("/esc/frontiers", FrontierArray))}
+
+    def step(stamp_ns: int, room_cells: int) -> None:
+        t = convert.ns_to_time(stamp_ns)
+        grid = convert.grid_to_msg(np.zeros((20, 20), np.int8), 0.05, (-0.5, -0.5), t)
+        sem = SemanticMap(header=grid.header, info=grid.info, room_labels=["kitchen"],
+                          room_ids=bytes(room_cells), room_confidence=bytes(room_cells))
+        fronts = FrontierArray(header=grid.header)
+        pubs["/odom"].publish(convert.odometry_msg(0.0, 0.0, 0.0, 0.0, 0.0, t))
+        pubs["/esc/map"].publish(grid)
+        pubs["/esc/semantic_map"].publish(sem)
+        pubs["/esc/frontiers"].publish(fronts)
+
+    with spinning(ros_context, node, probe.node) as ex:
+        pubs["/esc/goal"].publish(String(data="toilet"))
+        assert spin_until(ex, lambda: node.goal == "toilet", 5.0)
+        step(100_000_000, 7)  # 7 room cells for a 400-cell map
+        assert spin_until(ex, lambda: any(s.level == Status.ERROR and "inconsistent" in s.message
+                                          for s in probe.got["/esc/status"]), 5.0)
+        assert probe.got["/cmd_vel"] and probe.got["/cmd_vel"][-1].angular.z == 0.0
+        step(200_000_000, 400)  # good data again: the look-around turn starts
+        assert spin_until(ex, lambda: any(c.angular.z > 0 for c in probe.got["/cmd_vel"]), 5.0)

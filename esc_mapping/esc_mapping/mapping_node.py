@@ -13,10 +13,10 @@ Detections are fused into the semantic map with the depth frame and pose of the 
 from __future__ import annotations
 
 import math
+import time
 from collections import OrderedDict
 from typing import Any
 
-import numpy as np
 from geometry_msgs.msg import Point
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rclpy.node import Node
@@ -31,6 +31,7 @@ from esc.mapping.mapper import Mapper, depth_from_16uc1
 from esc.mapping.projection import map_T_camera
 from esc.mapping.semantic import SemanticMap as SemanticGrid
 from esc.mapping.semantic import fuse_detections
+from esc.planner.view import room_percent
 from esc.ros import convert
 from esc.ros.node import run
 from esc.ros.params import declare_config
@@ -57,6 +58,9 @@ class MappingNode(Node):
         self._poses: OrderedDict[int, tuple[float, float, float]] = OrderedDict()
         self._pending: list[tuple[int, Any, Any]] = []  # (stamp ns, depth m, header stamp)
         self._frames: OrderedDict[int, tuple[Any, tuple[float, float, float]]] = OrderedDict()
+        # Mapped frames waiting for their detections: stamp -> (header stamp, pose, since).
+        self._waiting: dict[int, tuple[Any, tuple[float, float, float], float]] = {}
+        self._dets: dict[int, dict[str, Detection2DArray]] = {}
         self.semantic = self._new_semantic()
         self.goal = ""
         self._pub_map = self.create_publisher(OccupancyGrid, "/esc/map", pub_qos("/esc/map"))
@@ -76,6 +80,7 @@ class MappingNode(Node):
                                  sub_qos("/esc/detections/objects"))
         self.create_subscription(Detection2DArray, "/esc/detections/rooms", self._on_rooms,
                                  sub_qos("/esc/detections/rooms"))
+        self.create_timer(0.1, self._flush)
         self.status.ok("mapping", phase="mapping")
 
     # -- inputs ----------------------------------------------------------------------------
@@ -88,6 +93,8 @@ class MappingNode(Node):
         self.semantic = self._new_semantic()
         self._poses.clear()
         self._frames.clear()
+        self._waiting.clear()
+        self._dets.clear()
         self.goal = " ".join(msg.data.strip().lower().split())
         self.status.ok(f"new goal {msg.data!r}: maps cleared")
 
@@ -111,10 +118,20 @@ class MappingNode(Node):
             self._integrate(stamp_ns, depth, stamp)
 
     def _on_objects(self, msg: Detection2DArray) -> None:
-        self._fuse(msg, rooms=False)
+        self._on_detections(msg, "objects")
 
     def _on_rooms(self, msg: Detection2DArray) -> None:
-        self._fuse(msg, rooms=True)
+        self._on_detections(msg, "rooms")
+
+    def _on_detections(self, msg: Detection2DArray, kind: str) -> None:
+        stamp_ns = convert.time_to_ns(msg.header.stamp)
+        if stamp_ns in self._waiting or stamp_ns not in self._frames:
+            self._dets.setdefault(stamp_ns, {})[kind] = msg  # fused when its frame is mapped
+            while len(self._dets) > FRAMES_FOR_DETECTIONS:
+                self._dets.pop(next(iter(self._dets)))
+            self._finish(stamp_ns)
+        else:  # its frame's maps are out already: fuse now, shown with the next update
+            self._fuse(msg, rooms=kind == "rooms")
 
     def _fuse(self, msg: Detection2DArray, rooms: bool) -> None:
         """Put one frame's detections into the semantic map (with that frame's depth)."""
@@ -148,7 +165,10 @@ class MappingNode(Node):
         if self.intrinsics is None:
             self.status.warn("dropped a depth frame: no camera_info yet")
             return
-        self._integrate(convert.time_to_ns(msg.header.stamp), depth, msg.header.stamp)
+        stamp_ns = convert.time_to_ns(msg.header.stamp)
+        if stamp_ns in self._frames or stamp_ns in self._waiting:
+            return  # a re-sent frame (lockstep repeats an unanswered observation): mapped once
+        self._integrate(stamp_ns, depth, msg.header.stamp)
 
     def _integrate(self, stamp_ns: int, depth: Any, stamp: Any) -> None:
         """Map one depth frame, or keep it until its odometry arrives."""
@@ -177,7 +197,31 @@ class MappingNode(Node):
         self._frames[stamp_ns] = (depth, pose)
         while len(self._frames) > FRAMES_FOR_DETECTIONS:
             self._frames.popitem(last=False)
+        self._waiting[stamp_ns] = (stamp, pose, time.monotonic())
+        self._finish(stamp_ns)
+
+    def _finish(self, stamp_ns: int, timed_out: bool = False) -> None:
+        """Fuse the frame's detections and publish its maps, once both detection arrays of
+        the frame are here (or ``wait_for_detections`` is off, or the wait timed out)."""
+        if stamp_ns not in self._waiting:
+            return
+        got = self._dets.get(stamp_ns, {})
+        if self.config.wait_for_detections and len(got) < 2 and not timed_out:
+            return
+        stamp, pose, _ = self._waiting.pop(stamp_ns)
+        for kind, msg in self._dets.pop(stamp_ns, {}).items():
+            self._fuse(msg, rooms=kind == "rooms")
         self._publish(stamp, pose)
+
+    def _flush(self) -> None:
+        """Publish frames whose detections did not come in time (perception down or slow)."""
+        now = time.monotonic()
+        for stamp_ns, (_, _, t0) in list(self._waiting.items()):
+            if now - t0 > self.config.detection_timeout_s:
+                self.status.warn(f"published a map without detections: none within "
+                                 f"{self.config.detection_timeout_s:g} s (is perception_node "
+                                 "running?)")
+                self._finish(stamp_ns, timed_out=True)
 
     # -- outputs ---------------------------------------------------------------------------
     def _publish(self, stamp: Any, pose: tuple[float, float, float]) -> None:
@@ -205,7 +249,7 @@ class MappingNode(Node):
             sem.objects.append(o)
         sem.room_labels = list(self.semantic.room_labels)
         sem.room_ids = self.semantic.room_ids.tobytes()
-        conf = np.clip(np.round(self.semantic.room_confidence * 100), 0, 100).astype(np.uint8)
+        conf = room_percent(self.semantic)
         sem.room_confidence = conf.tobytes()
         return sem
 

@@ -75,6 +75,7 @@ class PerceptionNode(Node):
         self._rgb: OrderedDict[int, tuple[np.ndarray, Header]] = OrderedDict()
         self._depth: OrderedDict[int, np.ndarray] = OrderedDict()
         self._sem: OrderedDict[int, np.ndarray] = OrderedDict()
+        self._done: OrderedDict[int, bool] = OrderedDict()  # stamps detected already
         self._table: tuple[dict[int, str], dict[int, str], dict[int, str]] | None = None
         self._house_seed = 0
         self.create_subscription(Image, "/camera/color/image_raw", self._on_image,
@@ -106,6 +107,8 @@ class PerceptionNode(Node):
                               "characters")
             return
         self.object_phrases = with_goal(self.config.object_prompt, goal)
+        for buf in (self._rgb, self._depth, self._sem, self._done):  # a new episode: stamps
+            buf.clear()  # start again
         added = "" if goal in self.config.object_prompt else " (added to the prompt)"
         self.status.ok(f"goal {goal!r}{added}: {len(self.object_phrases)} object phrases",
                        phase="grounding")
@@ -166,6 +169,10 @@ class PerceptionNode(Node):
         """Detect in frame ``stamp`` once everything the backend needs for it is here."""
         if self.detector is None or stamp not in self._rgb:
             return
+        if stamp in self._done:  # a re-sent frame: its detections are out already
+            for buf in (self._rgb, self._depth, self._sem):
+                buf.pop(stamp, None)
+            return
         rgb, header = self._rgb[stamp]
         semantics = None
         if self.config.backend == "sim":
@@ -175,6 +182,7 @@ class PerceptionNode(Node):
             semantics = SemanticFrame(self._sem.pop(stamp), self._depth.pop(stamp), cats,
                                       types, rooms, self._house_seed, stamp)
         del self._rgb[stamp]
+        self._keep(self._done, stamp, True)
         try:
             objects = self.detector.detect(rgb, self.object_phrases, semantics, kind="object")
             rooms_ = self.detector.detect(rgb, self.room_phrases, semantics, kind="room")

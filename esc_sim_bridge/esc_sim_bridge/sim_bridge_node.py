@@ -104,8 +104,12 @@ class SimBridgeNode(Node):
         return True
 
     def _on_cmd(self, msg: Twist) -> None:
-        cmd = msg if self._valid(msg) else Twist()
+        valid = self._valid(msg)
+        cmd = msg if valid else Twist()
         if self.config.mode == "lockstep":
+            if valid and not any((msg.linear.x, msg.linear.y, msg.linear.z, msg.angular.x,
+                                  msg.angular.y, msg.angular.z)):
+                return  # an all-zero Twist is a robot told to stand still (STOP): no step
             self._advance(cmd)  # the answer to the current observation: one step
         else:
             self._cmd = cmd
@@ -163,6 +167,7 @@ class SimBridgeNode(Node):
         resp.goal = self._episode.goal if ok and self._episode else req.goal
         if ok:
             self._cmd = Twist()
+            self._step = 0  # every episode starts at time 0 (its stamps seed the detector)
             self.status.ok(message, phase="episode")
             self._publish_observation(0.0, 0.0)
         else:
@@ -204,6 +209,8 @@ class SimBridgeNode(Node):
         self._advance(cmd)
 
     def _repeat(self) -> None:
+        if self._meter is not None and self._meter.done:
+            return  # the episode is over: nothing to answer until the next reset
         self._since_obs += 1
         if self._since_obs >= 1:  # no answer for lockstep_repeat_s: the frame may be lost
             self._publish_observation(0.0, 0.0, advance_clock=False)

@@ -96,6 +96,28 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="prior:cmd_prior")
 
+    sp = sub.add_parser("eval", help="run ESC and its baselines on an episode split; write "
+                        "per-episode JSON, a CSV, a markdown table, pictures and a chart")
+    sp.add_argument("--split", default="val", help="episode split (default: %(default)s)")
+    sp.add_argument("--methods", default="gow,esc",
+                    help="comma-separated: esc, esc-object, esc-room, gow, random-frontier "
+                    "(default: %(default)s)")
+    sp.add_argument("--episodes", type=int, help="only the first N episodes of the split")
+    sp.add_argument("--every", type=int, default=1, metavar="K",
+                    help="only every K-th episode of the split (an even sample over its "
+                    "houses; applied before --episodes)")
+    sp.add_argument("--graph", choices=("inproc", "ros"), default="ros",
+                    help="ros: the full node graph per worker (the product); inproc: the same "
+                    "core in one process (faster) (default: %(default)s)")
+    sp.add_argument("--workers", type=int, default=1, help="parallel worker processes")
+    sp.add_argument("--size", default="320x240", help="camera image size (default: "
+                    "%(default)s; the sim's own default is 640x480)")
+    sp.add_argument("--out", default="results/eval", help="results folder (default: "
+                    "%(default)s)")
+    sp.add_argument("--no-pictures", action="store_true", help="skip the per-episode pictures")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func="evaluate:cmd_eval")
+
     bench = sub.add_parser("bench", help="measure speed (figures, not tests)")
     bsub2 = bench.add_subparsers(dest="bench_command", required=True, metavar="BENCH")
     sp = bsub2.add_parser("transport", help="image latency between processes, with and without "
@@ -123,6 +145,17 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--height", type=int, default=240, help="sweep image height")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="bench:cmd_bench_mapping")
+
+    sp = bsub2.add_parser("psl", help="PSL solvers (onehot, admm, the real PSL engine): time "
+                          "per inference and agreement with brute force")
+    sp.add_argument("--sizes", type=int, nargs="+", default=[50, 200, 500],
+                    help="frontier counts (default: %(default)s)")
+    sp.add_argument("--objects", type=int, default=30, help="objects (default: %(default)s)")
+    sp.add_argument("--rooms", type=int, default=9, help="rooms (default: %(default)s)")
+    sp.add_argument("--hinge", choices=("linear", "squared"), default="linear")
+    sp.add_argument("--no-psl", action="store_true", help="skip the real PSL engine (Java)")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func="bench:cmd_bench_psl")
 
     sp = bsub2.add_parser("prior", help="prior rank quality against ProcTHOR placements, "
                           "phrasings compared, HM3D top-1 rooms, load/score/cache times")

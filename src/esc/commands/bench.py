@@ -169,3 +169,34 @@ def cmd_bench_perception(args: argparse.Namespace) -> int:
     if args.json:
         emit_json(res)
     return 0
+
+
+def cmd_bench_psl(args: argparse.Namespace) -> int:
+    """PSL solvers: time per inference at 50/200/500 frontiers, agreement with brute force."""
+    from esc.planner.psl import bench
+
+    sizes = tuple(args.sizes)
+    print(f"PSL inference, ESC rules ({args.hinge} hinge), {args.objects} objects, {args.rooms} "
+          f"rooms, one random instance per size; psl = the real PSL engine (pslpython)",
+          flush=True)
+    res = bench(sizes=sizes, objects=args.objects, rooms=args.rooms, with_psl=not args.no_psl,
+                hinge=args.hinge)
+    print(f"{'solver':8s} " + " ".join(f"{'F=' + str(n):>24s}" for n in sizes))
+    for solver in ("onehot", "admm", "psl"):
+        cells = []
+        for n in sizes:
+            e = res.get(f"{solver}_{n}")
+            if e is None:
+                cells.append(f"{'-':>24s}")
+                continue
+            ratio = e.get("ratio_to_psl")
+            extra = f" x{ratio:.0f}" if ratio and solver != "psl" else ""
+            ok = "ok" if e.get("agrees_with_bruteforce") else "differs"
+            cells.append(f"{e['ms_median']:9.3f} ms {ok:>7s}{extra:>6s}")
+        print(f"{solver:8s} " + " ".join(cells), flush=True)
+    print("ms: median per inference; ok/differs: choice vs the brute-force one-hot optimum "
+          "(admm and psl take the largest relaxed Choose, which may differ); xN: psl time / "
+          "solver time")
+    if args.json:
+        emit_json({k: v for k, v in res.items()})
+    return 0

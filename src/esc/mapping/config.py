@@ -37,6 +37,11 @@ class MappingConfig:
                               max=16)
     sync_tolerance_s: float = param(0.05, "Largest stamp gap between a depth frame and the "
                                     "odometry used for it.", unit="s", min=0.0, max=1.0)
+    wait_for_detections: bool = param(True, "Publish a frame's maps only once its object and "
+                                      "room detections are fused (lockstep runs see the "
+                                      "semantic map of the current frame).")
+    detection_timeout_s: float = param(5.0, "Publish without detections after waiting this "
+                                       "long for them.", unit="s", min=0.0, max=600.0)
     max_jump_m: float = param(1.0, "A pose jump larger than this between frames clears the "
                               "map (teleport or odometry reset).", unit="m", min=0.1,
                               max=100.0)

@@ -28,5 +28,17 @@ class PlannerConfig:
                                   min=0.0, max=10.0)
     max_angular_dps: float = param(300.0, "Largest turn rate commanded.", unit="deg/s",
                                    min=0.0, max=3600.0)
+    robot_radius_m: float = param(0.18, "Robot radius for planning.", unit="m", min=0.0,
+                                  max=1.0)
+    inflation_margin_m: float = param(0.05, "Extra clearance kept from obstacles when planning.",
+                                      unit="m", min=0.0, max=1.0)
+    goal_stop_radius_m: float = param(0.5, "STOP within this distance of the detected goal "
+                                      "(inside the 1 m of success, with room for the error of "
+                                      "its mapped position).",
+                                      unit="m", min=0.05, max=3.0)
+    stuck_steps: int = param(100, "Drop a target after this many steps without getting 1 m "
+                             "from where the robot was.", min=5, max=10000)
+    seed: int = param(0, "random-frontier: seed (mixed with the goal name).", min=0,
+                      max=2**31 - 1)
     control_period_s: float = param(0.1, "Control step (matches the bridge's step_period_s).",
                                     unit="s", min=0.01, max=10.0)

@@ -255,3 +255,44 @@ def detections_from_msg(msg: Any) -> list[Detection]:
                              (float(b.center.position.x), float(b.center.position.y),
                               float(b.size_x), float(b.size_y))))
     return out
+
+
+def planner_view(grid_msg: Any, semantic_msg: Any, frontiers_msg: Any) -> Any:
+    """The planner's :class:`esc.planner.policy.MapView` of one step's three map messages.
+
+    :raises ConversionError: when their sizes or frames disagree.
+    """
+    from esc.mapping.frontiers import Frontier
+    from esc.planner.groundings import RoomLayer, SemanticObject
+    from esc.planner.policy import MapView
+
+    grid = msg_to_grid(grid_msg)
+    info = grid_msg.info
+    res = float(info.resolution)
+    origin = (float(info.origin.position.x), float(info.origin.position.y))
+    frames = {grid_msg.header.frame_id, semantic_msg.header.frame_id,
+              frontiers_msg.header.frame_id}
+    if len(frames) != 1:
+        raise ConversionError(f"map, semantic map and frontiers in different frames {frames}")
+    n = grid.size
+    if len(semantic_msg.room_ids) not in (0, n) or len(semantic_msg.room_confidence) not in (
+            0, n):
+        raise ConversionError(f"semantic map layers of {len(semantic_msg.room_ids)} cells for "
+                              f"a {grid.shape[1]}x{grid.shape[0]} map")
+    rooms = None
+    if len(semantic_msg.room_ids) == n and semantic_msg.room_labels:
+        ids = np.frombuffer(bytes(semantic_msg.room_ids), np.uint8).reshape(grid.shape)
+        conf = np.frombuffer(bytes(semantic_msg.room_confidence), np.uint8).reshape(
+            grid.shape).astype(np.float32) / np.float32(100.0)
+        rooms = RoomLayer(ids.copy(), conf, tuple(semantic_msg.room_labels), res, origin)
+    objects = [SemanticObject(o.label, float(o.score), float(o.position.x),
+                              float(o.position.y)) for o in semantic_msg.objects
+               if math.isfinite(o.position.x) and math.isfinite(o.position.y)]
+    fronts = []
+    for f in frontiers_msg.frontiers:
+        x, y = float(f.position.x), float(f.position.y)
+        i = math.floor((y - origin[1]) / res)
+        j = math.floor((x - origin[0]) / res)
+        fronts.append(Frontier(int(f.id), (x, y), int(f.size_cells), float(f.path_distance_m),
+                               (i, j)))
+    return MapView(grid, res, origin, fronts, objects, rooms)

@@ -36,7 +36,8 @@ class SimConfig:
     rate_hz: float = param(5.0, "Steps per wall-clock second in realtime mode.", unit="Hz",
                            min=0.1, max=100.0)
     mode: str = param("realtime", "realtime: step on a wall-clock timer; lockstep: step when "
-                      "the planner has answered the current observation.",
+                      "the planner has answered the current observation (an all-zero Twist, "
+                      "a robot told to stand still, is no step).",
                       choices=("realtime", "lockstep"))
     renderer: str = param("auto", "auto: EGL plugin above 320x240 when it loads, else "
                           "TinyRenderer.",

@@ -1,0 +1,126 @@
+"""``esc eval``: ESC against its baselines on an episode split."""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from esc.commands import UserError, emit_json
+
+_RUNNER: Any = None
+
+
+def _init_worker(settings: Any, graph: str) -> None:
+    global _RUNNER
+    if graph == "inproc":
+        from esc.eval.inproc import InprocRunner
+
+        _RUNNER = InprocRunner(settings)
+    else:
+        from esc.eval.rosgraph import RosGraphRunner
+
+        _RUNNER = RosGraphRunner(settings)
+
+
+def _run_job(job: tuple[Any, str, str]) -> dict[str, Any]:
+    ep, method, split = job
+    try:
+        record: dict[str, Any] = _RUNNER.run(ep, method, split)
+    except Exception as exc:
+        return {"episode_id": ep.episode_id, "method": method, "error": f"{type(exc).__name__}:"
+                f" {exc}"}
+    return record
+
+
+def _parse_size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise UserError(f"--size {text!r}: expected WIDTHxHEIGHT, e.g. 320x240") from None
+    if not (16 <= w <= 1920 and 16 <= h <= 1080):
+        raise UserError(f"--size {text!r}: out of range")
+    return w, h
+
+
+def cmd_eval(args: argparse.Namespace) -> int:
+    """Run every (episode, method), write the results folder, print the table."""
+    from esc.eval.inproc import EvalSettings
+    from esc.eval.report import markdown_table, write_results
+    from esc.planner.config import METHODS
+    from esc.sim.episodes import EpisodeError, load_split
+    from esc.sim.house import generate_house
+
+    methods = [m.strip() for m in args.methods.split(",") if m.strip()]
+    bad = [m for m in methods if m not in METHODS]
+    if bad or not methods:
+        raise UserError(f"--methods: unknown {', '.join(bad) or '(none)'} "
+                        f"(one or more of {', '.join(METHODS)})")
+    try:
+        episodes = load_split(args.split)
+    except (EpisodeError, FileNotFoundError, OSError) as exc:
+        raise UserError(f"--split {args.split}: {exc}") from exc
+    if args.every < 1:
+        raise UserError("--every must be at least 1")
+    episodes = episodes[::args.every]
+    if args.episodes is not None:
+        if args.episodes < 1:
+            raise UserError("--episodes must be at least 1")
+        episodes = episodes[:args.episodes]
+    if args.workers < 1:
+        raise UserError("--workers must be at least 1")
+    w, h = _parse_size(args.size)
+    settings = EvalSettings(width=w, height=h)
+    jobs = [(ep, m, args.split) for ep in sorted(episodes, key=lambda e: e.house_seed)
+            for m in methods]
+    out = Path(args.out)
+    print(f"esc eval: {len(episodes)} episodes of {args.split} x {len(methods)} methods "
+          f"({', '.join(methods)}), graph {args.graph}, {w}x{h}, {args.workers} worker(s) -> "
+          f"{out}", flush=True)
+    t0 = time.monotonic()
+    records: list[dict[str, Any]] = []
+    errors: list[dict[str, Any]] = []
+
+    def progress(rec: dict[str, Any]) -> None:
+        n = len(records) + len(errors)
+        elapsed = time.monotonic() - t0
+        eta = elapsed / n * (len(jobs) - n)
+        if "error" in rec:
+            line = f"ERROR {rec['error']}"
+        else:
+            line = (f"{'success' if rec['success'] else rec['failure']:<11} SPL "
+                    f"{rec['spl']:.2f} steps {rec['steps']:3d} ({rec['wall_s']:.0f} s)")
+        print(f"[{n:4d}/{len(jobs)}] {rec['method']:<15} {rec['episode_id']:<14} "
+              f"{rec.get('goal', ''):<16} {line}  eta {eta / 60:.1f} min", flush=True)
+
+    if args.workers == 1:
+        _init_worker(settings, args.graph)
+        for job in jobs:
+            rec = _run_job(job)
+            (errors if "error" in rec else records).append(rec)
+            progress(rec)
+    else:
+        ctx = mp.get_context("spawn")
+        with ctx.Pool(args.workers, initializer=_init_worker,
+                      initargs=(settings, args.graph)) as pool:
+            for rec in pool.imap_unordered(_run_job, jobs):
+                (errors if "error" in rec else records).append(rec)
+                progress(rec)
+    if not records:
+        raise UserError(f"every episode failed; first error: {errors[0]['error']}")
+    order = {(ep.episode_id, m): i for i, (ep, m, _) in enumerate(jobs)}
+    records.sort(key=lambda r: order[(r["episode_id"], r["method"])])
+    summary = write_results(records, out, houses=generate_house, pictures=not args.no_pictures)
+    print()
+    print(markdown_table(summary))
+    if errors:
+        print(f"{len(errors)} episode(s) failed to run; first: {errors[0]['error']}",
+              file=sys.stderr)
+    print(f"results: {out} ({(time.monotonic() - t0) / 60:.1f} min)")
+    if args.json:
+        emit_json({m: {"episodes": v["episodes"], "sr": v["sr"], "spl": v["spl"],
+                       "softspl": v["softspl"]} for m, v in summary["methods"].items()})
+    return 1 if errors else 0

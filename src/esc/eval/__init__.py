@@ -1,0 +1,1 @@
+"""ObjectNav evaluation: per-episode records, summaries and the paper-style report."""

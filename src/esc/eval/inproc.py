@@ -1,0 +1,163 @@
+"""One ObjectNav episode in-process: the same core the ROS graph runs, without the transport.
+
+Per step, as the nodes do: render (sim bridge) → ground the prompts (perception's ``sim``
+backend) → integrate depth and fuse detections (mapping) → quantise the maps as their
+messages do (:mod:`esc.planner.view`) → one action of the policy (planner) → step the world.
+The episode metrics are Habitat's (:mod:`esc.sim.metrics`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+import zlib
+from dataclasses import dataclass, field
+from functools import partial
+from typing import Any
+
+from esc.eval.failures import classify
+from esc.mapping.config import MappingConfig
+from esc.mapping.frontiers import Frontier
+from esc.mapping.mapper import Mapper
+from esc.mapping.projection import map_T_camera
+from esc.mapping.semantic import SemanticMap, fuse_detections
+from esc.perception.detection import SemanticFrame
+from esc.perception.prompts import MP3D_OBJECTS, ROOMS, THRESHOLD, with_goal
+from esc.perception.sim_detector import SimDetector, SimNoise
+from esc.planner.config import PlannerConfig
+from esc.planner.policy import Agent, MapView
+from esc.planner.view import (
+    far_goal_bearing,
+    odometry_pose,
+    quantised_frontiers,
+    quantised_objects,
+    quantised_rooms,
+)
+from esc.reasoning.config import ReasoningConfig
+from esc.reasoning.service import PriorService
+from esc.sim.config import SimConfig
+from esc.sim.episodes import Episode, check_episode
+from esc.sim.house import House, generate_house
+from esc.sim.metrics import EpisodeMeter, StepInfo, goal_pixel_fraction
+from esc.sim.world import World
+from esc.text import PhraseEmbedder
+
+
+@dataclass(frozen=True)
+class EvalSettings:
+    """What every episode of a run shares."""
+
+    width: int = 320
+    height: int = 240
+    noise: SimNoise = field(default_factory=SimNoise)
+    reasoning: ReasoningConfig = field(default_factory=ReasoningConfig)
+    planner: PlannerConfig = field(default_factory=PlannerConfig)
+    keep_trajectory: bool = True
+
+
+def _frontiers(mapper: Mapper, xy: tuple[float, float]) -> list[Frontier]:
+    return quantised_frontiers(mapper.frontiers(xy))
+
+
+class InprocRunner:
+    """Runs episodes in this process; keeps one world per house and the models loaded."""
+
+    def __init__(self, settings: EvalSettings) -> None:
+        self.settings = settings
+        self.embedder = PhraseEmbedder()
+        self.detector = SimDetector(self.embedder, settings.noise)
+        self.priors = PriorService(settings.reasoning)
+        self._world: World | None = None
+
+    def close(self) -> None:
+        """Release the simulator."""
+        if self._world is not None:
+            self._world.close()
+            self._world = None
+
+    def _world_for(self, seed: int) -> World:
+        if self._world is None or self._world.house.seed != seed:
+            self.close()
+            s = self.settings
+            self._world = World(SimConfig(house_seed=seed, image_width=s.width,
+                                          image_height=s.height), generate_house(seed))
+        return self._world
+
+    def run(self, ep: Episode, method: str, split: str = "") -> dict[str, Any]:
+        """Run one episode with ``method``; return its record (see :mod:`esc.eval.report`)."""
+        t0 = time.perf_counter()
+        s = self.settings
+        world = self._world_for(ep.house_seed)
+        house: House = world.house
+        world.pose = ep.start
+        goal_field = check_episode(ep, house, world.nav)
+        meter = EpisodeMeter(goal_field, ep.d0_m, ep.start[:2], s.planner.max_steps)
+        mcfg = dataclasses.replace(MappingConfig(), camera_height_m=world.config.camera_height_m,
+                                   depth_max_m=world.config.depth_max_m)
+        mapper = Mapper(mcfg)
+        semantic = SemanticMap((mcfg.cells, mcfg.cells), mcfg.resolution_m,
+                               (mcfg.origin_x_m, mcfg.origin_y_m))
+        goal = ep.goal
+        objects = with_goal(MP3D_OBJECTS, goal)
+        obj_prior = self.priors.table(goal, list(with_goal(MP3D_OBJECTS, "")), "object")
+        room_prior = self.priors.table(goal, list(ROOMS), "room")
+        agent = Agent(dataclasses.replace(s.planner, method=method), goal,
+                      dict(zip(obj_prior.candidates, obj_prior.scores, strict=True)),
+                      dict(zip(room_prior.candidates, room_prior.scores, strict=True)),
+                      seed=zlib.crc32(ep.episode_id.encode()))
+        cats = {i.id: i.category for i in world.instances.values()}
+        types = {i.id: i.room_type for i in world.instances.values()}
+        rooms = {i.id: i.room for i in world.instances.values()}
+        goal_ids = {i.id for i in world.instances.values() if i.category == goal}
+        k = world.intrinsics
+        trajectory: list[list[float]] = []
+        reason = ""
+        step = 0
+        chosen: tuple[float, float] | None = None
+        rgb, depth, ids = world.render()
+        # As the bridge does: the meter takes each step's new position and new frame.
+        while not meter.done:
+            pose = odometry_pose(world.pose)  # as mapping and the planner read it from /odom
+            trajectory.append([round(pose[0], 4), round(pose[1], 4), round(pose[2], 4)])
+            # The bridge's stamp of this frame (the detector's per-frame noise is seeded by it).
+            stamp_ns = round(step * world.config.step_period_s * 1e9)
+            frame = SemanticFrame(ids, depth, cats, types, rooms, house.seed, stamp_ns)
+            # Kept and ordered as perception_node publishes them (fusion order matters).
+            dets_o = sorted((d for d in self.detector.detect(rgb, objects, frame)
+                             if d.score >= THRESHOLD), key=lambda d: -d.score)
+            dets_r = sorted((d for d in self.detector.detect(rgb, ROOMS, frame, kind="room")
+                             if d.score >= THRESHOLD), key=lambda d: -d.score)
+            mapper.update(depth, k, pose)
+            t = map_T_camera(pose[0], pose[1], pose[2], mcfg.camera_height_m,
+                             math.radians(mcfg.camera_pitch_deg))
+            fuse_detections(semantic, dets_o, False, depth, k, t, mcfg.depth_max_m)
+            fuse_detections(semantic, dets_r, True, depth, k, t, mcfg.depth_max_m)
+            view = MapView(mapper.grid(), mcfg.resolution_m, (mcfg.origin_x_m, mcfg.origin_y_m),
+                           partial(_frontiers, mapper, pose[:2]),
+                           quantised_objects(semantic), quantised_rooms(semantic))
+            bearing = far_goal_bearing(dets_o, goal, k.fx, k.cx)
+            action = agent.step(pose, view, bearing)
+            if action.choice is not None:
+                chosen = (action.choice.x, action.choice.y)
+            if action.stop:
+                reason = action.reason
+                meter.update(StepInfo(pose[0], pose[1], stopped=True, chosen_frontier=chosen))
+                break
+            world.step(action.forward_m, action.turn_rad)
+            rgb, depth, ids = world.render()
+            x, y, _ = world.pose
+            meter.update(StepInfo(x, y, goal_pixels_fraction=goal_pixel_fraction(ids, goal_ids),
+                                  chosen_frontier=chosen))
+            step += 1
+        result = meter.result()
+        rec = {"episode_id": ep.episode_id, "split": split, "method": method,
+               "house_seed": ep.house_seed, "goal": goal, **result.as_dict(),
+               "goal_detected": agent.state.goal_detected,
+               "goal_target_xy": list(agent.state.goal_xy) if agent.state.goal_xy else None,
+               "end_reason": reason or "step budget",
+               "chosen_frontiers": [c.as_dict() for c in agent.choices],
+               "trajectory": trajectory if s.keep_trajectory else [],
+               "wall_s": round(time.perf_counter() - t0, 3)}
+        rec["failure"] = classify(rec, house)
+        return rec

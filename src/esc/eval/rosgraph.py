@@ -1,0 +1,268 @@
+"""Episodes through the full ROS graph: the product, as a robot would run it.
+
+One graph of node processes per worker, in a ROS domain of its own, the simulator in
+lockstep. Per episode:
+
+1. ``/sim/reset_episode`` (split, episode id): the bridge builds the house, places the robot
+   and restarts its clock at 0;
+2. after a short pause (the previous frame drains), a ``find_object`` action goal: the planner
+   publishes the goal, mapping clears its maps, perception adds the goal to its prompt,
+   reasoning publishes the priors; the planner answers each observation once its maps are in;
+3. the action's result (the robot stopped) is followed by ``/sim/stop``, or the bridge ends
+   the episode at its step budget; ``/sim/episode_metrics`` gives the metrics.
+
+The trajectory comes from ``/odom`` and the decisions from the planner's scored
+``/esc/frontiers``. The planner is restarted when the method changes.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+from esc.eval.failures import classify
+from esc.eval.inproc import EvalSettings
+from esc.sim.episodes import Episode
+from esc.sim.house import generate_house
+
+EPISODE_TIMEOUT_S = 1800.0
+DRAIN_S = 1.0
+
+
+class RosGraphError(RuntimeError):
+    """The graph did not come up or an episode could not be run."""
+
+
+class RosGraphRunner:
+    """Runs episodes through the node graph started here."""
+
+    def __init__(self, settings: EvalSettings, domain_id: int | None = None,
+                 log: Any = None) -> None:
+        import rclpy
+        from nav_msgs.msg import Odometry
+        from rclpy.action import ActionClient
+        from rclpy.context import Context
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.node import Node
+        from rclpy.signals import SignalHandlerOptions
+        from std_srvs.srv import Trigger
+
+        from esc import launch
+        from esc.commands.graph import _default_params
+        from esc.ros.qos import sub_qos
+        from esc_interfaces.action import FindObject
+        from esc_interfaces.msg import EpisodeMetrics, FrontierArray
+        from esc_interfaces.srv import ResetEpisode
+
+        self.settings = settings
+        self.domain = domain_id if domain_id is not None else 20 + os.getpid() % 150
+        self._scratch = tempfile.TemporaryDirectory(prefix="esc-eval-")
+        self._params = _default_params()
+        self._log = log if log is not None else open(os.devnull, "w")  # noqa: SIM115
+        self.env = self._env()
+        self.sup = launch.Supervisor(out=self._log)
+        self.method = ""
+        self._launch = launch
+        for spec in launch.GRAPH:
+            if spec.executable != "planner_node":
+                self._start(spec, {})
+        self.ctx = Context()
+        rclpy.init(context=self.ctx, domain_id=self.domain,
+                   signal_handler_options=SignalHandlerOptions.NO)
+        self.node = Node("esc_eval", context=self.ctx)
+        self._find = ActionClient(self.node, FindObject, "find_object")
+        self._reset = self.node.create_client(ResetEpisode, "/sim/reset_episode")
+        self._stop = self.node.create_client(Trigger, "/sim/stop")
+        self._lock = threading.Lock()
+        self._metrics: list[Any] = []
+        self._odom: dict[int, list[float]] = {}
+        self._choices: list[dict[str, Any]] = []
+        self.node.create_subscription(EpisodeMetrics, "/sim/episode_metrics",
+                                      self._on_metrics, sub_qos("/sim/episode_metrics"))
+        self.node.create_subscription(Odometry, "/odom", self._on_odom, sub_qos("/odom"))
+        self.node.create_subscription(FrontierArray, "/esc/frontiers", self._on_scored,
+                                      sub_qos("/esc/frontiers"))
+        self.ex = SingleThreadedExecutor(context=self.ctx)
+        self.ex.add_node(self.node)
+        self._spin = threading.Thread(target=self._spin_forever, daemon=True)
+        self._spin.start()
+        self._ResetEpisode, self._Trigger, self._FindObject = ResetEpisode, Trigger, FindObject
+        if not self._reset.wait_for_service(timeout_sec=60.0):
+            self.close()
+            raise RosGraphError("the sim bridge did not come up within 60 s")
+
+    # -- processes ---------------------------------------------------------------------------
+    def _env(self) -> dict[str, str]:
+        from esc.commands.graph import _launch_env
+
+        class _A:
+            domain_id = self.domain
+
+        env = _launch_env(_A())  # type: ignore[arg-type]
+        env["ROS_DOMAIN_ID"] = str(self.domain)
+        env.setdefault("ESC_CACHE_DIR", os.environ.get("ESC_CACHE_DIR", ""))
+        if not env["ESC_CACHE_DIR"]:
+            env.pop("ESC_CACHE_DIR")
+        return env
+
+    def _start(self, spec: Any, overrides: dict[str, object]) -> None:
+        s = self.settings
+        if spec.executable == "sim_bridge_node":
+            overrides = {**overrides, "mode": "lockstep", "image_width": s.width,
+                         "image_height": s.height}
+        if spec.executable == "mapping_node":  # lockstep: wait for detections however slow
+            overrides = {**overrides, "detection_timeout_s": 60.0}
+        files = [self._params]
+        if overrides:
+            files.append(self._launch.write_overrides(spec, overrides,
+                                                      Path(self._scratch.name)))
+        self.sup.start(spec.name, self._launch.node_argv(spec, files, self.env), self.env)
+
+    def _use_method(self, method: str) -> None:
+        if method == self.method:
+            return
+        for child in [c for c in self.sup.children if c.name == "planner_node"]:
+            if child.proc.poll() is None:
+                child.proc.send_signal(2)
+                try:
+                    child.proc.wait(timeout=10)
+                except Exception:
+                    child.proc.kill()
+            self.sup.children.remove(child)
+        spec = next(s for s in self._launch.GRAPH if s.executable == "planner_node")
+        self._start(spec, {"method": method})
+        self.method = method
+        if not self._find.wait_for_server(timeout_sec=60.0):
+            raise RosGraphError("planner_node's find_object action did not come up")
+
+    def close(self) -> None:
+        """Stop the graph and this runner's node."""
+        with contextlib.suppress(Exception):
+            self.ex.shutdown(timeout_sec=1.0)
+        self.ctx.try_shutdown()
+        self.sup.stop()
+        self._scratch.cleanup()
+
+    def _spin_forever(self) -> None:
+        while self.ctx.ok():
+            try:
+                self.ex.spin_once(timeout_sec=0.1)
+            except Exception:
+                return
+
+    # -- callbacks ---------------------------------------------------------------------------
+    def _on_metrics(self, msg: Any) -> None:
+        with self._lock:
+            self._metrics.append(msg)
+
+    def _on_odom(self, msg: Any) -> None:
+        from esc.ros import convert
+
+        stamp = convert.time_to_ns(msg.header.stamp)
+        with self._lock:
+            self._odom.setdefault(stamp, [round(v, 4) for v in convert.odometry_to_pose2d(msg)])
+
+    def _on_scored(self, msg: Any) -> None:
+        if not msg.method or not msg.has_choice:
+            return
+        f = msg.frontiers[msg.chosen_id]
+        with self._lock:
+            self._choices.append({"x": f.position.x, "y": f.position.y,
+                                  "loss": float(f.total_loss),
+                                  "rules": dict(zip(msg.rule_names,
+                                                    (float(v) for v in f.rule_losses),
+                                                    strict=True))})
+
+    # -- an episode --------------------------------------------------------------------------
+    def _wait(self, future: Any, timeout_s: float, what: str) -> Any:
+        end = time.monotonic() + timeout_s
+        while not future.done():
+            if time.monotonic() > end:
+                raise RosGraphError(f"{what}: no answer within {timeout_s:.0f} s")
+            time.sleep(0.01)
+        return future.result()
+
+    def run(self, ep: Episode, method: str, split: str = "") -> dict[str, Any]:
+        """Run one episode through the graph; return its record."""
+        t0 = time.perf_counter()
+        self._use_method(method)
+        with self._lock:
+            self._metrics.clear()
+            self._odom.clear()
+            self._choices.clear()
+        req = self._ResetEpisode.Request()
+        req.split, req.episode_id = split, ep.episode_id
+        resp = self._wait(self._reset.call_async(req), 120.0, "reset_episode")
+        if not resp.success:
+            raise RosGraphError(f"reset_episode refused: {resp.message}")
+        time.sleep(DRAIN_S)
+        with self._lock:  # observations of the reset belong to the episode
+            self._choices.clear()
+        goal = self._FindObject.Goal()
+        goal.object_name = ep.goal
+        handle = self._wait(self._find.send_goal_async(goal), 30.0, "find_object")
+        if not handle.accepted:
+            raise RosGraphError(f"find_object refused the goal {ep.goal!r}")
+        result_future = handle.get_result_async()
+        end = time.monotonic() + EPISODE_TIMEOUT_S
+        while not result_future.done() and not self._metrics:
+            if time.monotonic() > end:
+                raise RosGraphError(f"episode {ep.episode_id} ran over {EPISODE_TIMEOUT_S} s")
+            time.sleep(0.02)
+        if not self._metrics:  # the robot stopped: tell the simulator
+            self._wait(self._stop.call_async(self._Trigger.Request()), 30.0, "sim stop")
+            end = time.monotonic() + 30.0
+            while not self._metrics and time.monotonic() < end:
+                time.sleep(0.02)
+        else:
+            self._wait(handle.cancel_goal_async(), 30.0, "cancel find_object")
+        if not self._metrics:
+            raise RosGraphError("no episode metrics from the sim bridge")
+        res = result_future.result().result if result_future.done() else None
+        if res is None:
+            deadline = time.monotonic() + 10.0
+            while not result_future.done() and time.monotonic() < deadline:
+                time.sleep(0.02)
+            res = result_future.result().result if result_future.done() else None
+        m = self._metrics[-1]
+        with self._lock:
+            trajectory = [self._odom[k] for k in sorted(self._odom)]
+            choices = list(self._choices)
+        rec: dict[str, Any] = {
+            "episode_id": ep.episode_id, "split": split, "method": method,
+            "house_seed": ep.house_seed, "goal": ep.goal, "success": bool(m.success),
+            "spl": float(m.spl), "softspl": float(m.softspl), "d0_m": float(m.d0_m),
+            "distance_to_goal_m": float(m.distance_to_goal_m),
+            "path_length_m": float(m.path_length_m), "steps": int(m.steps),
+            "stopped": m.reason == "stopped", "goal_ever_in_view": bool(m.goal_ever_in_view),
+            "stuck": bool(m.stuck),
+            "frontier_distances_m": [d if d < 1e8 else math.inf for d in m.frontier_distances_m],
+            "goal_detected": bool(res.goal_detected) if res is not None else False,
+            "goal_target_xy": ([res.goal_position.x, res.goal_position.y]
+                               if res is not None and res.goal_detected else None),
+            "end_reason": ("step budget" if m.reason == "max_steps" or res is None
+                           else res.reason),
+            "chosen_frontiers": choices, "trajectory": trajectory,
+            "wall_s": round(time.perf_counter() - t0, 3)}
+        rec["failure"] = classify(rec, generate_house(ep.house_seed))
+        return rec
+
+
+def main() -> int:  # pragma: no cover - manual check
+    """Run the first smoke episode through the graph and print its record."""
+    from esc.sim.episodes import load_split
+
+    runner = RosGraphRunner(EvalSettings(), log=sys.stdout)
+    try:
+        ep = load_split("smoke")[0]
+        print(runner.run(ep, "esc", "smoke"))
+    finally:
+        runner.close()
+    return 0

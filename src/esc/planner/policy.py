@@ -1,0 +1,358 @@
+"""The navigation policy of ESC (paper algorithm 1 and its deterministic local policies).
+
+One :class:`Agent` per episode. Each control step it gets the robot pose and what the mapping
+node publishes (navigation grid, semantic objects, room layer, frontiers), and returns one
+action within the per-step limits (at most 0.25 m forward or 30 degrees of turn):
+
+1. **look around**: a full turn in 30 degree steps;
+2. **explore**: pick a frontier when none is active, the active one is reached or gone, or
+   it has taken too long (then it is blacklisted); methods: ``esc`` (object and room rules),
+   ``esc-object``, ``esc-room`` (PSL, :mod:`esc.planner.psl`), ``gow`` (the closest frontier
+   at least ``d_f`` away) and ``random-frontier``; drive there along the fast-marching
+   distance field over the cells not within the robot radius (+ margin) of an obstacle
+   (unknown cells count as traversable);
+3. **goal**: once the semantic map holds the goal, drive to the cells within
+   ``goal_stop_radius_m`` of it and STOP there;
+4. **far goal**: a goal detected beyond the depth range (no instance in the map, appendix A.4's
+   long-distance rule) is a bearing: drive a few metres towards it and look again;
+5. **stuck**: a forward step that moves less than half its length counts as blocked; three in
+   a row mark the cell ahead as an obstacle (the map missed it) and the plan is redone; a
+   target pursued without getting within 1 m of anywhere new for ``stuck_steps`` is dropped;
+6. give up after ``max_steps``.
+
+Frames: ``map`` = the odometry frame, metres and radians, x forward at yaw 0.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from esc.geodesic import geodesic_distance, inflate
+from esc.mapping.frontiers import Frontier, frontier_mask
+from esc.mapping.grid import OCCUPIED, UNKNOWN
+from esc.planner.config import PlannerConfig
+from esc.planner.groundings import RoomLayer, SemanticObject, ground
+from esc.planner.psl import rules_for, solve
+
+LOOK_AROUND_STEPS = 12
+TURN_STEP = math.radians(30.0)
+FORWARD_STEP_M = 0.25
+
+
+@dataclass
+class MapView:
+    """What the planner knows at one step (the mapping node's messages).
+
+    ``frontiers`` may be given as a function, called at most once when the policy needs them
+    (in-process runs skip the extraction on steps that pick no frontier; the values are the
+    same either way).
+    """
+
+    grid: npt.NDArray[np.int8]
+    resolution_m: float
+    origin: tuple[float, float]
+    frontiers: Sequence[Frontier] | Callable[[], Sequence[Frontier]]
+    objects: Sequence[SemanticObject] = ()
+    rooms: RoomLayer | None = None
+
+    def get_frontiers(self) -> Sequence[Frontier]:
+        """The frontiers (computed now if given as a function)."""
+        if callable(self.frontiers):
+            self.frontiers = list(self.frontiers())
+        return self.frontiers
+
+
+@dataclass
+class FrontierChoice:
+    """One frontier decision, with why it won."""
+
+    step: int
+    x: float
+    y: float
+    method: str
+    candidates: list[dict[str, Any]]  # every candidate: x, y, path_m, loss, rules
+    index: int
+    loss: float
+    rules: dict[str, float]
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plain dict (episode records)."""
+        return {"step": self.step, "x": self.x, "y": self.y, "loss": self.loss,
+                "rules": self.rules, "candidates": len(self.candidates)}
+
+
+@dataclass
+class Action:
+    """One control step: turn, then move forward (both within the limits); or STOP."""
+
+    forward_m: float = 0.0
+    turn_rad: float = 0.0
+    stop: bool = False
+    phase: str = ""
+    reason: str = ""
+    choice: FrontierChoice | None = None
+
+
+@dataclass
+class _Target:
+    kind: str  # "frontier", "goal", "far_goal"
+    xy: tuple[float, float]
+    since_step: int
+    budget: int
+
+
+@dataclass
+class AgentState:
+    """What the agent remembers across steps."""
+
+    steps: int = 0
+    blacklist: list[tuple[float, float]] = field(default_factory=list)
+    target: _Target | None = None
+    blocked_forwards: int = 0
+    last_pose: tuple[float, float, float] | None = None
+    last_forward: float = 0.0
+    progress_anchor: tuple[float, float] | None = None
+    progress_step: int = 0
+    goal_detected: bool = False
+    goal_xy: tuple[float, float] | None = None
+
+
+class Agent:
+    """ESC's policy for one episode.
+
+    :param config: method, solver, thresholds.
+    :param goal: the goal label (as the detector reports it).
+    :param object_prior: IsCooccur(goal, object) by object label.
+    :param room_prior: IsCooccur(goal, room) by room label.
+    :param seed: random-frontier's seed (the episode's, for reproducibility).
+    """
+
+    def __init__(self, config: PlannerConfig, goal: str, object_prior: Mapping[str, float],
+                 room_prior: Mapping[str, float], seed: int = 0) -> None:
+        self.config = config
+        self.goal = goal
+        self.object_prior = {k: float(v) for k, v in object_prior.items() if k != goal}
+        self.room_prior = {k: float(v) for k, v in room_prior.items()}
+        self.rng = np.random.default_rng(seed)
+        self.state = AgentState()
+        self._blocked: list[tuple[float, float]] = []
+        self.choices: list[FrontierChoice] = []
+
+    # -- the step --------------------------------------------------------------------------
+    def step(self, pose: tuple[float, float, float], view: MapView,
+             far_goal_bearing: float | None = None) -> Action:
+        """The action for this observation (``far_goal_bearing``: radians, counter-clockwise
+        from the heading, of a goal detection with no depth within range)."""
+        s, c = self.state, self.config
+        self._note_motion(pose)
+        s.steps += 1
+        if s.steps > c.max_steps:
+            return Action(stop=True, phase="done", reason=f"step budget of {c.max_steps} spent")
+        if s.steps <= LOOK_AROUND_STEPS:
+            self._update_goal(view)
+            return Action(turn_rad=TURN_STEP, phase="look_around")
+        self._update_goal(view)
+        if s.goal_xy is not None:
+            if s.target is None or s.target.kind != "goal" or math.dist(
+                    s.target.xy, s.goal_xy) > 0.3:
+                s.target = _Target("goal", s.goal_xy, s.steps, 150)
+            return self._drive(pose, view, stop_at_goal=True)
+        if far_goal_bearing is not None and (s.target is None or s.target.kind != "far_goal"):
+            a = pose[2] + far_goal_bearing
+            xy = (pose[0] + 3.0 * math.cos(a), pose[1] + 3.0 * math.sin(a))
+            s.target = _Target("far_goal", xy, s.steps, 30)
+        choice = None
+        if s.target is None or self._target_done(pose, view):
+            s.target = None
+            choice = self._choose(pose, view)
+            if choice is None:
+                return Action(stop=True, phase="done", reason="no reachable frontier left")
+            s.target = _Target("frontier", (choice.x, choice.y), s.steps,
+                               max(60, int(4 * choice.candidates[choice.index]["path_m"]
+                                           / FORWARD_STEP_M)))
+            s.progress_anchor, s.progress_step = pose[:2], s.steps
+        action = self._drive(pose, view, stop_at_goal=False)
+        action.choice = choice
+        return action
+
+    # -- bookkeeping -------------------------------------------------------------------------
+    def _note_motion(self, pose: tuple[float, float, float]) -> None:
+        s = self.state
+        if s.last_pose is not None and s.last_forward > 0.05:
+            moved = math.dist(pose[:2], s.last_pose[:2])
+            if moved < 0.5 * s.last_forward:
+                s.blocked_forwards += 1
+                if s.blocked_forwards >= 3:  # the map misses an obstacle ahead: add it
+                    ahead = (s.last_pose[0] + 0.25 * math.cos(pose[2]),
+                             s.last_pose[1] + 0.25 * math.sin(pose[2]))
+                    self._blocked.append(ahead)
+                    s.blocked_forwards = 0
+            else:
+                s.blocked_forwards = 0
+        if s.progress_anchor is None or math.dist(pose[:2], s.progress_anchor) > 1.0:
+            s.progress_anchor, s.progress_step = pose[:2], s.steps
+        s.last_pose = pose
+
+    def _update_goal(self, view: MapView) -> None:
+        s = self.state
+        best = max((o for o in view.objects if o.label == self.goal), key=lambda o: o.score,
+                   default=None)
+        if best is not None:
+            s.goal_detected = True
+            s.goal_xy = (best.x, best.y)
+
+    def _target_done(self, pose: tuple[float, float, float], view: MapView) -> bool:
+        """Reached, gone, or taking too long (then blacklisted)."""
+        s, t = self.state, self.state.target
+        assert t is not None
+        if math.dist(pose[:2], t.xy) < 0.4:
+            return True
+        if s.steps - t.since_step > t.budget or s.steps - s.progress_step > \
+                self.config.stuck_steps:
+            s.blacklist.append(t.xy)
+            return True
+        if t.kind == "frontier":
+            mask = frontier_mask(view.grid)
+            i, j = self._cell(view, t.xy)
+            r = math.ceil(0.4 / view.resolution_m)
+            patch = mask[max(i - r, 0):i + r + 1, max(j - r, 0):j + r + 1]
+            return not bool(patch.any())
+        return False
+
+    # -- frontier selection ------------------------------------------------------------------
+    def _choose(self, pose: tuple[float, float, float], view: MapView) -> FrontierChoice | None:
+        c, s = self.config, self.state
+        fronts = [f for f in view.get_frontiers() if math.isfinite(f.path_distance_m)
+                  and all(math.dist(f.position, b) > 0.5 for b in s.blacklist)]
+        far = [f for f in fronts if f.path_distance_m >= c.d_frontier_m]
+        cands = far or fronts
+        if not cands:
+            return None
+        xy = np.array([f.position for f in cands], np.float64)
+        dist = [f.path_distance_m for f in cands]
+        method = c.method
+        rules: dict[str, npt.NDArray[np.float64]] = {}
+        if method == "gow":
+            k = int(np.argmin(dist))
+            loss = np.asarray(dist, np.float64)
+        elif method == "random-frontier":
+            k = int(self.rng.integers(len(cands)))
+            loss = np.zeros(len(cands))
+        else:
+            use_obj = method in ("esc", "esc-object")
+            use_room = method in ("esc", "esc-room")
+            g, _, _ = ground(xy, dist, view.objects, view.rooms, self.object_prior,
+                             self.room_prior, c.d_object_m, c.d_room_m)
+            decision = solve(g, rules_for(use_obj, use_room, c.hinge), c.solver)
+            k, loss, rules = int(decision.choice), decision.loss, decision.contributions
+        table: list[dict[str, Any]] = [
+            {"x": float(xy[i, 0]), "y": float(xy[i, 1]), "path_m": float(dist[i]),
+             "loss": float(loss[i]), "rules": {name: float(v[i]) for name, v in rules.items()}}
+            for i in range(len(cands))]
+        choice = FrontierChoice(s.steps, float(xy[k, 0]), float(xy[k, 1]), method, table, k,
+                                float(loss[k]), dict(table[k]["rules"]))
+        self.choices.append(choice)
+        return choice
+
+    # -- driving -----------------------------------------------------------------------------
+    def _cell(self, view: MapView, xy: tuple[float, float]) -> tuple[int, int]:
+        return (math.floor((xy[1] - view.origin[1]) / view.resolution_m),
+                math.floor((xy[0] - view.origin[0]) / view.resolution_m))
+
+    def _drive(self, pose: tuple[float, float, float], view: MapView,
+               stop_at_goal: bool) -> Action:
+        s, c = self.state, self.config
+        t = s.target
+        assert t is not None
+        phase = {"goal": "goal", "far_goal": "far_goal"}.get(t.kind, "explore")
+        field_, window = self._distance_field(pose, view, t, stop_at_goal)
+        here = self._value_at(field_, window, view, pose[:2])
+        if stop_at_goal and self._value_at(field_, window, view, pose[:2], 0.0) <= 1e-9:
+            return Action(stop=True, phase="goal", reason="at the goal")
+        if stop_at_goal and s.steps - t.since_step > t.budget:
+            return Action(stop=True, phase="goal", reason="goal not reachable; stopping near it")
+        way = self._waypoint(field_, window, view, pose)
+        if way is None:  # no path: turn towards the target and try the straight line
+            way = t.xy
+        heading = math.atan2(way[1] - pose[1], way[0] - pose[0])
+        err = math.remainder(heading - pose[2], math.tau)
+        if abs(err) > math.radians(15.0):
+            s.last_forward = 0.0
+            return Action(turn_rad=float(np.clip(err, -TURN_STEP, TURN_STEP)), phase=phase)
+        remaining = here if math.isfinite(here) else math.dist(pose[:2], t.xy)
+        fwd = float(min(FORWARD_STEP_M, max(remaining, 0.05)))
+        if stop_at_goal:
+            fwd = float(min(fwd, max(remaining, 0.05)))
+        s.last_forward = fwd
+        del c
+        return Action(forward_m=fwd, turn_rad=float(err), phase=phase)
+
+    def _distance_field(self, pose: tuple[float, float, float], view: MapView, t: _Target,
+                        to_goal: bool) -> tuple[npt.NDArray[np.float64], tuple[int, int]]:
+        """Geodesic distance to the target over a window of the grid around the robot, the
+        target and the known cells (cropping keeps fast marching cheap)."""
+        grid, res = view.grid, view.resolution_m
+        rows, cols = grid.shape
+        known = np.argwhere(grid != UNKNOWN)
+        pts = [self._cell(view, pose[:2]), self._cell(view, t.xy)]
+        if known.size:
+            pts += [tuple(known.min(axis=0)), tuple(known.max(axis=0))]
+        lo, hi = np.min(pts, axis=0), np.max(pts, axis=0)
+        pad = int(2.0 / res)
+        i0, j0 = max(int(lo[0]) - pad, 0), max(int(lo[1]) - pad, 0)
+        i1, j1 = min(int(hi[0]) + pad + 1, rows), min(int(hi[1]) + pad + 1, cols)
+        sub = grid[i0:i1, j0:j1]
+        occupied = sub == OCCUPIED
+        for bx, by in self._blocked:
+            bi, bj = self._cell(view, (bx, by))
+            bi, bj = bi - i0, bj - j0
+            r = math.ceil(0.1 / res)
+            occupied[max(bi - r, 0):bi + r + 1, max(bj - r, 0):bj + r + 1] = True
+        free = ~inflate(occupied, self.config.robot_radius_m + self.config.inflation_margin_m,
+                        res)
+        ti, tj = self._cell(view, t.xy)
+        ii, jj = np.mgrid[i0:i1, j0:j1]
+        radius = self.config.goal_stop_radius_m if to_goal else 0.2
+        near = np.hypot((ii - ti) * res, (jj - tj) * res) <= radius
+        sources = near & free
+        if not sources.any():  # the target lies in the inflation band: aim at the band's edge
+            sources = near | (np.hypot((ii - ti) * res, (jj - tj) * res) <= radius + 0.3) & free
+        return geodesic_distance(free | sources, sources, res), (i0, j0)
+
+    def _value_at(self, field_: npt.NDArray[np.float64], window: tuple[int, int],
+                  view: MapView, xy: tuple[float, float], radius_m: float = 0.15) -> float:
+        """The field's least finite value within ``radius_m`` of ``xy`` (the robot may stand
+        in the inflation band, where the field is infinite)."""
+        i, j = self._cell(view, xy)
+        i, j = i - window[0], j - window[1]
+        r = math.ceil(radius_m / view.resolution_m)
+        patch = field_[max(i - r, 0):i + r + 1, max(j - r, 0):j + r + 1]
+        finite = patch[np.isfinite(patch)]
+        return float(finite.min()) if finite.size else math.inf
+
+    def _waypoint(self, field_: npt.NDArray[np.float64], window: tuple[int, int],
+                  view: MapView, pose: tuple[float, float, float]
+                  ) -> tuple[float, float] | None:
+        """The lowest-distance cell within a look-ahead disk round the robot."""
+        res = view.resolution_m
+        i, j = self._cell(view, pose[:2])
+        i, j = i - window[0], j - window[1]
+        r = math.ceil(0.35 / res)
+        i0, j0 = max(i - r, 0), max(j - r, 0)
+        patch = field_[i0:i + r + 1, j0:j + r + 1]
+        if not np.isfinite(patch).any():
+            return None
+        pi, pj = np.mgrid[i0:i0 + patch.shape[0], j0:j0 + patch.shape[1]]
+        inside = np.hypot(pi - i, pj - j) * res <= 0.35
+        vals = np.where(inside & np.isfinite(patch), patch, np.inf)
+        k = np.unravel_index(int(np.argmin(vals)), vals.shape)
+        if not np.isfinite(vals[k]):
+            return None
+        ci, cj = int(pi[k]) + window[0], int(pj[k]) + window[1]
+        return (view.origin[0] + (cj + 0.5) * res, view.origin[1] + (ci + 0.5) * res)

@@ -1,0 +1,104 @@
+"""Episodes end to end: in-process and through the ROS graph take the same decisions; reruns
+repeat; the FindObject action's feedback and cancel; ``esc eval``."""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+from helpers import esc_cli, next_domain_id
+
+from esc.eval.inproc import EvalSettings, InprocRunner
+from esc.sim.episodes import load_split
+
+SHORT = "901-0"  # d0 1.3 m: about 25 steps
+EPISODES = {e.episode_id: e for e in load_split("smoke")}
+SAME = ("success", "spl", "softspl", "steps", "stopped", "goal_ever_in_view", "stuck",
+        "end_reason", "failure", "goal_detected")
+
+
+@pytest.fixture(scope="module")
+def inproc() -> Any:
+    runner = InprocRunner(EvalSettings())
+    yield runner
+    runner.close()
+
+
+@pytest.fixture(scope="module")
+def graph(tmp_path_factory: pytest.TempPathFactory) -> Any:
+    from esc.eval.rosgraph import RosGraphRunner
+
+    log = (tmp_path_factory.mktemp("graph") / "graph.log").open("w")
+    runner = RosGraphRunner(EvalSettings(), domain_id=next_domain_id(), log=log)
+    yield runner
+    runner.close()
+    log.close()
+
+
+def test_inproc_rerun_gives_the_same_episode(inproc: Any) -> None:
+    a = inproc.run(EPISODES[SHORT], "esc", "smoke")
+    b = inproc.run(EPISODES[SHORT], "esc", "smoke")
+    a.pop("wall_s"), b.pop("wall_s")
+    assert a == b
+    assert a["steps"] > 12 and a["goal_detected"]
+
+
+def test_ros_graph_takes_the_same_decisions_as_inproc(inproc: Any, graph: Any) -> None:
+    ep = EPISODES[SHORT]
+    want = inproc.run(ep, "esc", "smoke")
+    got = graph.run(ep, "esc", "smoke")
+    assert {k: got[k] for k in SAME} == {k: want[k] for k in SAME}
+    assert got["trajectory"] == want["trajectory"]
+    assert got["path_length_m"] == pytest.approx(want["path_length_m"], abs=1e-4)
+    assert got["goal_target_xy"] == pytest.approx(want["goal_target_xy"], abs=1e-4)
+    again = graph.run(ep, "esc", "smoke")  # a rerun through the graph repeats it
+    assert again["trajectory"] == got["trajectory"]
+
+
+def test_find_object_feedback_and_cancel(graph: Any) -> None:
+    from esc_interfaces.action import FindObject
+
+    ep = EPISODES["900-1"]  # a long search
+    graph._use_method("gow")
+    req = graph._ResetEpisode.Request()
+    req.split, req.episode_id = "smoke", ep.episode_id
+    assert graph._wait(graph._reset.call_async(req), 60.0, "reset").success
+    feedback: list[Any] = []
+    goal = FindObject.Goal(object_name=ep.goal)
+    handle = graph._wait(graph._find.send_goal_async(
+        goal, feedback_callback=lambda m: feedback.append(m.feedback)), 30.0, "send")
+    assert handle.accepted
+    end = time.monotonic() + 60.0
+    while not any(f.steps > 15 for f in feedback) and time.monotonic() < end:
+        time.sleep(0.05)
+    assert any(f.phase == "look_around" for f in feedback)
+    assert any(f.steps > 15 for f in feedback), "no feedback while searching"
+    graph._wait(handle.cancel_goal_async(), 30.0, "cancel")
+    result = graph._wait(handle.get_result_async(), 30.0, "result")
+    assert result.result.reason == "cancelled" and not result.result.success
+    with graph._lock:
+        n = len(graph._odom)
+    time.sleep(1.0)
+    with graph._lock:
+        assert len(graph._odom) <= n + 1  # the robot stopped: no more steps
+    stop = graph._wait(graph._stop.call_async(graph._Trigger.Request()), 30.0, "stop")
+    assert stop.success
+
+
+def test_esc_eval_cli_writes_the_results(tmp_path: Path) -> None:
+    out = tmp_path / "eval"
+    r = esc_cli("eval", "--split", "smoke", "--episodes", "1", "--every", "3", "--methods",
+                "gow,esc", "--graph", "inproc", "--out", str(out), "--json", timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    result = json.loads(r.stdout.strip().splitlines()[-1])
+    assert set(result) == {"gow", "esc"}
+    for m in result.values():
+        assert m["episodes"] == 1 and 0.0 <= m["sr"] <= 1.0 and 0.0 <= m["spl"] <= 1.0
+    for name in ("results.md", "episodes.csv", "summary.json", "methods.png"):
+        assert (out / name).is_file(), name
+    assert len(list((out / "pictures").glob("*/*.png"))) == 2
+    bad = esc_cli("eval", "--split", "smoke", "--methods", "magic", "--graph", "inproc")
+    assert bad.returncode != 0 and "unknown magic" in bad.stderr

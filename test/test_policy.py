@@ -1,0 +1,149 @@
+"""The navigation policy and the groundings on hand-built maps (no simulator)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from esc.mapping.frontiers import extract_frontiers
+from esc.planner.config import PlannerConfig
+from esc.planner.groundings import RoomLayer, SemanticObject, ground, near_rooms, short_dist
+from esc.planner.policy import LOOK_AROUND_STEPS, Agent, MapView
+
+RES = 0.05
+ORIGIN = (-1.0, -1.0)
+
+
+def room(width_m: float = 6.0, height_m: float = 4.0) -> np.ndarray:
+    """A known free room with walls, everything else unknown."""
+    rows, cols = int(height_m / RES) + 40, int(width_m / RES) + 40
+    g = np.full((rows, cols), -1, np.int8)
+    g[20:-20, 20:-20] = 0
+    g[19, 19:-19] = g[-20, 19:-19] = 100
+    g[19:-19, 19] = g[19:-19, -20] = 100
+    return g
+
+
+def view(grid: np.ndarray, xy: tuple[float, float], objects: list[SemanticObject] | None = None,
+         rooms: RoomLayer | None = None) -> MapView:
+    return MapView(grid, RES, ORIGIN,
+                   lambda: extract_frontiers(grid, RES, ORIGIN, xy, 0.18, 5), objects or [],
+                   rooms)
+
+
+def drive(agent: Agent, grid: np.ndarray, pose: tuple[float, float, float], steps: int,
+          objects: list[SemanticObject] | None = None, blocked_x: float | None = None
+          ) -> tuple[tuple[float, float, float], list]:
+    """Apply the agent's actions with a kinematic robot; ``blocked_x``: an unseen wall there."""
+    actions = []
+    for _ in range(steps):
+        a = agent.step(pose, view(grid, pose[:2], objects))
+        actions.append(a)
+        if a.stop:
+            break
+        yaw = pose[2] + a.turn_rad
+        x = pose[0] + a.forward_m * math.cos(yaw)
+        y = pose[1] + a.forward_m * math.sin(yaw)
+        if blocked_x is not None and x > blocked_x and abs(y - 1.0) < 0.6:
+            x, y = pose[0], pose[1]  # the robot bumps into what the map does not show
+        pose = (x, y, math.remainder(yaw, math.tau))
+    return pose, actions
+
+
+def test_short_dist_and_near_rooms() -> None:
+    assert short_dist([2.0, 4.0]).tolist() == [1.0, 0.5]
+    assert short_dist([0.0, 0.1]).tolist() == [1.0, 0.5]  # 0 counts as one 5 cm cell
+    ids = np.zeros((40, 40), np.uint8)
+    conf = np.zeros((40, 40), np.float32)
+    ids[:, 20:], conf[:, 20:] = 1, 0.8  # x >= 0 is the kitchen
+    layer = RoomLayer(ids, conf, ("kitchen",), RES, ORIGIN)
+    near = near_rooms(np.array([[-0.2, 0.0], [-0.7, 0.0]]), layer, ["bedroom", "kitchen"], 0.6)
+    assert near.tolist() == [[0.0, pytest.approx(0.8)], [0.0, 0.0]]
+
+
+def test_groundings_follow_the_maps() -> None:
+    fronts = np.array([[0.0, 0.0], [5.0, 0.0]])
+    objs = [SemanticObject("sink", 0.9, 1.0, 0.0), SemanticObject("sink", 0.7, 0.5, 0.0),
+            SemanticObject("bed", 0.8, 5.0, 1.7)]
+    g, olabels, rlabels = ground(fronts, [2.0, 4.0], objs, None, {"sink": 0.9, "bed": 0.1},
+                                 {"bathroom": 1.0})
+    assert olabels == ["bed", "sink"] and rlabels == ["bathroom"]
+    assert g.near_obj.tolist() == [[0.0, 0.9], [0.0, 0.0]]  # the bed is 1.7 m away: not near
+    assert g.short_dist.tolist() == [1.0, 0.5]
+    assert g.cooccur_obj.tolist() == [0.1, 0.9]
+
+
+def test_look_around_then_drive_to_a_visible_goal_and_stop() -> None:
+    grid = room()
+    agent = Agent(PlannerConfig(method="gow"), "toilet", {}, {})
+    goal = [SemanticObject("toilet", 0.8, 4.0, 1.0)]
+    pose, actions = drive(agent, grid, (0.5, 1.0, 0.0), 200, goal)
+    assert all(a.turn_rad == pytest.approx(math.radians(30)) and not a.forward_m
+               for a in actions[:LOOK_AROUND_STEPS])
+    assert actions[-1].stop and actions[-1].reason == "at the goal"
+    assert math.dist(pose[:2], (4.0, 1.0)) <= 0.5 + RES
+    assert all(abs(a.forward_m) <= 0.25 + 1e-9 and abs(a.turn_rad) <= math.radians(30) + 1e-9
+               for a in actions)
+
+
+def test_recovers_from_an_obstacle_the_map_misses() -> None:
+    grid = room()
+    agent = Agent(PlannerConfig(method="gow"), "toilet", {}, {})
+    goal = [SemanticObject("toilet", 0.8, 4.0, 1.0)]
+    pose, actions = drive(agent, grid, (0.5, 1.0, 0.0), 400, goal, blocked_x=2.0)
+    assert agent._blocked, "three bumps should mark the cell ahead as blocked"
+    assert actions[-1].stop  # it went round (or gave up near the goal), it did not hang
+    assert math.dist(pose[:2], (4.0, 1.0)) < 2.5
+
+
+def test_frontier_methods() -> None:
+    grid = np.full((120, 200), -1, np.int8)
+    grid[40:80, 20:180] = 0  # a corridor open at both ends: two frontiers
+    grid[39, 19:181] = grid[80, 19:181] = 100
+    pose = (-1.0 + 60 * RES, -1.0 + 60 * RES, 0.0)  # 2 m from its left end, 6 m from its right
+    v = view(grid, pose[:2])
+    fronts = v.get_frontiers()
+    assert len(fronts) == 2
+    base = PlannerConfig()
+    gow = Agent(dataclasses.replace(base, method="gow"), "toilet", {}, {})
+    gow.state.steps = LOOK_AROUND_STEPS
+    a = gow.step(pose, view(grid, pose[:2]))
+    near = min(fronts, key=lambda f: f.path_distance_m)
+    assert a.choice is not None and (a.choice.x, a.choice.y) == near.position
+    picks = set()
+    for seed in range(6):
+        rnd = Agent(dataclasses.replace(base, method="random-frontier"), "toilet", {}, {}, seed)
+        rnd.state.steps = LOOK_AROUND_STEPS
+        c = rnd.step(pose, view(grid, pose[:2])).choice
+        again = Agent(dataclasses.replace(base, method="random-frontier"), "toilet", {}, {},
+                      seed)
+        again.state.steps = LOOK_AROUND_STEPS
+        assert c is not None and again.step(pose, view(grid, pose[:2])).choice.x == c.x
+        picks.add(c.x)
+    assert len(picks) == 2  # both frontiers get picked over seeds
+    # ESC: a bed near the far frontier and a prior that says the goal is near beds.
+    far = max(fronts, key=lambda f: f.path_distance_m)
+    bed = [SemanticObject("bed", 0.9, far.position[0] - 0.5, far.position[1])]
+    esc = Agent(dataclasses.replace(base, method="esc-object"), "pillow",
+                {"bed": 1.0, "sink": 0.0}, {"bedroom": 1.0})
+    esc.state.steps = LOOK_AROUND_STEPS
+    a = esc.step(pose, view(grid, pose[:2], bed))
+    assert a.choice is not None and (a.choice.x, a.choice.y) == far.position
+    assert a.choice.rules["object_pos"] < a.choice.candidates[1 - a.choice.index]["rules"][
+        "object_pos"] or a.choice.loss < min(c["loss"] for i, c in enumerate(
+            a.choice.candidates) if i != a.choice.index)
+
+
+def test_gives_up_when_nothing_is_left_and_at_the_step_budget() -> None:
+    grid = np.zeros((60, 60), np.int8)  # all known, all free: no frontier
+    agent = Agent(PlannerConfig(method="gow"), "toilet", {}, {})
+    agent.state.steps = LOOK_AROUND_STEPS
+    a = agent.step((0.5, 0.5, 0.0), view(grid, (0.5, 0.5)))
+    assert a.stop and "no reachable frontier" in a.reason
+    budget = Agent(dataclasses.replace(PlannerConfig(), max_steps=3, method="gow"), "toilet",
+                   {}, {})
+    out = [budget.step((0.5, 0.5, 0.0), view(grid, (0.5, 0.5))) for _ in range(4)]
+    assert out[-1].stop and "budget" in out[-1].reason
