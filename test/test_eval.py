@@ -16,8 +16,9 @@ from esc.sim.episodes import load_split
 
 SHORT = "901-0"  # d0 1.3 m: about 25 steps
 EPISODES = {e.episode_id: e for e in load_split("smoke")}
-SAME = ("success", "spl", "softspl", "steps", "stopped", "goal_ever_in_view", "stuck",
-        "end_reason", "failure", "goal_detected")
+SAME = ("success", "steps", "stopped", "goal_ever_in_view", "stuck", "end_reason", "failure",
+        "goal_detected")
+CLOSE = ("spl", "softspl", "path_length_m", "d0_m")  # float32 in EpisodeMetrics
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +53,8 @@ def test_ros_graph_takes_the_same_decisions_as_inproc(inproc: Any, graph: Any) -
     got = graph.run(ep, "esc", "smoke")
     assert {k: got[k] for k in SAME} == {k: want[k] for k in SAME}
     assert got["trajectory"] == want["trajectory"]
-    assert got["path_length_m"] == pytest.approx(want["path_length_m"], abs=1e-4)
+    for k in CLOSE:
+        assert got[k] == pytest.approx(want[k], abs=1e-4), k
     assert got["goal_target_xy"] == pytest.approx(want["goal_target_xy"], abs=1e-4)
     again = graph.run(ep, "esc", "smoke")  # a rerun through the graph repeats it
     assert again["trajectory"] == got["trajectory"]

@@ -29,6 +29,7 @@ from esc.planner.config import PlannerConfig
 from esc.planner.policy import Agent, MapView
 from esc.planner.view import (
     far_goal_bearing,
+    message_resolution,
     odometry_pose,
     quantised_frontiers,
     quantised_objects,
@@ -133,7 +134,8 @@ class InprocRunner:
                              math.radians(mcfg.camera_pitch_deg))
             fuse_detections(semantic, dets_o, False, depth, k, t, mcfg.depth_max_m)
             fuse_detections(semantic, dets_r, True, depth, k, t, mcfg.depth_max_m)
-            view = MapView(mapper.grid(), mcfg.resolution_m, (mcfg.origin_x_m, mcfg.origin_y_m),
+            view = MapView(mapper.grid(), message_resolution(mcfg.resolution_m),
+                           (mcfg.origin_x_m, mcfg.origin_y_m),
                            partial(_frontiers, mapper, pose[:2]),
                            quantised_objects(semantic), quantised_rooms(semantic))
             bearing = far_goal_bearing(dets_o, goal, k.fx, k.cx)
@@ -144,7 +146,10 @@ class InprocRunner:
                 reason = action.reason
                 meter.update(StepInfo(pose[0], pose[1], stopped=True, chosen_frontier=chosen))
                 break
-            world.step(action.forward_m, action.turn_rad)
+            # Through a Twist as the planner sends it and the bridge reads it (bit for bit).
+            dt = s.planner.control_period_s
+            sim_dt = world.config.step_period_s
+            world.step(float(action.forward_m / dt) * sim_dt, float(action.turn_rad / dt) * sim_dt)
             rgb, depth, ids = world.render()
             x, y, _ = world.pose
             meter.update(StepInfo(x, y, goal_pixels_fraction=goal_pixel_fraction(ids, goal_ids),

@@ -28,11 +28,17 @@ def room_percent(semantic: SemanticMap) -> np.ndarray:
     return np.clip(np.round(semantic.room_confidence * 100), 0, 100).astype(np.uint8)
 
 
+def message_resolution(resolution_m: float) -> float:
+    """A cell size as ``nav_msgs/MapMetaData.resolution`` (float32) carries it."""
+    return float(np.float32(resolution_m))
+
+
 def quantised_rooms(semantic: SemanticMap) -> RoomLayer:
-    """The room layer with confidences read back from whole percent."""
+    """The room layer with confidences read back from whole percent (and the float32 cell
+    size of the map message)."""
     conf = room_percent(semantic).astype(np.float32) / np.float32(100.0)
     return RoomLayer(semantic.room_ids.copy(), conf, tuple(semantic.room_labels),
-                     semantic.resolution_m, semantic.origin)
+                     message_resolution(semantic.resolution_m), semantic.origin)
 
 
 def quantised_frontiers(frontiers: list[Frontier]) -> list[Frontier]:
