@@ -465,22 +465,44 @@ def test_mapping_builds_the_map_from_depth_and_survives_bad_frames(ros_context: 
         assert (again == grid).all()  # the same floor in metres or millimetres
 
 
-def test_planner_looks_around_once_a_goal_arrives(ros_context: Any) -> None:
-    node = _make("planner_node", ros_context)
-    probe = Probe(ros_context, {"/cmd_vel": Twist})
-    helper = Node("h", context=ros_context)
-    goal_pub = helper.create_publisher(String, "/esc/goal", pub_qos("/esc/goal"))
-    odom_pub = helper.create_publisher(Odometry, "/odom", pub_qos("/odom"))
-    with spinning(ros_context, node, probe.node, helper) as ex:
-        goal_pub.publish(String(data="bed"))
+def _planner_inputs(pubs: dict[str, Any], stamp_ns: int, room_cells: int = 400) -> None:
+    """Odometry and the three maps of one step: a 1 m x 1 m free, fully known map."""
+    from esc_interfaces.msg import FrontierArray
+
+    t = convert.ns_to_time(stamp_ns)
+    grid = convert.grid_to_msg(np.zeros((20, 20), np.int8), 0.05, (-0.5, -0.5), t)
+    sem = SemanticMap(header=grid.header, info=grid.info, room_labels=["kitchen"],
+                      room_ids=bytes(room_cells), room_confidence=bytes(room_cells))
+    pubs["/odom"].publish(convert.odometry_msg(0.0, 0.0, 0.0, 0.0, 0.0, t))
+    pubs["/esc/map"].publish(grid)
+    pubs["/esc/semantic_map"].publish(sem)
+    pubs["/esc/frontiers"].publish(FrontierArray(header=grid.header))
+
+
+def _planner_pubs(node: Node) -> dict[str, Any]:
+    from esc_interfaces.msg import FrontierArray
+
+    return {t: node.create_publisher(cls, t, pub_qos(t)) for t, cls in (
+        ("/esc/goal", String), ("/odom", Odometry), ("/esc/map", OccupancyGrid),
+        ("/esc/semantic_map", SemanticMap), ("/esc/frontiers", FrontierArray))}
+
+
+def test_planner_looks_around_then_stops_with_nothing_to_explore(ros_context: Any) -> None:
+    node = _make("planner_node", ros_context, [Parameter("method", value="gow")])
+    probe = Probe(ros_context, {"/cmd_vel": Twist, "/esc/status": Status})
+    pubs = _planner_pubs(probe.node)
+    with spinning(ros_context, node, probe.node) as ex:
+        pubs["/esc/goal"].publish(String(data="bed"))
         assert spin_until(ex, lambda: node.goal == "bed", 5.0)
         for i in range(14):
-            odom_pub.publish(convert.odometry_msg(0, 0, 0, 0, 0, convert.ns_to_time(i)))
-            spin_until(ex, lambda i=i: len(probe.got["/cmd_vel"]) > i, 2.0)
+            _planner_inputs(pubs, (i + 1) * 100_000_000)
+            spin_until(ex, lambda i=i: len(probe.got["/cmd_vel"]) > i or node.done, 3.0)
         turns = [c.angular.z * 0.1 for c in probe.got["/cmd_vel"]]
         assert sum(turns) == pytest.approx(2 * math.pi, abs=1e-6)  # one full turn
         assert max(turns) <= math.radians(30) + 1e-9
-        assert all(math.isfinite(c.linear.x) for c in probe.got["/cmd_vel"])
+        assert node.done  # a fully known map has no frontier: STOP
+        assert spin_until(ex, lambda: any("no reachable frontier" in s.message
+                                          for s in probe.got["/esc/status"]), 5.0)
 
 
 def test_mapping_fuses_detections_into_the_semantic_map(ros_context: Any) -> None:
@@ -543,33 +565,15 @@ def test_mapping_fuses_detections_into_the_semantic_map(ros_context: Any) -> Non
 
 
 def test_planner_holds_still_on_inconsistent_maps_and_recovers(ros_context: Any) -> None:
-    from geometry_msgs.msg import Twist
-
-    from esc_interfaces.msg import FrontierArray
-
     node = _make("planner_node", ros_context, [Parameter("method", value="gow")])
     probe = Probe(ros_context, {"/cmd_vel": Twist, "/esc/status": Status})
-    pubs = {t: probe.node.create_publisher(cls, t, pub_qos(t)) for t, cls in (
-        ("/esc/goal", String), ("/odom", Odometry), ("/esc/map", OccupancyGrid),
-        ("/esc/semantic_map", SemanticMap), ("/esc/frontiers", FrontierArray))}
-
-    def step(stamp_ns: int, room_cells: int) -> None:
-        t = convert.ns_to_time(stamp_ns)
-        grid = convert.grid_to_msg(np.zeros((20, 20), np.int8), 0.05, (-0.5, -0.5), t)
-        sem = SemanticMap(header=grid.header, info=grid.info, room_labels=["kitchen"],
-                          room_ids=bytes(room_cells), room_confidence=bytes(room_cells))
-        fronts = FrontierArray(header=grid.header)
-        pubs["/odom"].publish(convert.odometry_msg(0.0, 0.0, 0.0, 0.0, 0.0, t))
-        pubs["/esc/map"].publish(grid)
-        pubs["/esc/semantic_map"].publish(sem)
-        pubs["/esc/frontiers"].publish(fronts)
-
+    pubs = _planner_pubs(probe.node)
     with spinning(ros_context, node, probe.node) as ex:
         pubs["/esc/goal"].publish(String(data="toilet"))
         assert spin_until(ex, lambda: node.goal == "toilet", 5.0)
-        step(100_000_000, 7)  # 7 room cells for a 400-cell map
+        _planner_inputs(pubs, 100_000_000, room_cells=7)  # 7 room cells for a 400-cell map
         assert spin_until(ex, lambda: any(s.level == Status.ERROR and "inconsistent" in s.message
                                           for s in probe.got["/esc/status"]), 5.0)
         assert probe.got["/cmd_vel"] and probe.got["/cmd_vel"][-1].angular.z == 0.0
-        step(200_000_000, 400)  # good data again: the look-around turn starts
+        _planner_inputs(pubs, 200_000_000)  # good data again: the look-around turn starts
         assert spin_until(ex, lambda: any(c.angular.z > 0 for c in probe.got["/cmd_vel"]), 5.0)

@@ -49,7 +49,10 @@ def build_parser() -> argparse.ArgumentParser:
                         "write a picture of the run")
     graph_args(sp)
     sp.add_argument("--out", default="results/demo", help="output folder (default: %(default)s)")
-    sp.set_defaults(func="graph:cmd_demo", goal="toilet", duration=20.0, seed=0, lockstep=True)
+    sp.add_argument("--no-until-stop", dest="until_stop", action="store_false",
+                    help="keep running after the planner stops (until --duration)")
+    sp.set_defaults(func="graph:cmd_demo", goal="toilet", duration=180.0, seed=0, lockstep=True,
+                    until_stop=True)
 
     bag = sub.add_parser("bag", help="record, play and inspect MCAP bags")
     bsub = bag.add_subparsers(dest="bag_command", required=True, metavar="BAG_COMMAND")

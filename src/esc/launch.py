@@ -186,15 +186,18 @@ class StopRequested:
 
 
 def supervise(sup: Supervisor, stop: StopRequested, duration_s: float | None,
-              on_tick: Callable[[], None] | None = None) -> tuple[str, Child | None]:
-    """Wait until a stop signal, the duration, or a child exiting on its own.
+              on_tick: Callable[[], None] | None = None,
+              done: Callable[[], bool] | None = None) -> tuple[str, Child | None]:
+    """Wait until a stop signal, the duration, a child exiting on its own, or ``done()``.
 
-    :return: ``("signal" | "duration" | "child_exited", the exited child or None)``.
+    :return: ``("signal" | "duration" | "child_exited" | "done", the exited child or None)``.
     """
     start = time.monotonic()
     while True:
         if stop:
             return "signal", None
+        if done is not None and done():
+            return "done", None
         if duration_s is not None and time.monotonic() - start >= duration_s:
             return "duration", None
         child = sup.first_exited()

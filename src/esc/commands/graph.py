@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -103,7 +104,15 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
 
         # perception, reasoning and planner subscribe to the goal, and the recorder if any
         goal_pub = GoalPublisher(args.goal or "", wait_for=3 + bool(args.record))
-        reason, child = launch.supervise(sup, stop, args.duration)
+        def planner_done() -> bool:
+            s = goal_pub.last_status.get("/planner_node")
+            return bool(getattr(args, "until_stop", False)) and s is not None and \
+                s.phase == "done"
+
+        reason, child = launch.supervise(sup, stop, args.duration, done=planner_done)
+        if reason == "done":
+            reason = "the planner stopped"
+            time.sleep(1.0)  # let the recorder take the last messages
         summary["stopped_by"] = reason
         if child is not None:
             summary["crashed"] = child.name
