@@ -102,5 +102,13 @@ def test_esc_eval_cli_writes_the_results(tmp_path: Path) -> None:
     for name in ("results.md", "episodes.csv", "summary.json", "methods.png"):
         assert (out / name).is_file(), name
     assert len(list((out / "pictures").glob("*/*.png"))) == 2
+    merged = esc_cli("report", str(out), "--out", str(tmp_path / "merged"), "--no-pictures",
+                     "--json")
+    assert merged.returncode == 0, merged.stderr[-2000:]
+    assert json.loads(merged.stdout.strip().splitlines()[-1]) == result
     bad = esc_cli("eval", "--split", "smoke", "--methods", "magic", "--graph", "inproc")
     assert bad.returncode != 0 and "unknown magic" in bad.stderr
+    bad = esc_cli("eval", "--split", "smoke", "--prior", "oracle", "--graph", "inproc")
+    assert bad.returncode != 0 and "--prior" in bad.stderr
+    bad = esc_cli("eval", "--split", "nosuchsplit", "--graph", "inproc")
+    assert bad.returncode != 0 and "nosuchsplit" in bad.stderr

@@ -109,6 +109,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--every", type=int, default=1, metavar="K",
                     help="only every K-th episode of the split (an even sample over its "
                     "houses; applied before --episodes)")
+    sp.add_argument("--offset", type=int, default=0, metavar="I",
+                    help="with --every: start at the I-th episode (default: %(default)s)")
     sp.add_argument("--graph", choices=("inproc", "ros"), default="ros",
                     help="ros: the full node graph per worker (the product); inproc: the same "
                     "core in one process (faster) (default: %(default)s)")
@@ -118,8 +120,19 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--out", default="results/eval", help="results folder (default: "
                     "%(default)s)")
     sp.add_argument("--no-pictures", action="store_true", help="skip the per-episode pictures")
+    sp.add_argument("--prior", default="embedding", metavar="BACKEND[:MODEL]",
+                    help="prior backend for the esc methods, e.g. uniform or table:FILE "
+                    "(default: %(default)s; inproc only)")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="evaluate:cmd_eval")
+
+    sp = sub.add_parser("report", help="merge the episode records of results folders into one "
+                        "report (tables, CSV, pictures, chart)")
+    sp.add_argument("folders", nargs="+", help="results folders of esc eval")
+    sp.add_argument("--out", required=True, help="folder for the merged report")
+    sp.add_argument("--no-pictures", action="store_true", help="skip the per-episode pictures")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func="evaluate:cmd_report")
 
     bench = sub.add_parser("bench", help="measure speed (figures, not tests)")
     bsub2 = bench.add_subparsers(dest="bench_command", required=True, metavar="BENCH")

@@ -65,7 +65,9 @@ def cmd_eval(args: argparse.Namespace) -> int:
         raise UserError(f"--split {args.split}: {exc}") from exc
     if args.every < 1:
         raise UserError("--every must be at least 1")
-    episodes = episodes[::args.every]
+    if not 0 <= args.offset < args.every:
+        raise UserError("--offset must be in [0, --every)")
+    episodes = episodes[args.offset::args.every]
     if args.episodes is not None:
         if args.episodes < 1:
             raise UserError("--episodes must be at least 1")
@@ -73,13 +75,24 @@ def cmd_eval(args: argparse.Namespace) -> int:
     if args.workers < 1:
         raise UserError("--workers must be at least 1")
     w, h = _parse_size(args.size)
-    settings = EvalSettings(width=w, height=h)
+    import dataclasses
+
+    from esc.reasoning.config import BACKENDS, ReasoningConfig
+
+    backend, _, model = args.prior.partition(":")
+    if backend not in BACKENDS:
+        raise UserError(f"--prior {args.prior!r}: backend one of {', '.join(BACKENDS)}")
+    if backend != "embedding" and args.graph != "inproc":
+        raise UserError("--prior applies to --graph inproc (the graph reads its parameter "
+                        "file: esc launch --set reasoning_node.backend=...)")
+    reasoning = dataclasses.replace(ReasoningConfig(), backend=backend, model=model)
+    settings = EvalSettings(width=w, height=h, reasoning=reasoning)
     jobs = [(ep, m, args.split) for ep in sorted(episodes, key=lambda e: e.house_seed)
             for m in methods]
     out = Path(args.out)
     print(f"esc eval: {len(episodes)} episodes of {args.split} x {len(methods)} methods "
-          f"({', '.join(methods)}), graph {args.graph}, {w}x{h}, {args.workers} worker(s) -> "
-          f"{out}", flush=True)
+          f"({', '.join(methods)}), graph {args.graph}, {w}x{h}, prior {args.prior}, "
+          f"{args.workers} worker(s) -> {out}", flush=True)
     t0 = time.monotonic()
     records: list[dict[str, Any]] = []
     errors: list[dict[str, Any]] = []
@@ -124,3 +137,29 @@ def cmd_eval(args: argparse.Namespace) -> int:
         emit_json({m: {"episodes": v["episodes"], "sr": v["sr"], "spl": v["spl"],
                        "softspl": v["softspl"]} for m, v in summary["methods"].items()})
     return 1 if errors else 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    """Re-summarise the episode records of one or more results folders into one."""
+    import json
+
+    from esc.eval.report import markdown_table, write_results
+    from esc.sim.house import generate_house
+
+    records: dict[tuple[str, str], dict[str, Any]] = {}
+    for folder in args.folders:
+        files = sorted(Path(folder).glob("episodes/*/*.json"))
+        if not files:
+            raise UserError(f"{folder}: no episodes/<method>/<id>.json records")
+        for f in files:
+            rec = json.loads(f.read_text())
+            records[(rec["method"], rec["episode_id"])] = rec  # a later folder wins
+    out = Path(args.out)
+    summary = write_results(list(records.values()), out, houses=generate_house,
+                            pictures=not args.no_pictures)
+    print(markdown_table(summary))
+    print(f"results: {out} ({len(records)} records from {len(args.folders)} folder(s))")
+    if args.json:
+        emit_json({m: {"episodes": v["episodes"], "sr": v["sr"], "spl": v["spl"],
+                       "softspl": v["softspl"]} for m, v in summary["methods"].items()})
+    return 0
