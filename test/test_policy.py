@@ -147,3 +147,16 @@ def test_gives_up_when_nothing_is_left_and_at_the_step_budget() -> None:
                    {}, {})
     out = [budget.step((0.5, 0.5, 0.0), view(grid, (0.5, 0.5))) for _ in range(4)]
     assert out[-1].stop and "budget" in out[-1].reason
+
+
+def test_rule_weights_are_the_papers_unless_configured() -> None:
+    paper = Agent(PlannerConfig(), "toilet", {}, {})
+    assert {r.name: r.weight for r in paper._rules(True, True)} == {
+        "object_pos": 1.0, "object_neg": 1.0, "room_pos": 1.0, "room_neg": 1.0,
+        "short_dist": 2.0, "sum_constraint": None}
+    assert {r.name: r.weight for r in paper._rules(False, True)}["short_dist"] == 1.0
+    tuned = Agent(dataclasses.replace(PlannerConfig(), room_weight=3.0, distance_weight=0.5),
+                  "toilet", {}, {})
+    w = {r.name: r.weight for r in tuned._rules(True, True)}
+    assert (w["room_pos"], w["room_neg"], w["short_dist"], w["object_pos"]) == (3.0, 3.0, 0.5,
+                                                                               1.0)

@@ -39,7 +39,6 @@ Importing this module is cheap: torch and transformers are imported when a detec
 
 from __future__ import annotations
 
-import os
 import threading
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -49,6 +48,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
+from esc.hfmodels import check_model_source, resolve_device
 from esc.perception.detection import Detection, DetectorError, SemanticFrame
 
 if TYPE_CHECKING:
@@ -123,43 +123,17 @@ class _Prompt:
 
 
 def _resolve_device(device: str) -> torch.device:
-    """``"auto"`` -> cuda when torch sees a GPU, else cpu; anything else is parsed by torch."""
-    import torch
-
-    if device == "auto":
-        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
     try:
-        dev = torch.device(device)
-    except (RuntimeError, TypeError, ValueError) as exc:
-        raise DetectorError(f"transformers detector: bad device {device!r} ({exc}); use "
-                            "auto, cpu, cuda or cuda:N") from exc
-    if dev.type == "cuda" and not torch.cuda.is_available():
-        raise DetectorError(f"transformers detector: device {device!r} asked for but torch "
-                            "sees no CUDA GPU; use device:=cpu or device:=auto")
-    return dev
+        return resolve_device(device, "transformers detector")
+    except ValueError as exc:
+        raise DetectorError(str(exc)) from exc
 
 
 def _check_source(model: str) -> None:
-    """Fail early, with a clear message, on an empty name or a local folder that is not there.
-
-    ``owner/name`` (one slash, not starting with ``.``, ``/`` or ``~``) is taken as a hub id.
-    """
-    if not model.strip():
-        raise DetectorError("transformers detector: the `model` parameter is empty. " + _HOWTO)
-    path = Path(model).expanduser()
-    if path.exists():
-        if not path.is_dir():
-            raise DetectorError(f"transformers detector: {model!r} is a file, not a model "
-                                "folder. " + _HOWTO)
-        if not (path / "config.json").is_file():
-            raise DetectorError(f"transformers detector: no config.json in {model!r}; it is "
-                                "not a complete model folder. " + _HOWTO)
-        return
-    looks_local = (model.startswith((".", "/", "~")) or model.count("/") > 1
-                   or (os.sep != "/" and os.sep in model))
-    if looks_local:
-        raise DetectorError(f"transformers detector: model folder {model!r} does not exist. "
-                            + _HOWTO)
+    try:
+        check_model_source(model, "transformers detector", _HOWTO)
+    except ValueError as exc:
+        raise DetectorError(str(exc)) from exc
 
 
 def _box(x0: float, y0: float, x1: float, y1: float, width: int,

@@ -17,6 +17,13 @@ class PlannerConfig:
     solver: str = param("onehot", "PSL solver.", choices=("onehot", "admm", "psl"))
     hinge: str = param("linear", "Hinge of the potentials: linear (p=1) or squared (p=2).",
                        choices=("linear", "squared"))
+    object_weight: float = param(1.0, "Weight of the two object rules (paper: 1.0).", min=0.0,
+                                 max=100.0)
+    room_weight: float = param(1.0, "Weight of the two room rules (paper: 1.0).", min=0.0,
+                               max=100.0)
+    distance_weight: float = param(0.0, "Weight of ShortDist; 0 = the paper's: 1.0, or 2.0 "
+                                   "when object and room reasoning are both on.", min=0.0,
+                                   max=100.0)
     d_object_m: float = param(1.6, "d_o: an object this close to a frontier is near it.",
                               unit="m", min=0.0, max=20.0)
     d_room_m: float = param(0.6, "d_r: a room cell this close to a frontier is near it.",

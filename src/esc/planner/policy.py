@@ -25,6 +25,7 @@ Frames: ``map`` = the odometry frame, metres and radians, x forward at yaw 0.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -38,7 +39,7 @@ from esc.mapping.frontiers import Frontier, frontier_mask
 from esc.mapping.grid import OCCUPIED, UNKNOWN
 from esc.planner.config import PlannerConfig
 from esc.planner.groundings import RoomLayer, SemanticObject, ground
-from esc.planner.psl import rules_for, solve
+from esc.planner.psl import Rule, rules_for, solve
 
 LOOK_AROUND_STEPS = 12
 TURN_STEP = math.radians(30.0)
@@ -249,7 +250,7 @@ class Agent:
             use_room = method in ("esc", "esc-room")
             g, _, _ = ground(xy, dist, view.objects, view.rooms, self.object_prior,
                              self.room_prior, c.d_object_m, c.d_room_m)
-            decision = solve(g, rules_for(use_obj, use_room, c.hinge), c.solver)
+            decision = solve(g, self._rules(use_obj, use_room), c.solver)
             k, loss, rules = int(decision.choice), decision.loss, decision.contributions
         table: list[dict[str, Any]] = [
             {"x": float(xy[i, 0]), "y": float(xy[i, 1]), "path_m": float(dist[i]),
@@ -259,6 +260,17 @@ class Agent:
                                 float(loss[k]), dict(table[k]["rules"]))
         self.choices.append(choice)
         return choice
+
+    def _rules(self, use_obj: bool, use_room: bool) -> list[Rule]:
+        """The method's rules with the configured weights (defaults: the paper's)."""
+        c = self.config
+        weights = {"object": c.object_weight, "room": c.room_weight,
+                   "distance": c.distance_weight or None}
+        out = []
+        for r in rules_for(use_obj, use_room, c.hinge):
+            w = weights.get(r.level)
+            out.append(r if r.hard or w is None else dataclasses.replace(r, weight=w))
+        return out
 
     # -- driving -----------------------------------------------------------------------------
     def _cell(self, view: MapView, xy: tuple[float, float]) -> tuple[int, int]:

@@ -33,7 +33,6 @@ Importing this module is cheap: torch and transformers are imported when a backe
 
 from __future__ import annotations
 
-import os
 import threading
 from collections.abc import Sequence
 from pathlib import Path
@@ -42,6 +41,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
+from esc.hfmodels import check_model_source, resolve_device
 from esc.reasoning.backend import QUESTIONS, PriorError, check_kind, linear_normalise, readable
 
 if TYPE_CHECKING:
@@ -71,41 +71,17 @@ def _one_line(exc: BaseException, limit: int = 300) -> str:
 
 
 def _resolve_device(device: str) -> torch.device:
-    """``"auto"`` -> cuda when torch sees a GPU, else cpu; anything else is parsed by torch."""
-    import torch
-
-    if device == "auto":
-        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
     try:
-        dev = torch.device(device)
-    except (RuntimeError, TypeError, ValueError) as exc:
-        raise PriorError(f"deberta prior: bad device {device!r} ({_one_line(exc)}); use auto, "
-                         "cpu, cuda or cuda:N") from exc
-    if dev.type == "cuda" and not torch.cuda.is_available():
-        raise PriorError(f"deberta prior: device {device!r} asked for but torch sees no CUDA "
-                         "GPU; use device cpu or auto")
-    return dev
+        return resolve_device(device, "deberta prior")
+    except ValueError as exc:
+        raise PriorError(str(exc)) from exc
 
 
 def _check_source(model: str) -> None:
-    """Fail early, with a clear message, on an empty name or a local folder that is not there.
-
-    ``owner/name`` (one slash, not starting with ``.``, ``/`` or ``~``) is taken as a hub id.
-    """
-    if not model.strip():
-        raise PriorError("deberta prior: the model name is empty. " + _HOWTO)
-    path = Path(model).expanduser()
-    if path.exists():
-        if not path.is_dir():
-            raise PriorError(f"deberta prior: {model!r} is a file, not a model folder. " + _HOWTO)
-        if not (path / "config.json").is_file():
-            raise PriorError(f"deberta prior: no config.json in {model!r}; it is not a complete "
-                             "model folder. " + _HOWTO)
-        return
-    looks_local = (model.startswith((".", "/", "~")) or model.count("/") > 1
-                   or (os.sep != "/" and os.sep in model))
-    if looks_local:
-        raise PriorError(f"deberta prior: model folder {model!r} does not exist. " + _HOWTO)
+    try:
+        check_model_source(model, "deberta prior", _HOWTO)
+    except ValueError as exc:
+        raise PriorError(str(exc)) from exc
 
 
 class DebertaBackend:
