@@ -47,7 +47,11 @@ def test_val_episodes_are_valid_on_a_sample_of_houses() -> None:
     for seed in sorted({e.house_seed for e in eps})[::7]:
         house = generate_house(seed)
         nav = NavGrid.from_house(house)
-        for e in (e for e in eps if e.house_seed == seed):
+        mine = [e for e in eps if e.house_seed == seed]
+        # Regenerates identically. House 100 has a goal whose view points are an island
+        # (GoalField refuses it); a geodesic change once let it in and shifted the split.
+        assert make_episodes(seed, len(mine), house) == mine
+        for e in mine:
             assert check_episode(e, house, nav).at(*e.start[:2]) == pytest.approx(e.d0_m,
                                                                                  abs=1e-3)
 

@@ -62,6 +62,27 @@ def test_unreachable_is_inf() -> None:
     assert math.isinf(g.geodesic(np.zeros_like(nav))[5, 5])
 
 
+def test_region_touching_the_source_only_at_a_corner_is_unreachable() -> None:
+    # Found in val episode 111-5 (gow): a source cell whose only navigable neighbour is
+    # diagonal made skfmm raise "no zero contour". FMM's stencil is 4-connected, so is reach.
+    from esc.geodesic import geodesic_distance
+    nav = np.array([[1, 0, 0, 0],
+                    [0, 1, 1, 0],
+                    [0, 1, 1, 0]], bool)
+    src = np.zeros_like(nav)
+    src[0, 0] = True
+    d = geodesic_distance(nav, src, 1.0)
+    assert d[0, 0] == 0.0
+    assert np.isinf(d[1:, :]).all()
+    # The same corner next to a reachable neighbour: the corner region stays inf, the rest
+    # is measured.
+    nav = np.array([[1, 1, 0, 0],
+                    [0, 0, 1, 1]], bool)
+    d = geodesic_distance(nav, src[:2], 1.0)
+    assert d[0, 1] == pytest.approx(0.5)  # half a cell: skfmm measures to the zero contour
+    assert np.isinf(d[1, :]).all()
+
+
 def one_room_house(objects: list[ObjectInstance] | None = None) -> House:
     room = Room("living_room_1", "living room", (0.0, 0.0, 6.0, 4.0), (0.5, 0.4, 0.3),
                 (0.9, 0.9, 0.9))

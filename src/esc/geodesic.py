@@ -20,7 +20,8 @@ def geodesic_distance(navigable: npt.NDArray[np.bool_], sources: npt.NDArray[np.
     :param navigable: cells a path may cross.
     :param sources: cells to measure to (only navigable ones count).
     :return: 0 on sources; ``inf`` off the navigable cells and where no source is reachable
-        (8-connected components).
+        (8-connected components). Cells FMM's 4-connected front cannot reach, such as a
+        region joined to the rest only at a corner, are ``inf`` too.
     """
     if navigable.shape != sources.shape:
         raise ValueError(f"shapes differ: {navigable.shape} vs {sources.shape}")
@@ -30,7 +31,12 @@ def geodesic_distance(navigable: npt.NDArray[np.bool_], sources: npt.NDArray[np.
         return out
     _, lab = cv2.connectedComponents(navigable.astype(np.uint8), connectivity=8)
     reach = np.isin(lab, np.unique(lab[src])) & navigable
-    if not (reach & ~src).any():  # nothing but sources: no front to march
+    # FMM's stencil is 4-connected: the front starts only where a source has a reachable
+    # 4-neighbour. Without one (nothing but sources, or a region touching them only at a
+    # corner, as in val episode 111-5) skfmm finds no zero contour and raises.
+    cross = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
+    front = cv2.dilate(src.astype(np.uint8), cross).astype(bool) & reach & ~src
+    if not front.any():
         out[src] = 0.0
         return out
     phi = np.where(src, -1.0, 1.0)

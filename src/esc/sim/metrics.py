@@ -33,7 +33,8 @@ IN_VIEW_MIN_FRACTION = 20 / (640 * 480)
 class GoalField:
     """Geodesic distance from everywhere to the nearest view point of any goal instance.
 
-    :raises ValueError: when the house has no instance of ``goal`` with a view point.
+    :raises ValueError: when the house has no instance of ``goal`` with a view point, or its
+        view points cannot be reached from anywhere else.
     """
 
     def __init__(self, house: House, nav: NavGrid, goal: str) -> None:
@@ -48,6 +49,11 @@ class GoalField:
             raise ValueError(f"goal {goal!r} in house {house.seed} has no navigable view point")
         self.goal, self.nav, self.view_points = goal, nav, views
         self.distance = nav.geodesic(views)
+        if not (np.isfinite(self.distance) & (self.distance > 0)).any():
+            # Only the view points themselves are reachable: an island of a few cells (say
+            # behind furniture) cut off from the rest of the navigable space.
+            raise ValueError(f"goal {goal!r} in house {house.seed}: no navigable cell outside "
+                             "its view points reaches them")
         self.instance_ids = {o.id for o in instances}
         self.centers = np.array([o.center[:2] for o in instances])
 
