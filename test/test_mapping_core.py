@@ -153,3 +153,10 @@ def test_free_rays_fill_the_blind_ring_up_to_the_wall() -> None:
     no_rays = Mapper(dataclasses.replace(cfg, carve_free_rays=False))
     no_rays.update(depth, k, (0.0, 0.0, 0.0))
     assert no_rays.grid()[i, int(3.5 / 0.05)] == UNKNOWN  # 0.5 m ahead: below the image
+
+
+def test_edge_margin_inside_and_outside() -> None:
+    m = NavigationMap((40, 20), 0.05, (-0.5, -1.0))  # x in [-0.5, 0.5], y in [-1, 1] m
+    assert m.edge_margin_m(0.0, 0.0) == pytest.approx(0.5)
+    assert m.edge_margin_m(0.4, 0.9) == pytest.approx(0.1)
+    assert m.edge_margin_m(0.7, 0.0) == pytest.approx(-0.2)  # outside: negative

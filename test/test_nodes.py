@@ -421,10 +421,11 @@ def test_mapping_builds_the_map_from_depth_and_survives_bad_frames(ros_context: 
         depth[v, :] = 0.88 * k.fy / (v - k.cy)
     depth[28, 5] = np.inf  # bad pixels must not hurt
     with spinning(ros_context, node, probe.node, helper) as ex:
-        def send(stamp_s: int, img: Any, info: bool = True, odom: bool = True) -> None:
+        def send(stamp_s: int, img: Any, info: bool = True, odom: bool = True,
+                 x: float = 0.0) -> None:
             stamp = convert.ns_to_time(stamp_s * 1_000_000_000)
             if odom:
-                odom_pub.publish(convert.odometry_msg(0.0, 0.0, 0.0, 0.0, 0.0, stamp))
+                odom_pub.publish(convert.odometry_msg(x, 0.0, 0.0, 0.0, 0.0, stamp))
             if info:
                 info_pub.publish(convert.camera_info_msg(k, stamp, "cam"))
             img.header.stamp = stamp
@@ -463,6 +464,14 @@ def test_mapping_builds_the_map_from_depth_and_survives_bad_frames(ros_context: 
         again = convert.msg_to_grid(next(m for m in probe.got["/esc/map"]
                                          if m.header.stamp.sec == 6))
         assert (again == grid).all()  # the same floor in metres or millimetres
+        assert not any("edge" in s.message for s in probe.got["/esc/status"])
+
+        # 0.3 m from the map's +x edge: said once, as an error.
+        send(7, convert.array_to_image(depth, "32FC1", convert.ns_to_time(0), "cam"), x=4.7)
+        assert spin_until(ex, lambda: any("edge of the map [-5, 5]" in s.message
+                                          for s in probe.got["/esc/status"]), 10.0)
+        said = [s for s in probe.got["/esc/status"] if "edge of the map" in s.message]
+        assert said[0].level == Status.ERROR and "origin_x_m" in said[0].message
 
 
 def _planner_inputs(pubs: dict[str, Any], stamp_ns: int, room_cells: int = 400) -> None:

@@ -43,6 +43,7 @@ from esc_interfaces.msg import Frontier as FrontierMsg
 POSE_BUFFER = 200  # odometry messages kept for matching depth stamps
 PENDING_DEPTH = 5  # depth frames kept while their odometry is still on its way
 FRAMES_FOR_DETECTIONS = 10  # mapped frames kept for detections that come after them
+EDGE_WARN_M = 1.0  # say so when the robot comes closer than this to the map's edge
 
 
 class MappingNode(Node):
@@ -63,6 +64,7 @@ class MappingNode(Node):
         self._dets: dict[int, dict[str, Detection2DArray]] = {}
         self.semantic = self._new_semantic()
         self.goal = ""
+        self._edge_warned = False
         self._pub_map = self.create_publisher(OccupancyGrid, "/esc/map", pub_qos("/esc/map"))
         self._pub_sem = self.create_publisher(SemanticMap, "/esc/semantic_map",
                                               pub_qos("/esc/semantic_map"))
@@ -81,7 +83,10 @@ class MappingNode(Node):
         self.create_subscription(Detection2DArray, "/esc/detections/rooms", self._on_rooms,
                                  sub_qos("/esc/detections/rooms"))
         self.create_timer(0.1, self._flush)
-        self.status.ok("mapping", phase="mapping")
+        c = self.config
+        self.status.ok(f"mapping: {c.size_m:g} m grid of {c.resolution_m:g} m cells over "
+                       f"[{c.origin_x_m:g}, {c.origin_x_m + c.size_m:g}] x "
+                       f"[{c.origin_y_m:g}, {c.origin_y_m + c.size_m:g}] m", phase="mapping")
 
     # -- inputs ----------------------------------------------------------------------------
     def _new_semantic(self) -> SemanticGrid:
@@ -96,6 +101,7 @@ class MappingNode(Node):
         self._waiting.clear()
         self._dets.clear()
         self.goal = " ".join(msg.data.strip().lower().split())
+        self._edge_warned = False
         self.status.ok(f"new goal {msg.data!r}: maps cleared")
 
     def _on_info(self, msg: CameraInfo) -> None:
@@ -190,6 +196,7 @@ class MappingNode(Node):
         except ValueError as exc:  # size mismatch with camera_info, non-finite pose
             self.status.error(f"dropped a depth frame: {exc}")
             return
+        self._check_edge(pose)
         if result.cleared:
             self.semantic = self._new_semantic()
             self.status.warn(f"odometry jumped more than {self.config.max_jump_m:g} m: "
@@ -199,6 +206,20 @@ class MappingNode(Node):
             self._frames.popitem(last=False)
         self._waiting[stamp_ns] = (stamp, pose, time.monotonic())
         self._finish(stamp_ns)
+
+    def _check_edge(self, pose: tuple[float, float, float]) -> None:
+        """Say once per goal when the robot is off or at the edge of the fixed grid (a
+        ``size_m`` changed without its ``origin_*_m``, or a house larger than the map)."""
+        margin = self.mapper.map.edge_margin_m(pose[0], pose[1])
+        if margin >= EDGE_WARN_M or self._edge_warned:
+            return
+        c = self.config
+        self._edge_warned = True
+        where = "outside" if margin < 0 else f"{margin:.2f} m from the edge of"
+        self.status.error(f"the robot at ({pose[0]:.2f}, {pose[1]:.2f}) m is {where} the map "
+                          f"[{c.origin_x_m:g}, {c.origin_x_m + c.size_m:g}] x "
+                          f"[{c.origin_y_m:g}, {c.origin_y_m + c.size_m:g}] m: nothing beyond "
+                          "it is mapped; set size_m with origin_x_m and origin_y_m")
 
     def _finish(self, stamp_ns: int, timed_out: bool = False) -> None:
         """Fuse the frame's detections and publish its maps, once both detection arrays of

@@ -12,7 +12,9 @@ class MappingConfig:
     """Grid geometry in the ``map`` frame and the robot's size."""
 
     resolution_m: float = param(0.05, "Grid cell size.", unit="m", min=0.01, max=1.0)
-    size_m: float = param(40.0, "Side of the square map.", unit="m", min=2.0, max=200.0)
+    size_m: float = param(40.0, "Side of the square map; move origin_x_m and origin_y_m "
+                          "with it (-size_m / 2 centres the map on the start).", unit="m",
+                          min=2.0, max=200.0)
     origin_x_m: float = param(-20.0, "x of the map's corner cell (0, 0) in map.", unit="m")
     origin_y_m: float = param(-20.0, "y of the map's corner cell (0, 0) in map.", unit="m")
     robot_radius_m: float = param(0.18, "Robot radius for inflation.", unit="m",

@@ -52,6 +52,14 @@ class NavigationMap:
         i = np.floor((np.asarray(y) - self.origin[1]) / self.resolution_m).astype(np.int64)
         return i, j
 
+    def edge_margin_m(self, x: float, y: float) -> float:
+        """Distance (m) from map-frame ``(x, y)`` to the nearest edge of the grid; negative
+        outside it. Nothing beyond the edge is mapped, so no frontier can lead there."""
+        rows, cols = self.cells
+        x0, y0 = self.origin
+        x1, y1 = x0 + cols * self.resolution_m, y0 + rows * self.resolution_m
+        return float(min(x - x0, x1 - x, y - y0, y1 - y))
+
     def to_world(self, i: npt.ArrayLike, j: npt.ArrayLike) -> tuple[npt.NDArray[np.float64],
                                                                      npt.NDArray[np.float64]]:
         """Map-frame ``(x, y)`` of cell centres."""
