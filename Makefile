@@ -29,7 +29,7 @@ test: lint pytest  ## everything CI runs: set-up, lint, the full test suite
 
 sample-bag: setup  ## re-record bags/sample (see bags/README.md)
 	@rm -rf bags/sample
-	@$(ENV) esc launch --params bags/sample_params.yaml --goal toilet --duration 20 \
+	@$(ENV) esc launch --params bags/sample_params.yaml --goal toilet --duration 15 \
 	  --lockstep --record bags/sample --compression zstd
 	@$(ENV) esc bag info bags/sample
 

@@ -13,4 +13,8 @@ sim_bridge_node:
 
 mapping_node:
   ros__parameters:
+    # A 20 m map centred on the start (the default is 40 m from -20 m): the origin must move
+    # with the size, or the robot sits in the map's corner and nothing past it is mapped.
     size_m: 20.0
+    origin_x_m: -10.0
+    origin_y_m: -10.0

@@ -3,23 +3,23 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 18512313812
+    nanoseconds: 15021715703
   files:
   - duration:
-      nanoseconds: 18512313812
-    message_count: 231
+      nanoseconds: 15021715703
+    message_count: 1312
     path: sample.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797150183623679959
-  message_count: 231
+      nanoseconds_since_epoch: 1797400744831792443
+  message_count: 1312
   relative_file_paths:
   - sample.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797150183623679959
+    nanoseconds_since_epoch: 1797400744831792443
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 22
+  - message_count: 102
     topic_metadata:
       name: /camera/color/image_raw
       offered_qos_profiles:
@@ -42,7 +42,7 @@ rosbag2_bagfile_information:
       type: sensor_msgs/msg/Image
       type_description_hash: 
         RIHS01_d31d41a9a4c4bc8eae9be757b0beed306564f7526c88ea6a4588fb9582527d47
-  - message_count: 22
+  - message_count: 102
     topic_metadata:
       name: /camera/depth/image_raw
       offered_qos_profiles:
@@ -65,7 +65,7 @@ rosbag2_bagfile_information:
       type: sensor_msgs/msg/Image
       type_description_hash: 
         RIHS01_d31d41a9a4c4bc8eae9be757b0beed306564f7526c88ea6a4588fb9582527d47
-  - message_count: 22
+  - message_count: 103
     topic_metadata:
       name: /camera/camera_info
       offered_qos_profiles:
@@ -88,7 +88,7 @@ rosbag2_bagfile_information:
       type: sensor_msgs/msg/CameraInfo
       type_description_hash: 
         RIHS01_b3dfd68ff46c9d56c80fd3bd4ed22c7a4ddce8c8348f2f59c299e73118e7e275
-  - message_count: 22
+  - message_count: 103
     topic_metadata:
       name: /odom
       offered_qos_profiles:
@@ -111,7 +111,7 @@ rosbag2_bagfile_information:
       type: nav_msgs/msg/Odometry
       type_description_hash: 
         RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
-  - message_count: 13
+  - message_count: 96
     topic_metadata:
       name: /clock
       offered_qos_profiles:
@@ -134,7 +134,7 @@ rosbag2_bagfile_information:
       type: rosgraph_msgs/msg/Clock
       type_description_hash: 
         RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
-  - message_count: 13
+  - message_count: 95
     topic_metadata:
       name: /cmd_vel
       offered_qos_profiles:
@@ -180,7 +180,7 @@ rosbag2_bagfile_information:
       type: std_msgs/msg/String
       type_description_hash: 
         RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
-  - message_count: 13
+  - message_count: 95
     topic_metadata:
       name: /esc/detections/objects
       offered_qos_profiles:
@@ -203,7 +203,7 @@ rosbag2_bagfile_information:
       type: esc_interfaces/msg/Detection2DArray
       type_description_hash: 
         RIHS01_6baf69a28eb05115a4154332b21dd9a0e6f6e1ae50da136681afbdac5b887579
-  - message_count: 13
+  - message_count: 95
     topic_metadata:
       name: /esc/detections/rooms
       offered_qos_profiles:
@@ -226,7 +226,7 @@ rosbag2_bagfile_information:
       type: esc_interfaces/msg/Detection2DArray
       type_description_hash: 
         RIHS01_6baf69a28eb05115a4154332b21dd9a0e6f6e1ae50da136681afbdac5b887579
-  - message_count: 13
+  - message_count: 95
     topic_metadata:
       name: /esc/map
       offered_qos_profiles:
@@ -249,7 +249,7 @@ rosbag2_bagfile_information:
       type: nav_msgs/msg/OccupancyGrid
       type_description_hash: 
         RIHS01_8d348150c12913a31ee0ec170fbf25089e4745d17035792a1ba94d6f0bc0cfc7
-  - message_count: 13
+  - message_count: 95
     topic_metadata:
       name: /esc/semantic_map
       offered_qos_profiles:
@@ -295,7 +295,7 @@ rosbag2_bagfile_information:
       type: esc_interfaces/msg/PriorTable
       type_description_hash: 
         RIHS01_d5fc91844f37763b2fcc55a99ac42cf18ec9ccff319e0b645fcf1ff48f3cc977
-  - message_count: 13
+  - message_count: 101
     topic_metadata:
       name: /esc/frontiers
       offered_qos_profiles:
@@ -318,7 +318,7 @@ rosbag2_bagfile_information:
       type: esc_interfaces/msg/FrontierArray
       type_description_hash: 
         RIHS01_7b0105e430ffb37a98c1e53736fee0afef56919c29ba9ab0516d9d6f5600c4c5
-  - message_count: 13
+  - message_count: 101
     topic_metadata:
       name: /esc/frontiers/markers
       offered_qos_profiles:
@@ -341,7 +341,7 @@ rosbag2_bagfile_information:
       type: visualization_msgs/msg/MarkerArray
       type_description_hash: 
         RIHS01_86cb8800b6fb05b5eff1abd7a56f62a5641d3ae9a1c29e78e67e704f1d067dcf
-  - message_count: 0
+  - message_count: 6
     topic_metadata:
       name: /esc/frontier
       offered_qos_profiles:
@@ -364,7 +364,7 @@ rosbag2_bagfile_information:
       type: geometry_msgs/msg/PoseStamped
       type_description_hash: 
         RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8
-  - message_count: 22
+  - message_count: 102
     topic_metadata:
       name: /sim/semantic/instances
       offered_qos_profiles:
@@ -433,7 +433,7 @@ rosbag2_bagfile_information:
       type: esc_interfaces/msg/EpisodeMetrics
       type_description_hash: 
         RIHS01_fc9b9dddfe33eb7335e3825965d6692fe9206785580bcac82c0a05dda1f3a955
-  - message_count: 13
+  - message_count: 17
     topic_metadata:
       name: /esc/status
       offered_qos_profiles:
