@@ -42,7 +42,9 @@ def as_text(phrase: str) -> str:
 @lru_cache(maxsize=4)
 def _load(path: str, device: str) -> Any:
     from sentence_transformers import SentenceTransformer
+    from transformers.utils import logging as hf_logging
 
+    hf_logging.disable_progress_bar()  # type: ignore[no-untyped-call]  # bars in node logs
     try:
         return SentenceTransformer(path, device=device, local_files_only=True)
     except Exception as exc:
