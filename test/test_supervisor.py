@@ -128,7 +128,7 @@ def test_override_file_wins_over_the_node_section(tmp_path: Path) -> None:
     """What `esc launch --seed/--lockstep` relies on, through a real node executable."""
     import yaml
 
-    from esc.launch import GRAPH, node_argv, write_overrides
+    from esc.launch import GRAPH, child_preexec, node_argv, write_overrides
 
     spec = GRAPH[0]  # sim_bridge_node
     main = tmp_path / "main.yaml"
@@ -137,7 +137,8 @@ def test_override_file_wins_over_the_node_section(tmp_path: Path) -> None:
     override = write_overrides(spec, {"house_seed": 5, "mode": "lockstep"}, tmp_path)
     env = dict(os.environ, ROS_DOMAIN_ID=str(next_domain_id()))
     proc = subprocess.Popen(node_argv(spec, [main, override]), env=env, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            preexec_fn=child_preexec)  # as esc launch starts it
     assert proc.stdout is not None
     lines: list[str] = []
     ready = threading.Event()
@@ -158,4 +159,4 @@ def test_override_file_wins_over_the_node_section(tmp_path: Path) -> None:
     assert started, f"the node never said it was ready:\n{output}"
     line = next(text for text in lines if "[ready]" in text)
     assert "house seed 5" in line and "lockstep" in line, output
-    assert proc.returncode == 0
+    assert proc.returncode == 0, output

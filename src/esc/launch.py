@@ -55,9 +55,21 @@ def _die_with_parent() -> None:  # runs in the child between fork and exec
     try:
         libc = ctypes.CDLL("libc.so.6", use_errno=True)
         libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
+        # A launcher started in the background by a non-interactive shell (`make demo &`,
+        # nohup, some CI runners) inherits SIGINT ignored, and exec keeps it ignored: the
+        # nodes would then not stop on the SIGINT the launcher sends them. SIG_DFL (0) lets
+        # Python install its KeyboardInterrupt handler again. libc, not signal.signal: this
+        # may run in a thread other than the main one.
+        libc.signal(signal.SIGINT, 0)
     except OSError:
         pass
     os.setpgrp()  # own process group: the terminal's Ctrl-C reaches the launcher only
+
+
+def child_preexec() -> None:
+    """What every child of the launcher runs before exec (public for tests and tools that
+    start a node the way the launcher does)."""
+    _die_with_parent()
 
 
 @dataclass

@@ -23,19 +23,35 @@ def run(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     node: Node | None = None
     status = 0
     try:
-        node = node_factory()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
+        try:
+            node = node_factory()
+            rclpy.spin(node)
+        except (KeyboardInterrupt, ExternalShutdownException):
+            pass
+        except (ValueError, RuntimeError) as exc:
+            if not rclpy.ok():
+                # A signal shut the context down inside spin, or while the constructor was
+                # still publishing (RCLError: context invalid): a normal stop.
+                pass
+            else:  # configuration errors: one clear line
+                name = node.get_name() if node is not None else "esc node"
+                print(f"[{name}] fatal: {exc}", file=sys.stderr)
+                status = 1
+    except KeyboardInterrupt:  # the signal's KeyboardInterrupt, raised while handling the above
         pass
-    except (ValueError, RuntimeError) as exc:
-        if node is not None and not rclpy.ok():
-            pass  # a signal shut the context down inside spin: a normal stop
-        else:  # configuration errors: one clear line
-            name = node.get_name() if node is not None else "esc node"
-            print(f"[{name}] fatal: {exc}", file=sys.stderr)
-            status = 1
     finally:
         if node is not None:
             node.destroy_node()
-        rclpy.try_shutdown()
+        _shutdown()
     return status
+
+
+def _shutdown() -> None:
+    """``rclpy.try_shutdown()``, tolerating the SIGINT handler shutting the context down
+    between its ok() check and its shutdown (seen as an intermittent exit 1 with 'rcl_shutdown
+    already called' on Ctrl-C)."""
+    try:
+        rclpy.try_shutdown()
+    except RuntimeError as exc:  # rclpy's RCLError derives from RuntimeError
+        if "already called" not in str(exc):
+            raise
