@@ -64,7 +64,7 @@ def test_unreachable_is_inf() -> None:
 
 def test_region_touching_the_source_only_at_a_corner_is_unreachable() -> None:
     # Found in val episode 111-5 (gow): a source cell whose only navigable neighbour is
-    # diagonal made skfmm raise "no zero contour". FMM's stencil is 4-connected, so is reach.
+    # diagonal made skfmm raise "no zero contour": FMM's front only crosses 4-neighbours.
     from esc.geodesic import geodesic_distance
     nav = np.array([[1, 0, 0, 0],
                     [0, 1, 1, 0],

@@ -83,10 +83,9 @@ class MappingNode(Node):
         self.create_subscription(Detection2DArray, "/esc/detections/rooms", self._on_rooms,
                                  sub_qos("/esc/detections/rooms"))
         self.create_timer(0.1, self._flush)
-        c = self.config
-        self.status.ok(f"mapping: {c.size_m:g} m grid of {c.resolution_m:g} m cells over "
-                       f"[{c.origin_x_m:g}, {c.origin_x_m + c.size_m:g}] x "
-                       f"[{c.origin_y_m:g}, {c.origin_y_m + c.size_m:g}] m", phase="mapping")
+        self.status.ok(f"mapping: {self.config.size_m:g} m grid of "
+                       f"{self.config.resolution_m:g} m cells over {self._extent()}",
+                       phase="mapping")
 
     # -- inputs ----------------------------------------------------------------------------
     def _new_semantic(self) -> SemanticGrid:
@@ -210,16 +209,22 @@ class MappingNode(Node):
     def _check_edge(self, pose: tuple[float, float, float]) -> None:
         """Say once per goal when the robot is off or at the edge of the fixed grid (a
         ``size_m`` changed without its ``origin_*_m``, or a house larger than the map)."""
-        margin = self.mapper.map.edge_margin_m(pose[0], pose[1])
-        if margin >= EDGE_WARN_M or self._edge_warned:
+        if self._edge_warned:
             return
-        c = self.config
+        margin = self.mapper.map.edge_margin_m(pose[0], pose[1])
+        if margin >= EDGE_WARN_M:
+            return
         self._edge_warned = True
         where = "outside" if margin < 0 else f"{margin:.2f} m from the edge of"
         self.status.error(f"the robot at ({pose[0]:.2f}, {pose[1]:.2f}) m is {where} the map "
-                          f"[{c.origin_x_m:g}, {c.origin_x_m + c.size_m:g}] x "
-                          f"[{c.origin_y_m:g}, {c.origin_y_m + c.size_m:g}] m: nothing beyond "
-                          "it is mapped; set size_m with origin_x_m and origin_y_m")
+                          f"{self._extent()}: nothing beyond it is mapped; set size_m with "
+                          "origin_x_m and origin_y_m")
+
+    def _extent(self) -> str:
+        """The grid's extent in ``map``, as the log lines print it."""
+        c = self.config
+        return (f"[{c.origin_x_m:g}, {c.origin_x_m + c.size_m:g}] x "
+                f"[{c.origin_y_m:g}, {c.origin_y_m + c.size_m:g}] m")
 
     def _finish(self, stamp_ns: int, timed_out: bool = False) -> None:
         """Fuse the frame's detections and publish its maps, once both detection arrays of

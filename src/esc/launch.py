@@ -51,7 +51,9 @@ GRAPH: tuple[NodeSpec, ...] = (
 _PR_SET_PDEATHSIG = 1
 
 
-def _die_with_parent() -> None:  # runs in the child between fork and exec
+def child_preexec() -> None:
+    """Run in every child of the launcher between fork and exec (public for tests and tools
+    that start a node the way the launcher does)."""
     try:
         libc = ctypes.CDLL("libc.so.6", use_errno=True)
         libc.prctl(_PR_SET_PDEATHSIG, signal.SIGTERM)
@@ -64,12 +66,6 @@ def _die_with_parent() -> None:  # runs in the child between fork and exec
     except OSError:
         pass
     os.setpgrp()  # own process group: the terminal's Ctrl-C reaches the launcher only
-
-
-def child_preexec() -> None:
-    """What every child of the launcher runs before exec (public for tests and tools that
-    start a node the way the launcher does)."""
-    _die_with_parent()
 
 
 @dataclass
@@ -103,7 +99,7 @@ class Supervisor:
         """
         proc = subprocess.Popen(
             list(argv), env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT, preexec_fn=_die_with_parent)
+            stderr=subprocess.STDOUT, preexec_fn=child_preexec)
         child = Child(name, proc, ready_marker=ready_marker)
         if ready_marker is None:
             child.ready.set()
