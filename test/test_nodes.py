@@ -497,19 +497,20 @@ def _planner_pubs(node: Node) -> dict[str, Any]:
 
 
 def test_planner_looks_around_then_stops_with_nothing_to_explore(ros_context: Any) -> None:
-    node = _make("planner_node", ros_context, [Parameter("method", value="gow")])
+    node = _make("planner_node", ros_context, [Parameter("method", value="gow"),
+                                               Parameter("lockstep", value=True)])
     probe = Probe(ros_context, {"/cmd_vel": Twist, "/esc/status": Status})
     pubs = _planner_pubs(probe.node)
     with spinning(ros_context, node, probe.node) as ex:
         pubs["/esc/goal"].publish(String(data="bed"))
-        assert spin_until(ex, lambda: node.goal == "bed", 5.0)
+        assert spin_until(ex, lambda: node.goal.goal == "bed", 5.0)
         for i in range(14):
             _planner_inputs(pubs, (i + 1) * 100_000_000)
-            spin_until(ex, lambda i=i: len(probe.got["/cmd_vel"]) > i or node.done, 3.0)
+            spin_until(ex, lambda i=i: len(probe.got["/cmd_vel"]) > i or node.goal.ended, 3.0)
         turns = [c.angular.z * 0.1 for c in probe.got["/cmd_vel"]]
         assert sum(turns) == pytest.approx(2 * math.pi, abs=1e-6)  # one full turn
         assert max(turns) <= math.radians(30) + 1e-9
-        assert node.done  # a fully known map has no frontier: STOP
+        assert node.goal.ended  # a fully known map has no frontier: STOP
         assert spin_until(ex, lambda: any("no reachable frontier" in s.message
                                           for s in probe.got["/esc/status"]), 5.0)
 
@@ -574,12 +575,13 @@ def test_mapping_fuses_detections_into_the_semantic_map(ros_context: Any) -> Non
 
 
 def test_planner_holds_still_on_inconsistent_maps_and_recovers(ros_context: Any) -> None:
-    node = _make("planner_node", ros_context, [Parameter("method", value="gow")])
+    node = _make("planner_node", ros_context, [Parameter("method", value="gow"),
+                                               Parameter("lockstep", value=True)])
     probe = Probe(ros_context, {"/cmd_vel": Twist, "/esc/status": Status})
     pubs = _planner_pubs(probe.node)
     with spinning(ros_context, node, probe.node) as ex:
         pubs["/esc/goal"].publish(String(data="toilet"))
-        assert spin_until(ex, lambda: node.goal == "toilet", 5.0)
+        assert spin_until(ex, lambda: node.goal.goal == "toilet", 5.0)
         _planner_inputs(pubs, 100_000_000, room_cells=7)  # 7 room cells for a 400-cell map
         assert spin_until(ex, lambda: any(s.level == Status.ERROR and "inconsistent" in s.message
                                           for s in probe.got["/esc/status"]), 5.0)

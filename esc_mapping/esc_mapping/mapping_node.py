@@ -6,44 +6,56 @@ Subscribes ``/camera/depth/image_raw`` (32FC1 metres, or 16UC1 millimetres),
 depth frame it includes last. The camera sits ``camera_height_m`` above the floor on the
 robot's forward axis, tilted down by ``camera_pitch_deg`` (no tf2 here).
 
-Detections are fused into the semantic map with the depth frame and pose of the same stamp
-(object box centres → instances, room boxes → per-cell room labels; :mod:`esc.mapping.semantic`).
+Each depth frame is mapped with the robot pose **at its stamp**, interpolated between the
+odometry messages around it (:func:`esc.sync.pose_at`); a frame whose odometry has not come yet
+waits for it. Detections are fused into the semantic map with the depth frame and pose of the
+same stamp (object box centres → instances, room boxes → per-cell room labels;
+:mod:`esc.mapping.semantic`).
+
+Live (default): the newest depth frame is mapped and older unmapped ones are dropped (``stale``
+on ``/esc/status``), detections are fused as they come, and the maps go out at most every
+``publish_period_s``. Lockstep (``lockstep: true``, with the simulator's lockstep): every frame
+is mapped and its maps are published once its detections are fused. Stamps that go backwards
+(a new episode, a bag loop), a new goal and a pose jump larger than ``max_jump_m`` clear the
+maps, each with a logged reason.
 """
 
 from __future__ import annotations
 
 import math
 import time
-from collections import OrderedDict
 from typing import Any
 
 from geometry_msgs.msg import Point
 from nav_msgs.msg import OccupancyGrid, Odometry
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import String
 from visualization_msgs.msg import Marker, MarkerArray
 
 from esc.camera import CameraIntrinsics
+from esc.goals import GoalError, GoalState
 from esc.mapping.config import MappingConfig
 from esc.mapping.frontiers import Frontier
 from esc.mapping.mapper import Mapper, depth_from_16uc1
-from esc.mapping.projection import map_T_camera
 from esc.mapping.semantic import SemanticMap as SemanticGrid
-from esc.mapping.semantic import fuse_detections
+from esc.mapping.semantic import fuse_frame
 from esc.planner.view import room_percent
 from esc.ros import convert
 from esc.ros.node import run
 from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
+from esc.sync import CLOCK_BACK_TOLERANCE_NS, ClockWatch, Pose2D, StampBuffer, pose_at
 from esc_interfaces.msg import Detection2DArray, FrontierArray, ObjectInstance, SemanticMap
 from esc_interfaces.msg import Frontier as FrontierMsg
 
-POSE_BUFFER = 200  # odometry messages kept for matching depth stamps
-PENDING_DEPTH = 5  # depth frames kept while their odometry is still on its way
-FRAMES_FOR_DETECTIONS = 10  # mapped frames kept for detections that come after them
+POSE_BUFFER = 400  # odometry messages kept for the poses of depth frames (8 s at 50 Hz)
+DEPTH_FRAMES_KEPT = 30  # depth frames kept for detections that come after them (3 s at 10 Hz)
+DETECTIONS_KEPT = 30  # detection arrays kept while their depth frame or pose is on its way
 EDGE_WARN_M = 1.0  # say so when the robot comes closer than this to the map's edge
+HOUSEKEEPING_S = 0.05  # period of the steady timer that publishes and times out
 
 
 class MappingNode(Node):
@@ -56,14 +68,21 @@ class MappingNode(Node):
         self.status = StatusReporter(self)
         self.mapper = Mapper(self.config)
         self.intrinsics: CameraIntrinsics | None = None
-        self._poses: OrderedDict[int, tuple[float, float, float]] = OrderedDict()
-        self._pending: list[tuple[int, Any, Any]] = []  # (stamp ns, depth m, header stamp)
-        self._frames: OrderedDict[int, tuple[Any, tuple[float, float, float]]] = OrderedDict()
-        # Mapped frames waiting for their detections: stamp -> (header stamp, pose, since).
-        self._waiting: dict[int, tuple[Any, tuple[float, float, float], float]] = {}
-        self._dets: dict[int, dict[str, Detection2DArray]] = {}
+        self.goal = GoalState()
+        self._poses: StampBuffer[Pose2D] = StampBuffer(POSE_BUFFER)
+        # Every received depth frame (metres, header stamp, arrival time), for its detections.
+        self._depths: StampBuffer[tuple[Any, Any, float]] = StampBuffer(DEPTH_FRAMES_KEPT)
+        self._pending: int | None = None  # the newest depth frame not mapped yet
+        self._mapped = -1  # stamp of the newest mapped frame
+        self._dets: StampBuffer[dict[str, Detection2DArray]] = StampBuffer(DETECTIONS_KEPT)
+        self._stamps = ClockWatch(CLOCK_BACK_TOLERANCE_NS)
+        # Lockstep: the mapped frame whose maps wait for its detections (stamp, since).
+        self._waiting: tuple[int, float] | None = None
+        # Live: maps changed since the last publication: (stamp, pose, arrival or None).
+        self._dirty: tuple[Any, Pose2D, float | None] | None = None
+        self._last_publish = -math.inf
+        self._last_depth = -1.0
         self.semantic = self._new_semantic()
-        self.goal = ""
         self._edge_warned = False
         self._pub_map = self.create_publisher(OccupancyGrid, "/esc/map", pub_qos("/esc/map"))
         self._pub_sem = self.create_publisher(SemanticMap, "/esc/semantic_map",
@@ -82,26 +101,50 @@ class MappingNode(Node):
                                  sub_qos("/esc/detections/objects"))
         self.create_subscription(Detection2DArray, "/esc/detections/rooms", self._on_rooms,
                                  sub_qos("/esc/detections/rooms"))
-        self.create_timer(0.1, self._flush)
-        self.status.ok(f"mapping: {self.config.size_m:g} m grid of "
+        # Steady, not the node's clock: it must run while a lockstep clock stands still.
+        self.create_timer(HOUSEKEEPING_S, self._housekeeping,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.status.start_stats(self._stale)
+        mode = "lockstep" if self.config.lockstep else "live"
+        self.status.ok(f"mapping ({mode}): {self.config.size_m:g} m grid of "
                        f"{self.config.resolution_m:g} m cells over {self._extent()}",
                        phase="mapping")
 
-    # -- inputs ----------------------------------------------------------------------------
+    def _stale(self) -> tuple[str, ...]:
+        if self._last_depth < 0 or \
+                time.monotonic() - self._last_depth <= self.config.depth_timeout_s:
+            return ()
+        return ("/camera/depth/image_raw",)
+
+    # -- state -----------------------------------------------------------------------------
     def _new_semantic(self) -> SemanticGrid:
         c = self.config
         return SemanticGrid((c.cells, c.cells), c.resolution_m, (c.origin_x_m, c.origin_y_m))
 
-    def _on_goal(self, msg: String) -> None:
+    def _clear(self, why: str, keep_inputs: bool = False) -> None:
+        """Forget the maps (and, unless ``keep_inputs``, the buffered inputs)."""
         self.mapper.reset()
         self.semantic = self._new_semantic()
-        self._poses.clear()
-        self._frames.clear()
-        self._waiting.clear()
-        self._dets.clear()
-        self.goal = " ".join(msg.data.strip().lower().split())
+        if not keep_inputs:
+            self._poses.clear()
+            self._depths.clear()
+            self._dets.clear()
+            self._pending = None
+        self._mapped = -1
+        self._waiting = None
+        self._dirty = None
         self._edge_warned = False
-        self.status.ok(f"new goal {msg.data!r}: maps cleared")
+        self.status.ok(f"{why}: maps cleared")
+
+    # -- inputs ----------------------------------------------------------------------------
+    def _on_goal(self, msg: String) -> None:
+        try:
+            update = self.goal.offer(msg.data)
+        except GoalError as exc:
+            self.status.error(f"ignored goal: {exc}; the maps stay")
+            return
+        if update.new:
+            self._clear(f"new goal {update.goal!r}")
 
     def _on_info(self, msg: CameraInfo) -> None:
         try:
@@ -109,18 +152,37 @@ class MappingNode(Node):
         except convert.ConversionError as exc:
             self.status.error(f"ignored camera_info: {exc}")
 
+    def _same_epoch(self, stream: str, stamp_ns: int) -> bool:
+        """False for a message from before the clock went back (dropped); a stamp that goes
+        back clears the maps (a new episode, a bag played in a loop)."""
+        epoch = self._stamps.observe(stream, stamp_ns)
+        if epoch == "old":
+            self.status.stats.drop("old_epoch")
+            return False
+        if epoch == "new_epoch":
+            self._clear("stamps went backwards (a new episode or a bag played in a loop)")
+        return True
+
     def _on_odom(self, msg: Odometry) -> None:
         try:
             pose = convert.odometry_to_pose2d(msg)
         except convert.ConversionError as exc:
+            self.status.stats.drop("bad_odometry")
             self.status.error(f"ignored odometry: {exc}")
             return
-        self._poses[convert.time_to_ns(msg.header.stamp)] = pose
-        while len(self._poses) > POSE_BUFFER:
-            self._poses.popitem(last=False)
-        waiting, self._pending = self._pending, []
-        for stamp_ns, depth, stamp in waiting:  # frames that arrived before their pose
-            self._integrate(stamp_ns, depth, stamp)
+        stamp_ns = convert.time_to_ns(msg.header.stamp)
+        if not self._same_epoch("odom", stamp_ns):
+            return
+        newest = self._poses.newest()
+        if newest is not None and stamp_ns > newest[0] and \
+                math.dist(pose[:2], newest[1][:2]) > self.config.max_jump_m:
+            self._clear(f"odometry jumped {math.dist(pose[:2], newest[1][:2]):.2f} m (more "
+                        f"than {self.config.max_jump_m:g} m) between two messages",
+                        keep_inputs=True)
+            self._poses.clear()  # the poses before the jump are in another frame
+        self._poses.put(stamp_ns, pose)
+        self._integrate_pending()
+        self._fuse_ready()
 
     def _on_objects(self, msg: Detection2DArray) -> None:
         self._on_detections(msg, "objects")
@@ -130,81 +192,136 @@ class MappingNode(Node):
 
     def _on_detections(self, msg: Detection2DArray, kind: str) -> None:
         stamp_ns = convert.time_to_ns(msg.header.stamp)
-        if stamp_ns in self._waiting or stamp_ns not in self._frames:
-            self._dets.setdefault(stamp_ns, {})[kind] = msg  # fused when its frame is mapped
-            while len(self._dets) > FRAMES_FOR_DETECTIONS:
-                self._dets.pop(next(iter(self._dets)))
-            self._finish(stamp_ns)
-        else:  # its frame's maps are out already: fuse now, shown with the next update
-            self._fuse(msg, rooms=kind == "rooms")
-
-    def _fuse(self, msg: Detection2DArray, rooms: bool) -> None:
-        """Put one frame's detections into the semantic map (with that frame's depth)."""
-        frame = self._frames.get(convert.time_to_ns(msg.header.stamp))
-        if frame is None or self.intrinsics is None:
-            return  # its depth frame was not mapped (dropped, or not yet here)
-        depth, pose = frame
-        c, k = self.config, self.intrinsics
-        t = map_T_camera(pose[0], pose[1], pose[2], c.camera_height_m,
-                         math.radians(c.camera_pitch_deg))
-        fuse_detections(self.semantic, convert.detections_from_msg(msg), rooms, depth, k, t,
-                        c.depth_max_m)
-
-    def _pose_at(self, stamp_ns: int) -> tuple[float, float, float] | None:
-        if stamp_ns in self._poses:
-            return self._poses[stamp_ns]
-        if not self._poses:
-            return None
-        best = min(self._poses, key=lambda t: abs(t - stamp_ns))
-        if abs(best - stamp_ns) <= self.config.sync_tolerance_s * 1e9:
-            return self._poses[best]
-        return None
+        got = self._dets.get(stamp_ns) or {}
+        got[kind] = msg
+        evicted = self._dets.put(stamp_ns, got)
+        if evicted is not None:
+            self.status.stats.drop("detections_unmatched")
+        self._fuse_ready()
 
     def _on_depth(self, msg: Image) -> None:
+        self._last_depth = time.monotonic()
         try:
             raw = convert.image_to_array(msg, expected=("32FC1", "16UC1"))
         except convert.ConversionError as exc:
+            self.status.stats.drop("bad_input")
             self.status.error(f"dropped a depth frame: {exc}")
             return
         depth = depth_from_16uc1(raw) if msg.encoding == "16UC1" else raw
         if self.intrinsics is None:
+            self.status.stats.drop("no_camera_info")
             self.status.warn("dropped a depth frame: no camera_info yet")
             return
         stamp_ns = convert.time_to_ns(msg.header.stamp)
-        if stamp_ns in self._frames or stamp_ns in self._waiting:
-            return  # a re-sent frame (lockstep repeats an unanswered observation): mapped once
-        self._integrate(stamp_ns, depth, msg.header.stamp)
-
-    def _integrate(self, stamp_ns: int, depth: Any, stamp: Any) -> None:
-        """Map one depth frame, or keep it until its odometry arrives."""
-        assert self.intrinsics is not None
-        pose = self._pose_at(stamp_ns)
-        if pose is None:
-            newest = next(reversed(self._poses), None)
-            if newest is not None and newest > stamp_ns + self.config.sync_tolerance_s * 1e9:
-                self.status.warn("dropped a depth frame: no odometry within "
-                                 f"{self.config.sync_tolerance_s:g} s of its stamp")
-                return
-            self._pending.append((stamp_ns, depth, stamp))
-            if len(self._pending) > PENDING_DEPTH:
-                self._pending.pop(0)
-                self.status.warn("dropped a depth frame: its odometry never came")
+        if not self._same_epoch("depth", stamp_ns):
             return
+        if stamp_ns <= self._mapped or stamp_ns in self._depths:
+            self.status.stats.drop("repeat")  # a re-sent frame (lockstep): mapped once
+            return
+        self._depths.put(stamp_ns, (depth, msg.header.stamp, time.monotonic()))
+        if self._pending is not None and self._pending < stamp_ns:
+            self.status.stats.drop("stale")  # the older frame was never mapped
+        if self._pending is None or self._pending < stamp_ns:
+            self._pending = stamp_ns
+        self._integrate_pending()
+
+    # -- mapping ---------------------------------------------------------------------------
+    def _pose(self, stamp_ns: int) -> tuple[Pose2D | None, str]:
+        c = self.config
+        found = pose_at(self._poses, stamp_ns, round(c.sync_tolerance_s * 1e9),
+                        round(c.pose_gap_s * 1e9))
+        return found.pose, found.reason
+
+    def _integrate_pending(self) -> None:
+        """Map the newest depth frame once its pose is known."""
+        if self._pending is None or self.intrinsics is None:
+            return
+        if self.config.lockstep and self._waiting is not None:
+            return  # the previous frame's maps are still waiting for its detections
+        stamp_ns = self._pending
+        frame = self._depths.get(stamp_ns)
+        if frame is None:
+            self._pending = None
+            return
+        pose, why = self._pose(stamp_ns)
+        if pose is None:
+            if why != "wait":
+                self._pending = None
+                self.status.stats.drop("no_pose")
+                self.status.warn(f"dropped a depth frame: no odometry around its stamp "
+                                 f"({why.replace('_', ' ')})")
+            return  # "wait": its odometry is on its way
+        self._pending = None
+        depth, stamp, arrived = frame
         try:
-            result = self.mapper.update(depth, self.intrinsics, pose)
+            self.mapper.update(depth, self.intrinsics, pose, check_jump=False)
         except ValueError as exc:  # size mismatch with camera_info, non-finite pose
+            self.status.stats.drop("bad_input")
             self.status.error(f"dropped a depth frame: {exc}")
             return
+        self._mapped = stamp_ns
         self._check_edge(pose)
-        if result.cleared:
-            self.semantic = self._new_semantic()
-            self.status.warn(f"odometry jumped more than {self.config.max_jump_m:g} m: "
-                             "maps cleared")
-        self._frames[stamp_ns] = (depth, pose)
-        while len(self._frames) > FRAMES_FOR_DETECTIONS:
-            self._frames.popitem(last=False)
-        self._waiting[stamp_ns] = (stamp, pose, time.monotonic())
-        self._finish(stamp_ns)
+        if self.config.lockstep:
+            self._waiting = (stamp_ns, time.monotonic())
+        else:
+            self._dirty = (stamp, pose, arrived)
+        self._fuse_ready()
+
+    def _fuse_ready(self) -> None:
+        """Fuse every pair of detection arrays (objects and rooms) whose depth frame is mapped
+        or skipped as stale, with that frame's depth and pose. Lockstep: the waiting frame's
+        maps go out once its pair is in; live: the next publication shows them."""
+        if self.intrinsics is None:
+            return
+        c = self.config
+        for stamp_ns, got in self._dets.items():
+            if len(got) < 2 or stamp_ns > self._mapped:
+                continue  # its partner array or its frame is still on its way
+            frame = self._depths.get(stamp_ns)
+            pose, _ = self._pose(stamp_ns)
+            self._dets.pop(stamp_ns)
+            if frame is None or pose is None:
+                self.status.stats.drop("detections_unmatched")
+                continue
+            fuse_frame(self.semantic, convert.detections_from_msg(got["objects"]),
+                       convert.detections_from_msg(got["rooms"]), frame[0], self.intrinsics,
+                       pose, c.camera_height_m, c.camera_pitch_deg, c.depth_max_m)
+            if c.lockstep:
+                if self._waiting is not None and self._waiting[0] == stamp_ns:
+                    self._publish_waiting()
+            elif self._dirty is None:  # the newest maps are out: publish them again with these
+                last = self._depths.get(self._mapped)
+                mapped_pose, _ = self._pose(self._mapped)
+                if last is not None and mapped_pose is not None:
+                    self._dirty = (last[1], mapped_pose, None)
+
+    def _publish_waiting(self) -> None:
+        assert self._waiting is not None
+        stamp_ns, _ = self._waiting
+        self._waiting = None
+        frame = self._depths.get(stamp_ns)
+        pose, _ = self._pose(stamp_ns)
+        if frame is not None and pose is not None:
+            self._publish(frame[1], pose, frame[2])
+        self._integrate_pending()
+
+    def _housekeeping(self) -> None:
+        """Live: publish what changed once ``publish_period_s`` has passed. Lockstep: publish
+        a frame whose detections did not come in time (perception down or slow)."""
+        now = time.monotonic()
+        if self.config.lockstep:
+            if self._waiting is not None and \
+                    now - self._waiting[1] > self.config.detection_timeout_s:
+                self.status.stats.drop("detections_late")
+                self.status.warn(f"published a map without detections: none within "
+                                 f"{self.config.detection_timeout_s:g} s (is perception_node "
+                                 "running?)")
+                self._publish_waiting()
+            return
+        if self._dirty is not None and now - self._last_publish >= self.config.publish_period_s:
+            stamp, pose, arrived = self._dirty
+            self._dirty = None
+            self._publish(stamp, pose, arrived)
 
     def _check_edge(self, pose: tuple[float, float, float]) -> None:
         """Say once per goal when the robot is off or at the edge of the fixed grid (a
@@ -226,31 +343,11 @@ class MappingNode(Node):
         return (f"[{c.origin_x_m:g}, {c.origin_x_m + c.size_m:g}] x "
                 f"[{c.origin_y_m:g}, {c.origin_y_m + c.size_m:g}] m")
 
-    def _finish(self, stamp_ns: int, timed_out: bool = False) -> None:
-        """Fuse the frame's detections and publish its maps, once both detection arrays of
-        the frame are here (or ``wait_for_detections`` is off, or the wait timed out)."""
-        if stamp_ns not in self._waiting:
-            return
-        got = self._dets.get(stamp_ns, {})
-        if self.config.wait_for_detections and len(got) < 2 and not timed_out:
-            return
-        stamp, pose, _ = self._waiting.pop(stamp_ns)
-        for kind, msg in self._dets.pop(stamp_ns, {}).items():
-            self._fuse(msg, rooms=kind == "rooms")
-        self._publish(stamp, pose)
-
-    def _flush(self) -> None:
-        """Publish frames whose detections did not come in time (perception down or slow)."""
-        now = time.monotonic()
-        for stamp_ns, (_, _, t0) in list(self._waiting.items()):
-            if now - t0 > self.config.detection_timeout_s:
-                self.status.warn(f"published a map without detections: none within "
-                                 f"{self.config.detection_timeout_s:g} s (is perception_node "
-                                 "running?)")
-                self._finish(stamp_ns, timed_out=True)
-
     # -- outputs ---------------------------------------------------------------------------
-    def _publish(self, stamp: Any, pose: tuple[float, float, float]) -> None:
+    def _publish(self, stamp: Any, pose: Pose2D, arrived: float | None) -> None:
+        """Publish the maps as of the frame of ``stamp`` (robot at ``pose``); ``arrived``:
+        when that frame came in (monotonic s), for the latency figure (None: a republication
+        for detections)."""
         c = self.config
         grid = self.mapper.grid()
         grid_msg = convert.grid_to_msg(grid, c.resolution_m, (c.origin_x_m, c.origin_y_m),
@@ -263,6 +360,8 @@ class MappingNode(Node):
         out.frontiers = [self._frontier_msg(f) for f in fronts]
         self._pub_front.publish(out)
         self._pub_markers.publish(self._markers(fronts, grid_msg.header))
+        self._last_publish = time.monotonic()
+        self.status.stats.done(None if arrived is None else self._last_publish - arrived)
 
     def _semantic_msg(self, grid_msg: OccupancyGrid) -> SemanticMap:
         sem = SemanticMap()

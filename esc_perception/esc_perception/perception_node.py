@@ -2,10 +2,15 @@
 
 Subscribes ``/camera/color/image_raw`` and ``/esc/goal``; with the ``sim`` backend also the
 simulator's semantic sensor (``/sim/semantic/instances``, ``/sim/semantic/instance_table``)
-and ``/camera/depth/image_raw``, matched to the colour frame by stamp. Publishes
-``/esc/detections/objects`` and ``/esc/detections/rooms``: one array per frame, stamped with
-the frame's stamp, holding the detections at or above ``threshold``. A goal that is not in the
-object prompt is added to it (open vocabulary).
+and ``/camera/depth/image_raw``, joined to the colour frame by stamp. Publishes
+``/esc/detections/objects`` and ``/esc/detections/rooms``: one array per processed frame,
+stamped with the frame's stamp, holding the detections at or above ``threshold``. A goal that
+is not in the object prompt is added to it (open vocabulary).
+
+Live: the node always grounds the **newest** complete frame and drops older ones (counted as
+``stale`` on ``/esc/status``), so its latency stays bounded whatever the camera rate; in
+lockstep there is one frame at a time and each is grounded once (a re-sent frame is a
+``repeat``). Colour stamps that go backwards (a new episode, a bag loop) restart the join.
 
 A backend that cannot load (a missing model folder) or fails on a frame is reported on
 ``/esc/status`` and the log; the node stays up and publishes nothing for that frame.
@@ -14,25 +19,27 @@ A backend that cannot load (a missing model folder) or fails on a frame is repor
 from __future__ import annotations
 
 import time
-from collections import OrderedDict
 from typing import Any
 
 import numpy as np
 from rclpy.node import Node
 from sensor_msgs.msg import Image
-from std_msgs.msg import Header, String
+from std_msgs.msg import String
 
+from esc.goals import GoalError, GoalState
 from esc.perception.config import PerceptionConfig
-from esc.perception.detection import Detector, DetectorError, SemanticFrame
-from esc.perception.prompts import normalise_phrase, with_goal
+from esc.perception.detection import Detector, DetectorError, SemanticFrame, detect_frame
+from esc.perception.prompts import with_goal
 from esc.ros import convert
 from esc.ros.node import run
 from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
+from esc.sync import CLOCK_BACK_TOLERANCE_NS, ClockWatch, StampBuffer, StampJoin
 from esc_interfaces.msg import Detection2DArray, InstanceTable
 
-FRAMES_KEPT = 8  # colour/depth/semantic frames kept while waiting for their partners
+FRAMES_KEPT = 4  # colour/depth/semantic frames kept per stream while their partners come
+CAMERA_STALE_S = 2.0  # the colour stream is reported stale after this long without a frame
 
 
 def make_detector(config: PerceptionConfig) -> Detector:
@@ -64,6 +71,7 @@ class PerceptionNode(Node):
         super().__init__("perception_node", **kwargs)
         self.config = declare_config(self, PerceptionConfig)
         self.status = StatusReporter(self)
+        self.goal = GoalState()
         self.object_phrases = with_goal(self.config.object_prompt, "")
         self.room_phrases = with_goal(self.config.room_prompt, "")
         self._pub_obj = self.create_publisher(
@@ -72,10 +80,11 @@ class PerceptionNode(Node):
             Detection2DArray, "/esc/detections/rooms", pub_qos("/esc/detections/rooms"))
         self.detector: Detector | None = None
         self.frames = 0
-        self._rgb: OrderedDict[int, tuple[np.ndarray, Header]] = OrderedDict()
-        self._depth: OrderedDict[int, np.ndarray] = OrderedDict()
-        self._sem: OrderedDict[int, np.ndarray] = OrderedDict()
-        self._done: OrderedDict[int, bool] = OrderedDict()  # stamps detected already
+        streams = ("rgb", "depth", "semantic") if self.config.backend == "sim" else ("rgb",)
+        self._join = StampJoin(streams, FRAMES_KEPT, self.status.stats.drops)
+        self._arrived: StampBuffer[float] = StampBuffer(FRAMES_KEPT * 2)  # first arrival
+        self._stamps = ClockWatch(CLOCK_BACK_TOLERANCE_NS)
+        self._last_rgb = -1.0  # monotonic time of the last colour frame
         self._table: tuple[dict[int, str], dict[int, str], dict[int, str]] | None = None
         self._house_seed = 0
         self.create_subscription(Image, "/camera/color/image_raw", self._on_image,
@@ -88,6 +97,7 @@ class PerceptionNode(Node):
                                      sub_qos("/sim/semantic/instances"))
             self.create_subscription(InstanceTable, "/sim/semantic/instance_table",
                                      self._on_table, sub_qos("/sim/semantic/instance_table"))
+        self.status.start_stats(self._stale)
         t0 = time.monotonic()
         try:
             self.detector = make_detector(self.config)
@@ -99,19 +109,25 @@ class PerceptionNode(Node):
                        f"{time.monotonic() - t0:.1f} s; threshold {self.config.threshold}",
                        phase="ready")
 
+    def _stale(self) -> tuple[str, ...]:
+        if self._last_rgb < 0 or time.monotonic() - self._last_rgb <= CAMERA_STALE_S:
+            return ()
+        return ("/camera/color/image_raw",)
+
     # -- inputs ------------------------------------------------------------------------------
     def _on_goal(self, msg: String) -> None:
-        goal = normalise_phrase(msg.data)
-        if not goal or len(goal) > 100:
-            self.status.error(f"ignored goal {msg.data[:40]!r}: empty or longer than 100 "
-                              "characters")
+        try:
+            update = self.goal.offer(msg.data)
+        except GoalError as exc:
+            self.status.error(f"ignored goal: {exc}")
             return
-        self.object_phrases = with_goal(self.config.object_prompt, goal)
-        for buf in (self._rgb, self._depth, self._sem, self._done):  # a new episode: stamps
-            buf.clear()  # start again
-        added = "" if goal in self.config.object_prompt else " (added to the prompt)"
-        self.status.ok(f"goal {goal!r}{added}: {len(self.object_phrases)} object phrases",
-                       phase="grounding")
+        if not update.new:
+            return
+        self.object_phrases = with_goal(self.config.object_prompt, update.goal)
+        self._join.clear()  # the next frame (a lockstep re-send too) is grounded with it
+        added = "" if update.goal in self.config.object_prompt else " (added to the prompt)"
+        self.status.ok(f"goal {update.goal!r}{added}: {len(self.object_phrases)} object "
+                       "phrases", phase="grounding")
 
     def _on_table(self, msg: InstanceTable) -> None:
         try:
@@ -120,88 +136,95 @@ class PerceptionNode(Node):
             self.status.error(f"ignored the instance table: {exc}")
             return
         self._house_seed = int(msg.house_seed)
-        self._try_all()
+        self._try()
 
-    @staticmethod
-    def _keep(buf: OrderedDict[int, Any], key: int, value: Any) -> None:
-        buf[key] = value
-        while len(buf) > FRAMES_KEPT:
-            buf.popitem(last=False)
+    def _put(self, stream: str, msg: Image, value: np.ndarray) -> None:
+        stamp = convert.time_to_ns(msg.header.stamp)
+        if stream == "rgb":
+            self._last_rgb = time.monotonic()
+        epoch = self._stamps.observe(stream, stamp)
+        if epoch == "old":  # a frame from before the clock went back
+            self.status.stats.drop("old_epoch")
+            return
+        if epoch == "new_epoch":
+            self._join.clear()
+            self._arrived.clear()
+            self.status.warn("camera stamps went backwards (a new episode or a bag played "
+                             "in a loop): the frames before it are dropped")
+        if not self._join.put(stream, stamp, (value, msg.header)):
+            return
+        if stamp not in self._arrived:
+            self._arrived.put(stamp, time.monotonic())
+        self._try()
 
     def _on_image(self, msg: Image) -> None:
         try:
             rgb = convert.image_to_array(msg, expected=("rgb8", "bgr8"))
         except convert.ConversionError as exc:
+            self.status.stats.drop("bad_input")
             self.status.error(f"dropped a colour frame: {exc}")
             return
         if msg.encoding == "bgr8":
             rgb = rgb[..., ::-1].copy()
-        stamp = convert.time_to_ns(msg.header.stamp)
-        self._keep(self._rgb, stamp, (rgb, msg.header))
-        self._try(stamp)
+        self._put("rgb", msg, rgb)
 
     def _on_depth(self, msg: Image) -> None:
         try:
             depth = convert.image_to_array(msg, expected=("32FC1",))
         except convert.ConversionError as exc:
+            self.status.stats.drop("bad_input")
             self.status.error(f"dropped a depth frame: {exc}")
             return
-        stamp = convert.time_to_ns(msg.header.stamp)
-        self._keep(self._depth, stamp, depth)
-        self._try(stamp)
+        self._put("depth", msg, depth)
 
     def _on_semantic(self, msg: Image) -> None:
         try:
             ids = convert.image_to_array(msg, expected=("32SC1",))
         except convert.ConversionError as exc:
+            self.status.stats.drop("bad_input")
             self.status.error(f"dropped a semantic frame: {exc}")
             return
-        stamp = convert.time_to_ns(msg.header.stamp)
-        self._keep(self._sem, stamp, ids)
-        self._try(stamp)
+        self._put("semantic", msg, ids)
 
     # -- detection ---------------------------------------------------------------------------
-    def _try_all(self) -> None:
-        for stamp in list(self._rgb):
-            self._try(stamp)
-
-    def _try(self, stamp: int) -> None:
-        """Detect in frame ``stamp`` once everything the backend needs for it is here."""
-        if self.detector is None or stamp not in self._rgb:
+    def _try(self) -> None:
+        """Detect in the newest frame whose streams are all here (older ones are stale)."""
+        if self.detector is None:
             return
-        if stamp in self._done:  # a re-sent frame: its detections are out already
-            for buf in (self._rgb, self._depth, self._sem):
-                buf.pop(stamp, None)
+        if self.config.backend == "sim" and self._table is None:
             return
-        rgb, header = self._rgb[stamp]
+        stamp = self._join.newest_complete(after=self._join.last_taken)
+        if stamp is None:
+            return
+        parts = self._join.take(stamp)
+        rgb, header = parts["rgb"]  # type: ignore[misc]
         semantics = None
         if self.config.backend == "sim":
-            if stamp not in self._depth or stamp not in self._sem or self._table is None:
-                return
+            assert self._table is not None
             cats, types, rooms = self._table
-            semantics = SemanticFrame(self._sem.pop(stamp), self._depth.pop(stamp), cats,
-                                      types, rooms, self._house_seed, stamp)
-        del self._rgb[stamp]
-        self._keep(self._done, stamp, True)
+            semantics = SemanticFrame(parts["semantic"][0], parts["depth"][0],  # type: ignore[index]
+                                      cats, types, rooms, self._house_seed, stamp)
         try:
-            objects = self.detector.detect(rgb, self.object_phrases, semantics, kind="object")
-            rooms_ = self.detector.detect(rgb, self.room_phrases, semantics, kind="room")
+            objects, rooms_ = detect_frame(self.detector, rgb, self.object_phrases,
+                                           self.room_phrases, semantics, self.config.threshold)
         except DetectorError as exc:
+            self.status.stats.drop("detector_failed")
             self.status.error(f"detection failed on a frame: {exc}")
             return
         except Exception as exc:
+            self.status.stats.drop("detector_failed")
             self.status.error(f"detector raised {type(exc).__name__}: {exc}")
             return
-        th = self.config.threshold
         for pub, dets, phrases in ((self._pub_obj, objects, self.object_phrases),
                                    (self._pub_room, rooms_, self.room_phrases)):
-            kept = sorted((d for d in dets if d.score >= th), key=lambda d: -d.score)
-            pub.publish(convert.detections_msg(kept, header, list(phrases),
+            pub.publish(convert.detections_msg(dets, header, list(phrases),
                                                self.detector.backend, self.detector.model))
+        arrived = self._arrived.pop(stamp)
+        self.status.stats.done(None if arrived is None else time.monotonic() - arrived)
         self.frames += 1
         if self.frames == 1:
-            self.status.ok(f"first frame: {sum(d.score >= th for d in objects)} objects, "
-                           f"{sum(d.score >= th for d in rooms_)} rooms", phase="grounding")
+            self.status.ok(f"first frame: {len(objects)} objects, {len(rooms_)} rooms",
+                           phase="grounding")
 
 
 def main(args: list[str] | None = None) -> int:

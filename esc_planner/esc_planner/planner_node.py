@@ -6,20 +6,32 @@ Subscribes ``/esc/map``, ``/esc/semantic_map``, ``/esc/frontiers`` (from mapping
 ``/cmd_vel``, ``/esc/frontier`` (the chosen frontier, ``PoseStamped`` in ``map``, on every new
 choice), the scored frontiers on ``/esc/frontiers`` (each candidate's total loss and the
 contribution of each rule) with markers, and ``/esc/status``. Serves the ``find_object``
-action (``esc_interfaces/action/FindObject``): goal name in, feedback every step, result when
+action (``esc_interfaces/action/FindObject``): goal name in, feedback every 0.2 s, result when
 the robot stops; cancelling stops the robot.
 
-One observation, one answer: the node acts on stamp t once the odometry and the three maps
-of t are here (mapping publishes a frame's maps after fusing its detections), so a lockstep
-run takes the same decisions as ``esc eval --graph inproc``. The policy itself is
-:mod:`esc.planner.policy`. Stale, empty or inconsistent inputs are logged and answered with a
-zero Twist; the node recovers when good data returns.
+**Live** (default): a timer runs the policy once per ``control_period_s`` on the node's clock
+(simulated time with ``use_sim_time``) on the newest maps mapping has published and the
+newest odometry. Odometry older than ``odom_timeout_s`` or maps older than ``maps_timeout_s``
+make the robot hold still at once, say which input is stale on ``/esc/status``, and the
+search resumes when they return. **Lockstep** (``lockstep: true``): the node answers
+observation t exactly once, when the odometry and the three maps of t are here (mapping
+publishes a frame's maps after fusing its detections), so a run takes the same decisions as
+``esc eval --graph inproc``.
+
+``drive: goal_pose`` hands the driving to another stack (Nav2): no ``/cmd_vel``; each target
+(in-place look-around headings, frontiers, then the approach pose by the goal) is published on
+``/esc/frontier`` (remap it to ``/goal_pose``); the planner decides from the pose when a target
+is reached and ends the search as in ``cmd_vel`` mode (:mod:`esc.planner.goalpose`).
+
+The goal rule is :mod:`esc.goals`: re-sending the running goal changes nothing; a new goal,
+a pose jump above ``max_jump_m`` and stamps that go backwards restart the search state with a
+logged reason. The policy itself is :mod:`esc.planner.policy`.
 """
 
 from __future__ import annotations
 
-import zlib
-from collections import OrderedDict
+import math
+import time
 from typing import Any
 
 from geometry_msgs.msg import PoseStamped, Twist
@@ -31,21 +43,24 @@ from sensor_msgs.msg import CameraInfo
 from std_msgs.msg import String
 from visualization_msgs.msg import Marker, MarkerArray
 
-from esc.perception.prompts import normalise_phrase
+from esc.goals import GoalError, GoalState, parse_goal
 from esc.planner.config import PlannerConfig
-from esc.planner.policy import Action, Agent, FrontierChoice
+from esc.planner.goalpose import GoalPoseDriver, NavStep
+from esc.planner.policy import Action, Agent, FrontierChoice, make_agent
 from esc.planner.view import far_goal_bearing
 from esc.ros import convert
 from esc.ros.node import run
 from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
+from esc.sync import CLOCK_BACK_TOLERANCE_NS, ClockWatch, Pose2D, StampBuffer, StampJoin
 from esc_interfaces.action import FindObject
 from esc_interfaces.msg import Detection2DArray, FrontierArray, PriorTable, SemanticMap
 from esc_interfaces.msg import Frontier as FrontierMsg
 
 KEEP = 8  # messages kept per topic while waiting for the others of the same stamp
 NEEDS_PRIOR = ("esc", "esc-object", "esc-room")
+MAPS = ("map", "semantic", "frontiers")
 
 
 class PlannerNode(Node):
@@ -55,21 +70,34 @@ class PlannerNode(Node):
         """Build the node; ``kwargs`` go to ``rclpy.node.Node`` (context, overrides)."""
         super().__init__("planner_node", **kwargs)
         self.config = declare_config(self, PlannerConfig)
+        c = self.config
+        if c.lockstep and c.drive == "goal_pose":
+            raise ValueError("drive goal_pose needs lockstep false: another stack drives, "
+                             "nothing answers the simulator's lockstep")
         self.status = StatusReporter(self)
-        self.goal = ""
+        self.goal = GoalState()
         self.priors: dict[str, PriorTable] = {}
         self.agent: Agent | None = None
-        self.done = False
+        self.driver: GoalPoseDriver | None = None
         self.last_action: Action | None = None
         self.path_length_m = 0.0
-        self.pose: tuple[float, float, float] | None = None
+        self.pose: Pose2D | None = None
         self._fx_cx: tuple[float, float] | None = None
+        drops = self.status.stats.drops
+        # Lockstep: odometry and maps of one stamp; live: the three maps of one stamp.
+        self._join = StampJoin(("odom", *MAPS) if c.lockstep else MAPS, KEEP, drops)
         self._answered = -1
-        self._odom: OrderedDict[int, tuple[float, float, float]] = OrderedDict()
-        self._maps: OrderedDict[int, OccupancyGrid] = OrderedDict()
-        self._sems: OrderedDict[int, SemanticMap] = OrderedDict()
-        self._fronts: OrderedDict[int, FrontierArray] = OrderedDict()
-        self._dets: OrderedDict[int, Detection2DArray] = OrderedDict()
+        self._dets: StampBuffer[Detection2DArray] = StampBuffer(KEEP)
+        self._used_dets = -1
+        self._frames: StampBuffer[float] = StampBuffer(64)  # camera frame stamp -> arrival
+        self._decided_on = -1  # map stamp of the last decision (live)
+        self._pose_stamp, self._decided_pose = -1, -2  # newest odometry / last decision's
+        self._stamps = ClockWatch(CLOCK_BACK_TOLERANCE_NS)
+        self._odom_at = -1  # node-clock ns of the newest odometry
+        self._maps_at = -1  # node-clock ns of the newest complete maps
+        self._stale: tuple[str, ...] = ()
+        self._waiting_said = ""
+        self._last_xy: tuple[float, float] | None = None
         self._result: Future | None = None
         self._pub_cmd = self.create_publisher(Twist, "/cmd_vel", pub_qos("/cmd_vel"))
         self._pub_frontier = self.create_publisher(PoseStamped, "/esc/frontier",
@@ -93,24 +121,41 @@ class PlannerNode(Node):
                                  sub_qos("/camera/camera_info"))
         self._action = ActionServer(self, FindObject, "find_object", self._execute,
                                     goal_callback=self._accept, cancel_callback=self._cancel)
-        self.status.ok(f"method {self.config.method}, solver {self.config.solver}; "
+        if not c.lockstep:
+            self.create_timer(c.control_period_s, self._tick)
+        self.status.start_stats(lambda: self._stale)
+        mode = "lockstep" if c.lockstep else f"live at {1.0 / c.control_period_s:g} Hz"
+        self.status.ok(f"method {c.method}, solver {c.solver}, {mode}, drive {c.drive}; "
                        "waiting for a goal", phase="idle")
 
     # -- goal and priors -------------------------------------------------------------------
+    def _now_ns(self) -> int:
+        return int(self.get_clock().now().nanoseconds)
+
     def _on_goal(self, msg: String) -> None:
-        goal = normalise_phrase(msg.data)
-        if not goal or len(goal) > 100:
-            self.status.error(f"ignored goal {msg.data[:40]!r}: empty or too long")
+        try:
+            update = self.goal.offer(msg.data)
+        except GoalError as exc:
+            self.status.error(f"ignored goal: {exc}")
             return
-        if goal == self.goal and not self.done:
+        if not update.new:
             return
-        self.goal, self.agent, self.done = goal, None, False
-        self.priors = {k: v for k, v in self.priors.items() if v.goal == goal}
+        self.priors = {k: v for k, v in self.priors.items() if v.goal == update.goal}
         self.path_length_m, self.last_action = 0.0, None
-        for buf in (self._maps, self._sems, self._fronts, self._dets, self._odom):
-            buf.clear()
-        self._answered = -1  # a new episode's stamps may start again from 0
-        self.status.ok(f"goal {goal!r}: looking around", phase="look_around")
+        self._restart_inputs()
+        self._restart_search()
+        self.status.ok(f"goal {update.goal!r}: looking around", phase="look_around")
+
+    def _restart_search(self) -> None:
+        """A fresh agent at the next step (same goal)."""
+        self.agent, self.driver = None, None
+
+    def _restart_inputs(self) -> None:
+        self._join.clear()
+        self._dets.clear()
+        self._answered, self._used_dets, self._decided_on = -1, -1, -1
+        self._decided_pose = -2
+        self._maps_at = -1
 
     def _on_prior(self, msg: PriorTable) -> None:
         if len(msg.labels) != len(msg.scores) or not all(
@@ -122,94 +167,205 @@ class PlannerNode(Node):
         self._try_act()
 
     # -- inputs ------------------------------------------------------------------------------
-    @staticmethod
-    def _keep(buf: OrderedDict[int, Any], key: int, value: Any) -> None:
-        buf[key] = value
-        while len(buf) > KEEP:
-            buf.popitem(last=False)
-
     def _on_info(self, msg: CameraInfo) -> None:
         try:
             k = convert.intrinsics_from_msg(msg)
         except convert.ConversionError:
             return
         self._fx_cx = (k.fx, k.cx)
+        stamp = convert.time_to_ns(msg.header.stamp)
+        if stamp not in self._frames:
+            self._frames.put(stamp, time.monotonic())
+
+    def _same_epoch(self, stream: str, stamp: int) -> bool:
+        """False for a message from before the clock went back (dropped); a stamp that goes
+        back restarts the inputs and, while a search runs, the search."""
+        epoch = self._stamps.observe(stream, stamp)
+        if epoch == "old":
+            self.status.stats.drop("old_epoch")
+            return False
+        if epoch == "new_epoch":
+            self._restart_inputs()
+            self._frames.clear()
+            if self.goal.running:
+                self._restart_search()
+            self.status.warn("stamps went backwards (a new episode or a bag played in a "
+                             "loop): inputs dropped" + (", search restarted"
+                                                        if self.goal.running else ""))
+        return True
+
+    def _on_maps(self, stream: str, msg: Any) -> None:
+        stamp = convert.time_to_ns(msg.header.stamp)
+        if not self._same_epoch("maps", stamp):
+            return
+        self._join.put(stream, stamp, msg)
+        if not self.config.lockstep and self._join.newest_complete() == stamp:
+            self._maps_at = self._now_ns()
+        self._try_act()
 
     def _on_map(self, msg: OccupancyGrid) -> None:
-        self._keep(self._maps, convert.time_to_ns(msg.header.stamp), msg)
-        self._try_act()
+        self._on_maps("map", msg)
 
     def _on_semantic(self, msg: SemanticMap) -> None:
-        self._keep(self._sems, convert.time_to_ns(msg.header.stamp), msg)
-        self._try_act()
+        self._on_maps("semantic", msg)
 
     def _on_frontiers(self, msg: FrontierArray) -> None:
         if msg.method:  # our own scored republication
             return
-        self._keep(self._fronts, convert.time_to_ns(msg.header.stamp), msg)
-        self._try_act()
+        self._on_maps("frontiers", msg)
 
     def _on_dets(self, msg: Detection2DArray) -> None:
-        self._keep(self._dets, convert.time_to_ns(msg.header.stamp), msg)
+        self._dets.put(convert.time_to_ns(msg.header.stamp), msg)
 
     def _on_odom(self, msg: Odometry) -> None:
         try:
             pose = convert.odometry_to_pose2d(msg)
         except convert.ConversionError as exc:
+            self.status.stats.drop("bad_odometry")
             self.status.error(f"ignored odometry: {exc}")
             return
+        stamp = convert.time_to_ns(msg.header.stamp)
+        if not self._same_epoch("odom", stamp):
+            return
+        if self.pose is not None and math.dist(pose[:2], self.pose[:2]) > \
+                self.config.max_jump_m and self.goal.running and self.agent is not None:
+            self._restart_search()
+            self.status.warn(f"the pose jumped {math.dist(pose[:2], self.pose[:2]):.2f} m "
+                             f"(more than {self.config.max_jump_m:g} m): search restarted")
         self.pose = pose
-        self._keep(self._odom, convert.time_to_ns(msg.header.stamp), pose)
-        self._try_act()
+        self._pose_stamp = stamp
+        self._odom_at = self._now_ns()
+        if self.config.lockstep:
+            self._join.put("odom", stamp, pose)
+            self._try_act()
 
     # -- acting ------------------------------------------------------------------------------
-    def _try_act(self) -> None:
-        """Answer the newest observation whose odometry and maps are all here."""
-        if not self.goal or self.done:
-            return
-        ready = [t for t in self._odom if t > self._answered and t in self._maps
-                 and t in self._sems and t in self._fronts]
-        if not ready:
-            return
-        stamp = max(ready)
-        if self.agent is None and not self._make_agent():
-            return
-        pose = self._odom[stamp]
-        try:
-            view = convert.planner_view(self._maps[stamp], self._sems[stamp],
-                                        self._fronts[stamp])
-        except convert.ConversionError as exc:  # not answered: a re-sent frame gets a new try
-            self.status.error(f"inconsistent maps at this step ({exc}): holding still")
-            self._pub_cmd.publish(Twist())
-            return
-        bearing = None
-        if stamp in self._dets and self._fx_cx is not None:
-            bearing = far_goal_bearing(convert.detections_from_msg(self._dets[stamp]),
-                                       self.goal, *self._fx_cx)
-        assert self.agent is not None
-        try:
-            action = self.agent.step(pose, view, bearing)
-        except Exception as exc:
-            self.status.error(f"policy failed ({type(exc).__name__}: {exc}): holding still")
-            self._pub_cmd.publish(Twist())
-            return
-        self._answered = stamp
-        self._apply(action, stamp)
-
-    def _make_agent(self) -> bool:
+    def _ensure_agent(self, pose: Pose2D) -> bool:
+        if self.agent is not None:
+            return True
         c = self.config
-        if c.method in NEEDS_PRIOR and not {"object", "room"} <= {
-                k for k, v in self.priors.items() if v.goal == self.goal}:
-            self.status.warn(f"waiting for the prior tables of {self.goal!r}",
-                             phase="waiting_prior")
+        mine = {k: v for k, v in self.priors.items() if v.goal == self.goal.goal}
+        if c.method in NEEDS_PRIOR and not {"object", "room"} <= set(mine):
+            self._say_waiting(f"waiting for the prior tables of {self.goal.goal!r}",
+                              "waiting_prior")
             return False
-        obj = self.priors.get("object")
-        room = self.priors.get("room")
-        self.agent = Agent(c, self.goal,
-                           dict(zip(obj.labels, obj.scores, strict=True)) if obj else {},
-                           dict(zip(room.labels, room.scores, strict=True)) if room else {},
-                           seed=zlib.crc32(self.goal.encode()) ^ c.seed)
+        obj, room = mine.get("object"), mine.get("room")
+        self.agent = make_agent(c, self.goal.goal,
+                                dict(zip(obj.labels, obj.scores, strict=True)) if obj else {},
+                                dict(zip(room.labels, room.scores, strict=True)) if room else {},
+                                pose)
+        if c.drive == "goal_pose":
+            self.driver = GoalPoseDriver(self.agent)
         return True
+
+    def _say_waiting(self, line: str, phase: str) -> None:
+        if line != self._waiting_said:
+            self._waiting_said = line
+            self.status.warn(line, phase=phase)
+
+    def _bearing(self, stamp: int | None) -> float | None:
+        """The far-goal bearing of a detection array not used before: the frame's own
+        (lockstep), or the newest one (live)."""
+        found = (self._dets.get(stamp), stamp) if stamp is not None else None
+        if found is None or found[0] is None:
+            newest = self._dets.newest() if stamp is None else None
+            found = (newest[1], newest[0]) if newest is not None else None
+        if found is None or found[0] is None or self._fx_cx is None or \
+                found[1] <= self._used_dets:
+            return None
+        self._used_dets = found[1]
+        return far_goal_bearing(convert.detections_from_msg(found[0]), self.goal.goal,
+                                *self._fx_cx)
+
+    def _try_act(self) -> None:
+        """Lockstep: answer the newest observation whose odometry and maps are all here."""
+        if not self.config.lockstep or not self.goal.running:
+            return
+        stamp = self._join.newest_complete(after=self._answered)
+        if stamp is None:
+            return
+        parts = self._join.peek(stamp)
+        pose: Pose2D = parts["odom"]  # type: ignore[assignment]
+        if self._step(pose, parts, stamp, self._bearing(stamp)):
+            self._answered = stamp
+            self._join.take(stamp)
+
+    def _stale_inputs(self) -> tuple[str, ...]:
+        now, c = self._now_ns(), self.config
+        stale = []
+        if self._odom_at < 0 or now - self._odom_at > c.odom_timeout_s * 1e9:
+            stale.append("/odom")
+        if self._maps_at < 0 or now - self._maps_at > c.maps_timeout_s * 1e9:
+            stale.append("/esc/map")
+        return tuple(stale)
+
+    def _tick(self) -> None:
+        """Live: one decision on the newest maps and pose, or hold still."""
+        if not self.goal.running:
+            self._stale = ()
+            return
+        stale = self._stale_inputs()
+        started = self._odom_at >= 0 and self._maps_at >= 0
+        if stale:
+            self._hold()
+            if not started:  # nothing came yet: waiting, not a failure
+                self._say_waiting(f"waiting for {', '.join(stale)}", "waiting_inputs")
+            elif stale != self._stale:
+                self.status.warn(f"holding still: stale input {', '.join(stale)} (no message "
+                                 "within its timeout)", phase="stale")
+            self._stale = stale if started else ()
+            return
+        if self._stale:
+            self.status.ok(f"inputs back ({', '.join(self._stale)}): resuming", phase="explore")
+            self._stale = ()
+        stamp = self._join.newest_complete()
+        if stamp is None or self.pose is None:
+            return
+        if self._pose_stamp == self._decided_pose:
+            self.status.stats.drop("no_new_pose")  # never decide twice on one pose: the
+            return  # first command may still be on its way (the robot then stands one step)
+        parts = self._join.peek(stamp)
+        arrived = self._frames.get(stamp) if stamp != self._decided_on else None
+        if self._step(self.pose, parts, stamp, self._bearing(None)):
+            self._decided_on, self._decided_pose = stamp, self._pose_stamp
+            self.status.stats.done(None if arrived is None else time.monotonic() - arrived)
+
+    def _step(self, pose: Pose2D, parts: dict[str, Any], stamp: int,
+              bearing: float | None) -> bool:
+        """One policy step on these maps; False when nothing was decided."""
+        if not self._ensure_agent(pose):
+            return False
+        try:
+            view = convert.planner_view(parts["map"], parts["semantic"], parts["frontiers"])
+        except convert.ConversionError as exc:  # not answered: a re-sent frame gets a new try
+            self.status.stats.drop("bad_maps")
+            self.status.error(f"inconsistent maps at this step ({exc}): holding still")
+            self._hold()
+            return False
+        try:
+            if self.driver is not None:
+                nav = self.driver.step(pose, view, bearing)
+                self._apply_nav(nav, stamp)
+            else:
+                assert self.agent is not None
+                self._apply(self.agent.step(pose, view, bearing), stamp)
+        except Exception as exc:
+            self.status.stats.drop("policy_failed")
+            self.status.error(f"policy failed ({type(exc).__name__}: {exc}): holding still")
+            self._hold()
+            return False
+        return True
+
+    def _hold(self) -> None:
+        if self.config.drive == "cmd_vel":
+            self._pub_cmd.publish(Twist())
+
+    def _finish(self, action: Action) -> None:
+        self.goal.end()
+        self._hold()
+        self.status.ok(f"STOP: {action.reason}", phase="done")
+        if self._result is not None and not self._result.done():
+            self._result.set_result(action)
 
     def _apply(self, action: Action, stamp: int) -> None:
         c = self.config
@@ -217,27 +373,48 @@ class PlannerNode(Node):
         if action.choice is not None:
             self._publish_choice(action.choice, stamp)
         if action.stop:
-            self.done = True
-            self._pub_cmd.publish(Twist())
-            self.status.ok(f"STOP: {action.reason}", phase="done")
-            if self._result is not None and not self._result.done():
-                self._result.set_result(action)
+            self._finish(action)
             return
         cmd = Twist()
-        cmd.linear.x = float(action.forward_m / c.control_period_s)
-        cmd.angular.z = float(action.turn_rad / c.control_period_s)
+        vmax, wmax = c.max_linear_mps, math.radians(c.max_angular_dps)
+        cmd.linear.x = float(max(-vmax, min(vmax, action.forward_m / c.control_period_s)))
+        cmd.angular.z = float(max(-wmax, min(wmax, action.turn_rad / c.control_period_s)))
         self.path_length_m += abs(action.forward_m)
         self._pub_cmd.publish(cmd)
         if self.agent is not None and self.agent.state.steps == 13:
             self.status.ok("look-around done: exploring", phase="explore")
 
-    def _publish_choice(self, choice: FrontierChoice, stamp: int) -> None:
+    def _apply_nav(self, nav: NavStep, stamp: int) -> None:
+        assert self.driver is not None
+        action = self.driver.as_action(nav)
+        self.last_action = action
+        if nav.choice is not None:
+            self._publish_choice(nav.choice, stamp, publish_pose=False)
+        if nav.stop:
+            self._finish(action)
+            return
+        if nav.new_target and nav.target is not None:
+            x, y, yaw = nav.target
+            pose = PoseStamped()
+            pose.header.stamp, pose.header.frame_id = self.get_clock().now().to_msg(), "map"
+            pose.pose.position.x, pose.pose.position.y = float(x), float(y)
+            pose.pose.orientation = convert.yaw_to_quaternion(yaw)
+            self._pub_frontier.publish(pose)
+            self.status.ok(f"goal pose ({x:.2f}, {y:.2f}, {math.degrees(yaw):.0f} deg) for "
+                           f"the navigation stack [{nav.phase}]", phase=nav.phase)
+        if self.pose is not None and self._last_xy is not None:
+            self.path_length_m += math.dist(self.pose[:2], self._last_xy)
+        self._last_xy = self.pose[:2] if self.pose is not None else None
+
+    def _publish_choice(self, choice: FrontierChoice, stamp: int,
+                        publish_pose: bool = True) -> None:
         header_stamp = convert.ns_to_time(stamp)
         pose = PoseStamped()
         pose.header.stamp, pose.header.frame_id = header_stamp, "map"
         pose.pose.position.x, pose.pose.position.y = float(choice.x), float(choice.y)
         pose.pose.orientation.w = 1.0
-        self._pub_frontier.publish(pose)
+        if publish_pose:
+            self._pub_frontier.publish(pose)
         arr = FrontierArray()
         arr.header = pose.header
         names = sorted({n for cand in choice.candidates for n in cand["rules"]})
@@ -274,7 +451,10 @@ class PlannerNode(Node):
 
     # -- FindObject --------------------------------------------------------------------------
     def _accept(self, request: Any) -> GoalResponse:
-        if not normalise_phrase(request.object_name):
+        try:
+            parse_goal(request.object_name)
+        except GoalError as exc:
+            self.status.error(f"find_object refused: {exc}")
             return GoalResponse.REJECT
         return GoalResponse.ACCEPT
 
@@ -282,15 +462,15 @@ class PlannerNode(Node):
         return CancelResponse.ACCEPT
 
     async def _execute(self, handle: Any) -> Any:
-        name = normalise_phrase(handle.request.object_name)
+        name = parse_goal(handle.request.object_name)
         self._pub_goal.publish(String(data=name))
         self._on_goal(String(data=name))
         self._result = Future()
         result = FindObject.Result()
         while not self._result.done():
             if handle.is_cancel_requested:
-                self.done = True
-                self._pub_cmd.publish(Twist())
+                self.goal.end()
+                self._hold()
                 self.status.ok("find_object cancelled: stopped", phase="done")
                 handle.canceled()
                 result.success, result.reason = False, "cancelled"

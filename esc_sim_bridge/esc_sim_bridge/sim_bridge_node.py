@@ -4,8 +4,10 @@ Publishes ``/camera/color/image_raw`` (rgb8), ``/camera/depth/image_raw`` (32FC1
 ``/camera/camera_info``, ``/odom`` (``odom`` → ``base_link``), ``/clock``, the semantic sensor
 (``/sim/semantic/instances`` + ``/sim/semantic/instance_table``, for the simulated detector
 only) and, when an episode ends, ``/sim/episode_metrics``. Integrates ``/cmd_vel`` one control
-step at a time: in ``realtime`` mode on a wall-clock timer, in ``lockstep`` mode exactly one
-step per command answering the current observation, so a run is reproducible on any machine.
+step at a time: in ``realtime`` mode on a wall-clock timer at ``rate_hz`` (a command lasts until
+the next one, at most ``cmd_timeout_s``), in ``lockstep`` mode exactly one step per command
+answering the current observation, so a run is reproducible on any machine. Each step advances
+the simulated clock by ``step_period_s``; the other nodes run on it with ``use_sim_time``.
 Serves ``/sim/reset_episode`` and ``/sim/stop`` (the agent's STOP action).
 """
 
@@ -16,6 +18,8 @@ from typing import Any
 
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
+from rclpy.clock import Clock as RclClock
+from rclpy.clock import ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image
@@ -73,10 +77,13 @@ class SimBridgeNode(Node):
                                  sub_qos("/esc/frontier"))
         self.create_service(ResetEpisode, "/sim/reset_episode", self._on_reset)
         self.create_service(Trigger, "/sim/stop", self._on_stop)
+        # Steady timers: this node is the clock of the graph (it never uses simulated time).
+        steady = RclClock(clock_type=ClockType.STEADY_TIME)
         if self.config.mode == "realtime":
-            self.create_timer(1.0 / self.config.rate_hz, self._tick)
+            self.create_timer(1.0 / self.config.rate_hz, self._tick, clock=steady)
         else:
-            self.create_timer(self.config.lockstep_repeat_s, self._repeat)
+            self.create_timer(self.config.lockstep_repeat_s, self._repeat, clock=steady)
+        self._cmd_steps = 0  # realtime: steps the current command has lasted
         self._since_obs = 0
         self._publish_table()
         if self.config.episode_id:
@@ -112,7 +119,7 @@ class SimBridgeNode(Node):
                 return  # an all-zero Twist is a robot told to stand still (STOP): no step
             self._advance(cmd)  # the answer to the current observation: one step
         else:
-            self._cmd = cmd
+            self._cmd, self._cmd_steps = cmd, 0
 
     def _on_frontier(self, msg: PoseStamped) -> None:
         p = msg.pose.position
@@ -205,8 +212,13 @@ class SimBridgeNode(Node):
 
     # -- stepping --------------------------------------------------------------------------
     def _tick(self) -> None:
-        cmd, self._cmd = self._cmd, Twist()  # a command lasts one step
-        self._advance(cmd)
+        """Realtime: one step with the newest command while it is younger than
+        ``cmd_timeout_s`` (simulated time), else standing still."""
+        hold = max(1, math.ceil(self.config.cmd_timeout_s / self.config.step_period_s - 1e-9))
+        self._cmd_steps += 1
+        if self._cmd_steps > hold:
+            self._cmd = Twist()
+        self._advance(self._cmd)
 
     def _repeat(self) -> None:
         if self._meter is not None and self._meter.done:
@@ -227,13 +239,15 @@ class SimBridgeNode(Node):
     def _publish_observation(self, vx: float, wz: float, advance_clock: bool = True) -> None:
         self._since_obs = 0
         stamp = self._stamp()
-        if advance_clock:
-            self._pub_clock.publish(Clock(clock=stamp))
-        # Pose and intrinsics first, then the images that need them (as robot drivers do).
+        # Pose and intrinsics first, then the clock (a node ticking on simulated time decides
+        # on the pose of the new step, not the previous one), then the images that need them
+        # (as robot drivers do).
         x, y, yaw = self.world.pose
         self._pub_odom.publish(convert.odometry_msg(x, y, yaw, vx, wz, stamp))
         self._pub_info.publish(convert.camera_info_msg(self.world.intrinsics, stamp,
                                                        CAMERA_FRAME))
+        if advance_clock:
+            self._pub_clock.publish(Clock(clock=stamp))
         rgb, depth, inst = self.world.render()
         self._pub_rgb.publish(convert.array_to_image(rgb, "rgb8", stamp, CAMERA_FRAME))
         self._pub_depth.publish(convert.array_to_image(depth, "32FC1", stamp, CAMERA_FRAME))

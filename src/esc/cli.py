@@ -15,6 +15,9 @@ from collections.abc import Sequence
 
 from esc import __version__
 
+# The demo's episode: a val house with a toilet 7.5 m (geodesic) from the start.
+DEMO_EPISODE = "val/104-5"
+
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser; each subcommand's ``func`` names ``module:function`` of
@@ -32,7 +35,11 @@ def build_parser() -> argparse.ArgumentParser:
         sp.add_argument("--duration", type=float, help="stop after this many seconds")
         sp.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID for the graph")
         sp.add_argument("--lockstep", action="store_true",
-                        help="simulator steps once per planner answer (reproducible)")
+                        help="simulator steps once per planner answer (reproducible); the "
+                        "default is live: the simulator steps on its own at 10 Hz")
+        sp.add_argument("--episode", metavar="SPLIT/ID",
+                        help="run this benchmark episode (e.g. val/104-5): its house, start "
+                        "and goal; ends at STOP or the step budget and prints its metrics")
         sp.add_argument("--compression", choices=("none", "zstd"), default="zstd",
                         help="MCAP chunk compression of the recording (default: %(default)s)")
         sp.add_argument("--set", action="append", default=[], metavar="NODE.PARAM=VALUE",
@@ -49,10 +56,12 @@ def build_parser() -> argparse.ArgumentParser:
                         "write a picture of the run")
     graph_args(sp)
     sp.add_argument("--out", default="results/demo", help="output folder (default: %(default)s)")
+    sp.add_argument("--realtime", dest="lockstep", action="store_false",
+                    help="run live (the simulator steps on its own) instead of in lockstep")
     sp.add_argument("--no-until-stop", dest="until_stop", action="store_false",
                     help="keep running after the planner stops (until --duration)")
-    sp.set_defaults(func="graph:cmd_demo", goal="toilet", duration=180.0, seed=0, lockstep=True,
-                    until_stop=True)
+    sp.set_defaults(func="graph:cmd_demo", episode=DEMO_EPISODE, duration=1800.0,
+                    lockstep=True, until_stop=True)
 
     bag = sub.add_parser("bag", help="record, play and inspect MCAP bags")
     bsub = bag.add_subparsers(dest="bag_command", required=True, metavar="BAG_COMMAND")
@@ -114,6 +123,10 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--graph", choices=("inproc", "ros"), default="ros",
                     help="ros: the full node graph per worker (the product); inproc: the same "
                     "core in one process (faster) (default: %(default)s)")
+    sp.add_argument("--realtime", action="store_true",
+                    help="with --graph ros: the simulator steps at 10 Hz on its own and the "
+                    "nodes keep up or drop frames, as on a robot (default: lockstep, "
+                    "reproducible)")
     sp.add_argument("--workers", type=int, default=1, help="parallel worker processes")
     sp.add_argument("--size", default="320x240", help="camera image size (default: "
                     "%(default)s; the sim's own default is 640x480)")

@@ -23,7 +23,7 @@ def _init_worker(settings: Any, graph: str) -> None:
     else:
         from esc.eval.rosgraph import RosGraphRunner
 
-        _RUNNER = RosGraphRunner(settings)
+        _RUNNER = RosGraphRunner(settings, realtime=graph == "ros-realtime")
 
 
 def _run_job(job: tuple[Any, str, str]) -> dict[str, Any]:
@@ -54,6 +54,10 @@ def cmd_eval(args: argparse.Namespace) -> int:
     from esc.sim.episodes import EpisodeError, load_split
     from esc.sim.house import generate_house
 
+    if getattr(args, "realtime", False):
+        if args.graph != "ros":
+            raise UserError("--realtime applies to --graph ros (the node graph)")
+        args.graph = "ros-realtime"
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
     bad = [m for m in methods if m not in METHODS]
     if bad or not methods:

@@ -11,6 +11,10 @@ from typing import Any
 
 from esc.commands import UserError, emit_json
 
+# Nodes with a lockstep parameter of their own (perception needs none: it grounds each frame
+# once either way).
+LOCKSTEP_NODES = ("mapping_node", "planner_node")
+
 
 def _default_params() -> Path:
     from esc import ament
@@ -54,10 +58,44 @@ def parse_sets(items: list[str], nodes: list[str]) -> dict[str, dict[str, object
     return out
 
 
+def _episode(args: argparse.Namespace) -> Any:
+    """The ``--episode SPLIT/ID`` to run, or None; its goal becomes ``--goal`` when none is
+    given (raises UserError for an unknown one)."""
+    name = getattr(args, "episode", None)
+    if not name:
+        return None
+    from esc.sim.episodes import EpisodeError, load_split
+
+    split, sep, episode_id = name.partition("/")
+    if not sep or not episode_id:
+        raise UserError(f"--episode {name!r}: expected SPLIT/ID, e.g. val/104-5")
+    try:
+        ep = next((e for e in load_split(split) if e.episode_id == episode_id), None)
+    except EpisodeError as exc:
+        raise UserError(f"--episode {name!r}: {exc}") from None
+    if ep is None:
+        raise UserError(f"--episode {name!r}: split {split!r} has no episode {episode_id!r} "
+                        f"(esc episodes --split {split} --list)")
+    if args.goal and args.goal.strip().lower() != ep.goal:
+        raise UserError(f"--goal {args.goal!r} is not episode {name}'s goal ({ep.goal!r})")
+    args.goal = ep.goal
+    return ep
+
+
+def _metrics_dict(m: Any) -> dict[str, Any]:
+    return {"episode_id": m.episode_id, "goal": m.goal, "success": bool(m.success),
+            "spl": round(float(m.spl), 4), "softspl": round(float(m.softspl), 4),
+            "steps": int(m.steps), "path_length_m": round(float(m.path_length_m), 3),
+            "d0_m": round(float(m.d0_m), 3),
+            "distance_to_goal_m": round(float(m.distance_to_goal_m), 3), "reason": m.reason}
+
+
 def run_graph(args: argparse.Namespace) -> dict[str, Any]:
     """Start the graph (and a recorder), supervise it, stop it; return a summary."""
     from esc import launch
     from esc.params import load_param_file
+
+    episode = _episode(args)
 
     params = Path(args.params) if args.params else _default_params()
     load_param_file(params)  # refuse a bad file before any node starts
@@ -76,6 +114,12 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
                 overrides["house_seed"] = int(args.seed)
             if args.lockstep:
                 overrides["mode"] = "lockstep"
+            if episode is not None:
+                split = args.episode.partition("/")[0]
+                overrides.update(house_seed=episode.house_seed, episode_split=split,
+                                 episode_id=episode.episode_id)
+        if args.lockstep and spec.executable in LOCKSTEP_NODES:
+            overrides["lockstep"] = True
         files = [params]
         if overrides:
             files.append(launch.write_overrides(spec, overrides, Path(scratch.name)))
@@ -106,13 +150,26 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
         goal_pub = GoalPublisher(args.goal or "", wait_for=3 + bool(args.record))
         def planner_done() -> bool:
             s = goal_pub.last_status.get("/planner_node")
-            return bool(getattr(args, "until_stop", False)) and s is not None and \
-                s.phase == "done"
+            return s is not None and s.phase == "done" and (
+                bool(getattr(args, "until_stop", False)) or episode is not None)
 
-        reason, child = launch.supervise(sup, stop, args.duration, done=planner_done)
+        def finished() -> bool:  # the simulator ended the episode, or the planner stopped
+            return bool(goal_pub.metrics) or planner_done()
+
+        reason, child = launch.supervise(sup, stop, args.duration, done=finished)
         if reason == "done":
-            reason = "the planner stopped"
+            reason = "the episode ended" if goal_pub.metrics else "the planner stopped"
+        # The agent's STOP (or the end of a cut-short run) goes to the simulator.
+        if episode is not None and child is None and not goal_pub.stop_episode():
+            print("esc launch: the simulator sent no episode metrics", file=sys.stderr)
+        if reason == "done" or goal_pub.metrics:
             time.sleep(1.0)  # let the recorder take the last messages
+        if goal_pub.metrics:
+            summary["episode"] = _metrics_dict(goal_pub.metrics[-1])
+            e = summary["episode"]
+            print(f"esc launch: episode {e['episode_id']} over ({e['reason']}): success="
+                  f"{e['success']} spl={e['spl']:.3f} steps={e['steps']} path "
+                  f"{e['path_length_m']:.2f} m", flush=True)
         summary["stopped_by"] = reason
         if child is not None:
             summary["crashed"] = child.name

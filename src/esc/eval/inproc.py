@@ -9,9 +9,7 @@ The episode metrics are Habitat's (:mod:`esc.sim.metrics`).
 from __future__ import annotations
 
 import dataclasses
-import math
 import time
-import zlib
 from dataclasses import dataclass, field
 from functools import partial
 from typing import Any
@@ -20,13 +18,13 @@ from esc.eval.failures import classify
 from esc.mapping.config import MappingConfig
 from esc.mapping.frontiers import Frontier
 from esc.mapping.mapper import Mapper
-from esc.mapping.projection import map_T_camera
-from esc.mapping.semantic import SemanticMap, fuse_detections
-from esc.perception.detection import SemanticFrame
-from esc.perception.prompts import MP3D_OBJECTS, ROOMS, THRESHOLD, with_goal
+from esc.mapping.semantic import SemanticMap, fuse_frame
+from esc.perception.config import PerceptionConfig
+from esc.perception.detection import SemanticFrame, detect_frame
+from esc.perception.prompts import with_goal
 from esc.perception.sim_detector import SimDetector, SimNoise
 from esc.planner.config import PlannerConfig
-from esc.planner.policy import Agent, MapView
+from esc.planner.policy import MapView, make_agent
 from esc.planner.view import (
     far_goal_bearing,
     message_resolution,
@@ -100,13 +98,17 @@ class InprocRunner:
         semantic = SemanticMap((mcfg.cells, mcfg.cells), mcfg.resolution_m,
                                (mcfg.origin_x_m, mcfg.origin_y_m))
         goal = ep.goal
-        objects = with_goal(MP3D_OBJECTS, goal)
-        obj_prior = self.priors.table(goal, list(with_goal(MP3D_OBJECTS, "")), "object")
-        room_prior = self.priors.table(goal, list(ROOMS), "room")
-        agent = Agent(dataclasses.replace(s.planner, method=method), goal,
-                      dict(zip(obj_prior.candidates, obj_prior.scores, strict=True)),
-                      dict(zip(room_prior.candidates, room_prior.scores, strict=True)),
-                      seed=zlib.crc32(ep.episode_id.encode()))
+        pcfg = PerceptionConfig()  # the node's defaults: prompts and threshold
+        rcfg = s.reasoning
+        objects = with_goal(pcfg.object_prompt, goal)
+        rooms_prompt = with_goal(pcfg.room_prompt, "")
+        obj_prior = self.priors.table(goal, list(with_goal(rcfg.object_candidates, "")),
+                                      "object")
+        room_prior = self.priors.table(goal, list(with_goal(rcfg.room_candidates, "")), "room")
+        agent = make_agent(dataclasses.replace(s.planner, method=method), goal,
+                           dict(zip(obj_prior.candidates, obj_prior.scores, strict=True)),
+                           dict(zip(room_prior.candidates, room_prior.scores, strict=True)),
+                           odometry_pose(ep.start))
         cats = {i.id: i.category for i in world.instances.values()}
         types = {i.id: i.room_type for i in world.instances.values()}
         rooms = {i.id: i.room for i in world.instances.values()}
@@ -124,16 +126,12 @@ class InprocRunner:
             # The bridge's stamp of this frame (the detector's per-frame noise is seeded by it).
             stamp_ns = round(step * world.config.step_period_s * 1e9)
             frame = SemanticFrame(ids, depth, cats, types, rooms, house.seed, stamp_ns)
-            # Kept and ordered as perception_node publishes them (fusion order matters).
-            dets_o = sorted((d for d in self.detector.detect(rgb, objects, frame)
-                             if d.score >= THRESHOLD), key=lambda d: -d.score)
-            dets_r = sorted((d for d in self.detector.detect(rgb, ROOMS, frame, kind="room")
-                             if d.score >= THRESHOLD), key=lambda d: -d.score)
+            # As perception_node and mapping_node do it (the same functions).
+            dets_o, dets_r = detect_frame(self.detector, rgb, objects, rooms_prompt, frame,
+                                          pcfg.threshold)
             mapper.update(depth, k, pose)
-            t = map_T_camera(pose[0], pose[1], pose[2], mcfg.camera_height_m,
-                             math.radians(mcfg.camera_pitch_deg))
-            fuse_detections(semantic, dets_o, False, depth, k, t, mcfg.depth_max_m)
-            fuse_detections(semantic, dets_r, True, depth, k, t, mcfg.depth_max_m)
+            fuse_frame(semantic, dets_o, dets_r, depth, k, pose, mcfg.camera_height_m,
+                       mcfg.camera_pitch_deg, mcfg.depth_max_m)
             view = MapView(mapper.grid(), message_resolution(mcfg.resolution_m),
                            (mcfg.origin_x_m, mcfg.origin_y_m),
                            partial(_frontiers, mapper, pose[:2]),

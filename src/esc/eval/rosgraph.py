@@ -1,7 +1,8 @@
 """Episodes through the full ROS graph: the product, as a robot would run it.
 
 One graph of node processes per worker, in a ROS domain of its own, the simulator in
-lockstep. Per episode:
+lockstep (the default: reproducible) or in realtime (``realtime=True``: the simulator steps at
+10 Hz on its own, the other nodes keep up or drop frames, as on a robot). Per episode:
 
 1. ``/sim/reset_episode`` (split, episode id): the bridge builds the house, places the robot
    and restarts its clock at 0;
@@ -27,8 +28,10 @@ import time
 from pathlib import Path
 from typing import Any
 
+from esc.commands.graph import LOCKSTEP_NODES
 from esc.eval.failures import classify
 from esc.eval.inproc import EvalSettings
+from esc.sim.config import SimConfig
 from esc.sim.episodes import Episode
 from esc.sim.house import generate_house
 
@@ -44,7 +47,7 @@ class RosGraphRunner:
     """Runs episodes through the node graph started here."""
 
     def __init__(self, settings: EvalSettings, domain_id: int | None = None,
-                 log: Any = None) -> None:
+                 log: Any = None, realtime: bool = False) -> None:
         import rclpy
         from nav_msgs.msg import Odometry
         from rclpy.action import ActionClient
@@ -62,6 +65,7 @@ class RosGraphRunner:
         from esc_interfaces.srv import ResetEpisode
 
         self.settings = settings
+        self.realtime = realtime
         self.domain = domain_id if domain_id is not None else 20 + os.getpid() % 150
         self._scratch = tempfile.TemporaryDirectory(prefix="esc-eval-")
         self._params = _default_params()
@@ -115,10 +119,15 @@ class RosGraphRunner:
     def _start(self, spec: Any, overrides: dict[str, object]) -> None:
         s = self.settings
         if spec.executable == "sim_bridge_node":
-            overrides = {**overrides, "mode": "lockstep", "image_width": s.width,
-                         "image_height": s.height}
-        if spec.executable == "mapping_node":  # lockstep: wait for detections however slow
-            overrides = {**overrides, "detection_timeout_s": 60.0}
+            overrides = {**overrides, "image_width": s.width, "image_height": s.height,
+                         "mode": "realtime" if self.realtime else "lockstep",
+                         "max_steps": s.planner.max_steps}
+            if self.realtime:  # simulated time as fast as the wall clock, if it keeps up
+                overrides["rate_hz"] = 1.0 / SimConfig().step_period_s
+        if not self.realtime and spec.executable in LOCKSTEP_NODES:
+            overrides = {**overrides, "lockstep": True}
+        if not self.realtime and spec.executable == "mapping_node":
+            overrides = {**overrides, "detection_timeout_s": 60.0}  # however slow perception
         files = [self._params]
         if overrides:
             files.append(self._launch.write_overrides(spec, overrides,
@@ -202,7 +211,8 @@ class RosGraphRunner:
         resp = self._wait(self._reset.call_async(req), 120.0, "reset_episode")
         if not resp.success:
             raise RosGraphError(f"reset_episode refused: {resp.message}")
-        time.sleep(DRAIN_S)
+        if not self.realtime:  # the previous episode's last frame drains (realtime: the
+            time.sleep(DRAIN_S)  # simulator is stepping already, every second counts)
         with self._lock:  # observations of the reset belong to the episode
             self._choices.clear()
         goal = self._FindObject.Goal()
@@ -250,6 +260,7 @@ class RosGraphRunner:
             "end_reason": ("step budget" if m.reason == "max_steps" or res is None
                            else res.reason),
             "chosen_frontiers": choices, "trajectory": trajectory,
+            "graph": "ros-realtime" if self.realtime else "ros-lockstep",
             "wall_s": round(time.perf_counter() - t0, 3)}
         rec["failure"] = classify(rec, generate_house(ep.house_seed))
         return rec

@@ -37,13 +37,28 @@ class MappingConfig:
     min_frontier_cells: int = param(5, "Smallest frontier cluster kept.", min=1, max=10000)
     pixel_stride: int = param(1, "Use every n-th depth pixel in each direction.", min=1,
                               max=16)
-    sync_tolerance_s: float = param(0.05, "Largest stamp gap between a depth frame and the "
-                                    "odometry used for it.", unit="s", min=0.0, max=1.0)
-    wait_for_detections: bool = param(True, "Publish a frame's maps only once its object and "
-                                      "room detections are fused (lockstep runs see the "
-                                      "semantic map of the current frame).")
-    detection_timeout_s: float = param(5.0, "Publish without detections after waiting this "
-                                       "long for them.", unit="s", min=0.0, max=600.0)
+    sync_tolerance_s: float = param(0.05, "A depth frame takes the odometry within this of "
+                                    "its stamp as it is (and the newest pose this long past "
+                                    "it); otherwise its pose is interpolated.", unit="s",
+                                    min=0.0, max=1.0)
+    lockstep: bool = param(False, "Map every depth frame and publish its maps once its object "
+                           "and room detections are fused (with the simulator's lockstep "
+                           "mode: the planner sees the semantic map of the current frame). "
+                           "False: live: map the newest depth frame, drop stale ones, fuse "
+                           "detections as they come, publish at most every "
+                           "publish_period_s.")
+    detection_timeout_s: float = param(5.0, "Lockstep: publish without detections after "
+                                       "waiting this long (wall time) for them.", unit="s",
+                                       min=0.0, max=600.0)
+    publish_period_s: float = param(0.2, "Live: least wall time between two map "
+                                    "publications (frontier extraction is the costly part).",
+                                    unit="s", min=0.0, max=60.0)
+    pose_gap_s: float = param(0.5, "Interpolate the pose of a depth frame only between "
+                              "odometry messages at most this far apart.", unit="s",
+                              min=0.01, max=10.0)
+    depth_timeout_s: float = param(2.0, "Live: say on /esc/status that the depth stream is "
+                                   "stale after this long without a frame.", unit="s",
+                                   min=0.1, max=600.0)
     max_jump_m: float = param(1.0, "A pose jump larger than this between frames clears the "
                               "map (teleport or odometry reset).", unit="m", min=0.1,
                               max=100.0)

@@ -46,11 +46,12 @@ class Mapper:
         self.last_pose = None
 
     def update(self, depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
-               pose: tuple[float, float, float]) -> UpdateResult:
+               pose: tuple[float, float, float], check_jump: bool = True) -> UpdateResult:
         """Integrate one depth frame taken at robot pose ``(x, y, yaw)`` (map frame).
 
-        A pose more than ``max_jump_m`` from the previous one clears the map first: the old
-        map would be in another frame (teleport, odometry reset).
+        With ``check_jump``, a pose more than ``max_jump_m`` from the previous frame's clears
+        the map first: the old map would be in another frame (teleport, odometry reset). A
+        caller that skips frames (live mapping) checks consecutive odometry instead.
 
         :raises ValueError: when the frame does not match the intrinsics or the pose is not
             finite.
@@ -58,8 +59,8 @@ class Mapper:
         if not all(math.isfinite(v) for v in pose):
             raise ValueError(f"pose {pose} is not finite")
         cleared = False
-        if self.last_pose is not None and math.dist(pose[:2], self.last_pose[:2]) > \
-                self.config.max_jump_m:
+        if check_jump and self.last_pose is not None and \
+                math.dist(pose[:2], self.last_pose[:2]) > self.config.max_jump_m:
             self.map = self._new_map()
             cleared = True
         c = self.config

@@ -22,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from esc.camera import CameraIntrinsics
-from esc.mapping.projection import back_project
+from esc.mapping.projection import back_project, map_T_camera
 from esc.perception.detection import Detection
 
 
@@ -173,3 +173,15 @@ def fuse_detections(semantic: SemanticMap, detections: Sequence[Detection], room
                                                                map_t_camera))
             used += 1
     return used
+
+
+def fuse_frame(semantic: SemanticMap, objects: Sequence[Detection], rooms: Sequence[Detection],
+               depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
+               pose: tuple[float, float, float], camera_height_m: float,
+               camera_pitch_deg: float, max_depth_m: float) -> None:
+    """Fuse one frame's object and room detections (perception's order) with the depth frame
+    and robot pose ``(x, y, yaw)`` in ``map`` of the same stamp. mapping_node and the
+    in-process evaluator both call this, so they cannot drift apart."""
+    t = map_T_camera(pose[0], pose[1], pose[2], camera_height_m, math.radians(camera_pitch_deg))
+    fuse_detections(semantic, objects, False, depth_m, k, t, max_depth_m)
+    fuse_detections(semantic, rooms, True, depth_m, k, t, max_depth_m)

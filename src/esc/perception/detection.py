@@ -75,3 +75,21 @@ class Detector(Protocol):
 
 class DetectorError(RuntimeError):
     """A detector could not load or run; the message says why and what to do."""
+
+
+def detect_frame(detector: Detector, rgb: npt.NDArray[np.uint8], object_phrases: Sequence[str],
+                 room_phrases: Sequence[str], semantics: SemanticFrame | None,
+                 threshold: float) -> tuple[list[Detection], list[Detection]]:
+    """One frame's published detections: objects and rooms at or above ``threshold``, best
+    first (the order the semantic map fuses them in). perception_node and the in-process
+    evaluator both call this, so they cannot drift apart.
+
+    :raises DetectorError: when the backend fails on the frame.
+    """
+    objects = detector.detect(rgb, object_phrases, semantics, kind="object")
+    rooms = detector.detect(rgb, room_phrases, semantics, kind="room")
+
+    def kept(dets: list[Detection]) -> list[Detection]:
+        return sorted((d for d in dets if d.score >= threshold), key=lambda d: -d.score)
+
+    return kept(objects), kept(rooms)

@@ -47,5 +47,24 @@ class PlannerConfig:
                              "from where the robot was.", min=5, max=10000)
     seed: int = param(0, "random-frontier: seed (mixed with the goal name).", min=0,
                       max=2**31 - 1)
-    control_period_s: float = param(0.1, "Control step (matches the bridge's step_period_s).",
+    control_period_s: float = param(0.1, "Control period: live mode decides once per period "
+                                    "(on the node's clock: simulated time with use_sim_time); "
+                                    "commands are each step's motion divided by it (matches "
+                                    "the bridge's step_period_s).",
                                     unit="s", min=0.01, max=10.0)
+    lockstep: bool = param(False, "Answer every observation exactly once, when its odometry "
+                           "and maps of the same stamp are in (with the simulator's lockstep "
+                           "mode; reproducible). False: live, one decision per control period "
+                           "on the newest maps and pose.")
+    drive: str = param("cmd_vel", "cmd_vel: drive the robot with /cmd_vel; goal_pose: publish "
+                       "each target (frontier, then the approach pose by the goal) on "
+                       "/esc/frontier for another stack (Nav2) to drive to, and no /cmd_vel.",
+                       choices=("cmd_vel", "goal_pose"))
+    odom_timeout_s: float = param(0.5, "Live: odometry older than this is stale; the robot "
+                                  "holds still until it returns.", unit="s", min=0.05,
+                                  max=60.0)
+    maps_timeout_s: float = param(5.0, "Live: maps older than this are stale; the robot holds "
+                                  "still until they return.", unit="s", min=0.1, max=600.0)
+    max_jump_m: float = param(1.0, "A pose jump larger than this between two odometry "
+                              "messages restarts the search state (mapping clears its maps "
+                              "at the same threshold).", unit="m", min=0.1, max=100.0)

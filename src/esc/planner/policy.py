@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import zlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -124,6 +125,22 @@ class AgentState:
     goal_xy: tuple[float, float] | None = None
 
 
+def agent_seed(goal: str, start_pose: tuple[float, float, float], seed: int = 0) -> int:
+    """random-frontier's seed: the configured ``seed`` mixed with the goal name and the start
+    pose to the centimetre, so every episode draws its own sequence and the nodes and the
+    in-process evaluator draw the same one."""
+    key = f"{goal}|{start_pose[0]:.2f}|{start_pose[1]:.2f}|{start_pose[2]:.2f}"
+    return zlib.crc32(key.encode()) ^ seed
+
+
+def make_agent(config: PlannerConfig, goal: str, object_prior: Mapping[str, float],
+               room_prior: Mapping[str, float], start_pose: tuple[float, float, float]
+               ) -> Agent:
+    """The agent of one search, built the same way by planner_node and the evaluators."""
+    return Agent(config, goal, object_prior, room_prior,
+                 seed=agent_seed(goal, start_pose, config.seed))
+
+
 class Agent:
     """ESC's policy for one episode.
 
@@ -156,14 +173,33 @@ class Agent:
         if s.steps > c.max_steps:
             return Action(stop=True, phase="done", reason=f"step budget of {c.max_steps} spent")
         if s.steps <= LOOK_AROUND_STEPS:
-            self._update_goal(view)
+            self.update_goal(view)
             return Action(turn_rad=TURN_STEP, phase="look_around")
-        self._update_goal(view)
+        choice, stop = self.decide(pose, view, far_goal_bearing)
+        if stop is not None:
+            return stop
+        assert s.target is not None
+        action = self._drive(pose, view, stop_at_goal=s.target.kind == "goal")
+        action.choice = choice
+        return action
+
+    def decide(self, pose: tuple[float, float, float], view: MapView,
+               far_goal_bearing: float | None = None
+               ) -> tuple[FrontierChoice | None, Action | None]:
+        """Where to go (algorithm 1 without the driving): sets :attr:`AgentState.target` to
+        the goal once the semantic map holds it, else a far-goal bearing, else a frontier
+        (chosen anew when none is active or the active one is reached, gone or timed out).
+
+        :return: the new frontier choice of this step (None when the target stays), and a
+            STOP action when there is nowhere left to go (else None).
+        """
+        s = self.state
+        self.update_goal(view)
         if s.goal_xy is not None:
             if s.target is None or s.target.kind != "goal" or math.dist(
                     s.target.xy, s.goal_xy) > 0.3:
                 s.target = _Target("goal", s.goal_xy, s.steps, 150)
-            return self._drive(pose, view, stop_at_goal=True)
+            return None, None
         if far_goal_bearing is not None and (s.target is None or s.target.kind != "far_goal"):
             a = pose[2] + far_goal_bearing
             xy = (pose[0] + 3.0 * math.cos(a), pose[1] + 3.0 * math.sin(a))
@@ -173,14 +209,13 @@ class Agent:
             s.target = None
             choice = self._choose(pose, view)
             if choice is None:
-                return Action(stop=True, phase="done", reason="no reachable frontier left")
+                return None, Action(stop=True, phase="done",
+                                    reason="no reachable frontier left")
             s.target = _Target("frontier", (choice.x, choice.y), s.steps,
                                max(60, int(4 * choice.candidates[choice.index]["path_m"]
                                            / FORWARD_STEP_M)))
             s.progress_anchor, s.progress_step = pose[:2], s.steps
-        action = self._drive(pose, view, stop_at_goal=False)
-        action.choice = choice
-        return action
+        return choice, None
 
     # -- bookkeeping -------------------------------------------------------------------------
     def _note_motion(self, pose: tuple[float, float, float]) -> None:
@@ -200,7 +235,8 @@ class Agent:
             s.progress_anchor, s.progress_step = pose[:2], s.steps
         s.last_pose = pose
 
-    def _update_goal(self, view: MapView) -> None:
+    def update_goal(self, view: MapView) -> None:
+        """Note the best goal instance of the semantic map, if any, as the goal position."""
         s = self.state
         best = max((o for o in view.objects if o.label == self.goal), key=lambda o: o.score,
                    default=None)

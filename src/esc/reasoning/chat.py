@@ -41,13 +41,13 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from esc.goals import MAX_GOAL_CHARS  # the graph's one goal rule
 from esc.reasoning.backend import CHAT_PROMPTS, PriorError, check_kind, readable
 
 __all__ = ["MAX_GOAL_CHARS", "ChatBackend", "parse_scores"]
 
 _log = logging.getLogger(__name__)
 
-MAX_GOAL_CHARS = 100
 """Longest goal accepted (characters, after :func:`readable`)."""
 
 _SYSTEM = ("You are a commonsense assistant for a household robot. You answer with a single "

@@ -41,6 +41,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
+from esc.goals import MAX_GOAL_CHARS  # the graph's one goal rule
 from esc.hfmodels import check_model_source, resolve_device
 from esc.reasoning.backend import QUESTIONS, PriorError, check_kind, linear_normalise, readable
 
@@ -49,7 +50,6 @@ if TYPE_CHECKING:
 
 __all__ = ["MAX_GOAL_CHARS", "DebertaBackend"]
 
-MAX_GOAL_CHARS = 100  # longest goal name accepted, in characters (after ``readable``)
 
 _HOWTO = (
     "Point `model` at a DeBERTa-v3 multiple-choice model fine-tuned on CommonsenseQA (for "

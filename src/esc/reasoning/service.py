@@ -6,7 +6,6 @@ in the cache, so a cached goal never loads a model.
 
 from __future__ import annotations
 
-import re
 import threading
 import time
 from collections.abc import Sequence
@@ -14,13 +13,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from esc.goals import MAX_GOAL_CHARS, GoalError, parse_goal
 from esc.perception.prompts import normalise_phrase
 from esc.reasoning.backend import PriorBackend, PriorError, check_kind
 from esc.reasoning.cache import PriorCache
 from esc.reasoning.config import ReasoningConfig
 from esc.reasoning.uniform import uniform_scores
 
-MAX_GOAL_CHARS = 100
+__all__ = ["MAX_GOAL_CHARS", "PriorResult", "PriorService", "check_goal", "non_english"]
 
 
 @dataclass(frozen=True)
@@ -39,15 +39,12 @@ class PriorResult:
 
 
 def check_goal(goal: str) -> str:
-    """The normalised goal, or :class:`PriorError` for an empty or absurd one."""
-    g = normalise_phrase(goal)
-    if not g:
-        raise PriorError("empty goal")
-    if len(g) > MAX_GOAL_CHARS:
-        raise PriorError(f"goal of {len(g)} characters (at most {MAX_GOAL_CHARS})")
-    if not re.search(r"[^\W\d_]", g):
-        raise PriorError(f"goal {goal[:40]!r} has no letters")
-    return g
+    """The normalised goal (the graph's one rule, :func:`esc.goals.parse_goal`), or
+    :class:`PriorError` for an empty or absurd one."""
+    try:
+        return parse_goal(goal)
+    except GoalError as exc:
+        raise PriorError(str(exc)) from None
 
 
 def non_english(candidates: Sequence[str]) -> list[str]:

@@ -1,4 +1,5 @@
-"""A tiny node that latches the goal on ``/esc/goal`` and watches ``/esc/status``."""
+"""A tiny node that latches the goal on ``/esc/goal``, watches ``/esc/status`` and, for a
+simulated episode, takes the STOP to the simulator and collects ``/sim/episode_metrics``."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 
 from esc.ros.qos import pub_qos, sub_qos
-from esc_interfaces.msg import Status
+from esc_interfaces.msg import EpisodeMetrics, Status
 
 
 class GoalPublisher:
@@ -41,6 +42,13 @@ class GoalPublisher:
                 on_status(msg)
 
         self.node.create_subscription(Status, "/esc/status", on_msg, sub_qos("/esc/status"))
+        self.metrics: list[EpisodeMetrics] = []
+        self.node.create_subscription(EpisodeMetrics, "/sim/episode_metrics",
+                                      self.metrics.append, sub_qos("/sim/episode_metrics"))
+        from std_srvs.srv import Trigger
+
+        self._trigger = Trigger
+        self._stop = self.node.create_client(Trigger, "/sim/stop")
         self._executor = SingleThreadedExecutor(context=self.context)
         self._executor.add_node(self.node)
         self._goal, self._wait_for = goal, wait_for
@@ -68,6 +76,19 @@ class GoalPublisher:
                 self._executor.spin_once(timeout_sec=0.1)
             except Exception:  # the context was shut down under us: stop spinning
                 break
+
+    def stop_episode(self, timeout_s: float = 10.0) -> bool:
+        """Call ``/sim/stop`` (the agent's STOP action in the benchmark) and wait for the
+        episode's metrics; True when they came."""
+        if self.metrics:
+            return True
+        if not self._stop.wait_for_service(timeout_sec=min(timeout_s, 5.0)):
+            return False
+        self._stop.call_async(self._trigger.Request())
+        end = time.monotonic() + timeout_s
+        while not self.metrics and time.monotonic() < end:
+            time.sleep(0.05)
+        return bool(self.metrics)
 
     def close(self) -> None:
         """Stop spinning and shut the context down."""

@@ -2,17 +2,25 @@
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
+
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from esc.ros.qos import pub_qos
+from esc.stats import NodeStats, StatsSnapshot
 from esc_interfaces.msg import Status
+
+STATS_PERIOD_S = 5.0  # wall time between two statistics lines of a node
 
 
 class StatusReporter:
     """Publishes :class:`esc_interfaces.msg.Status` and mirrors it to the node's log.
 
     Repeated identical lines are logged once (the topic still gets every one), so a node that
-    reports the same error every frame does not flood the console.
+    reports the same error every frame does not flood the console. :attr:`stats` collects the
+    node's rate, latency and drops; :meth:`start_stats` publishes them periodically.
     """
 
     def __init__(self, node: Node) -> None:
@@ -20,6 +28,46 @@ class StatusReporter:
         self._pub = node.create_publisher(Status, "/esc/status", pub_qos("/esc/status"))
         self._last: tuple[int, str, str] | None = None
         self.phase = "starting"
+        self.stats = NodeStats()
+        self._stale: Callable[[], tuple[str, ...]] = tuple
+        self.last_snapshot: StatsSnapshot | None = None
+
+    def start_stats(self, stale: Callable[[], tuple[str, ...]] | None = None,
+                    period_s: float = STATS_PERIOD_S) -> None:
+        """Publish :attr:`stats` every ``period_s`` of wall time (a steady timer: it runs
+        while a simulated clock stands still) and log it as one line.
+
+        :param stale: returns the node's inputs that are stale now (topic names).
+        """
+        if stale is not None:
+            self._stale = stale
+        self._node.create_timer(period_s, self.publish_stats,
+                                clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def publish_stats(self) -> None:
+        """Publish and log the statistics of the period that ends now."""
+        snap = self.stats.snapshot(time.monotonic(), self._stale())
+        self.last_snapshot = snap
+        msg = self._message(Status.WARN if snap.stale else Status.OK, f"stats: {snap.line()}")
+        msg.stats = True
+        msg.rate_hz = float(snap.rate_hz)
+        msg.latency_ms_p50 = float(snap.latency_ms_p50)
+        msg.latency_ms_p95 = float(snap.latency_ms_p95)
+        msg.processed = min(int(snap.processed), 2**32 - 1)
+        msg.drop_reasons = list(snap.drops)
+        msg.drop_counts = [min(int(v), 2**32 - 1) for v in snap.drops.values()]
+        msg.stale_inputs = list(snap.stale)
+        self._pub.publish(msg)
+        self._node.get_logger().info(f"[{self.phase}] stats: {snap.line()}")
+
+    def _message(self, level: int, message: str) -> Status:
+        msg = Status()
+        msg.header.stamp = self._node.get_clock().now().to_msg()
+        msg.node = self._node.get_fully_qualified_name()
+        msg.level = level
+        msg.phase = self.phase
+        msg.message = message
+        return msg
 
     def report(self, level: int, message: str, phase: str | None = None) -> None:
         """Publish a status line.
@@ -30,13 +78,7 @@ class StatusReporter:
         """
         if phase is not None:
             self.phase = phase
-        msg = Status()
-        msg.header.stamp = self._node.get_clock().now().to_msg()
-        msg.node = self._node.get_fully_qualified_name()
-        msg.level = level
-        msg.phase = self.phase
-        msg.message = message
-        self._pub.publish(msg)
+        self._pub.publish(self._message(level, message))
         key = (level, self.phase, message)
         if key != self._last:
             self._last = key

@@ -33,8 +33,15 @@ class SimConfig:
                                 min=1.0, max=180.0)
     step_period_s: float = param(0.1, "Simulated time of one control step.", unit="s",
                                  min=0.01, max=10.0)
-    rate_hz: float = param(5.0, "Steps per wall-clock second in realtime mode.", unit="Hz",
-                           min=0.1, max=100.0)
+    rate_hz: float = param(10.0, "Steps per wall-clock second in realtime mode (10 Hz with "
+                           "0.1 s steps: simulated time runs as fast as the wall clock, when "
+                           "the renderer keeps up).", unit="Hz", min=0.1, max=100.0)
+    cmd_timeout_s: float = param(0.1, "Realtime: a /cmd_vel lasts until the next one, at most "
+                                 "this long in simulated time (a base controller's watchdog; "
+                                 "rounded up to whole steps). The default, one step, keeps the "
+                                 "benchmark's one-command-one-step rule: a late command is a "
+                                 "step lost, never a step repeated.", unit="s", min=0.0,
+                                 max=10.0)
     mode: str = param("realtime", "realtime: step on a wall-clock timer; lockstep: step when "
                       "the planner has answered the current observation (an all-zero Twist, "
                       "a robot told to stand still, is no step).",

@@ -1,19 +1,22 @@
 # Default parameters of the whole graph (ROS 2 parameter-file format).
 # `esc launch` passes this file to every node; `esc launch --params FILE` replaces it.
 # Every parameter is listed with its default; see docs/parameters.md for descriptions and ranges.
+# The simulator is the graph's clock (/clock); every other node runs on simulated time. On a
+# robot, set use_sim_time: false (or leave it out).
 /**:
   ros__parameters:
-    use_sim_time: false
+    use_sim_time: true
 
 sim_bridge_node:
   ros__parameters:
+    use_sim_time: false
     house_seed: 0
     image_width: 640
     image_height: 480
     hfov_deg: 79.0
     depth_max_m: 5.0
     mode: realtime
-    rate_hz: 5.0
+    rate_hz: 10.0
 
 perception_node:
   ros__parameters:

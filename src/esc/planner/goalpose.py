@@ -1,0 +1,141 @@
+"""ESC chooses where to go, another navigation stack drives (``drive: goal_pose``).
+
+A robot that runs Nav2 wants ESC's frontier choices as goal poses, not velocity commands.
+:class:`GoalPoseDriver` wraps the same :class:`~esc.planner.policy.Agent` (same frontier
+selection, same goal detection, same budgets) and replaces its low-level driving by a target
+pose for the other stack:
+
+1. **look around**: three in-place goals, each a third of a turn further (the other stack
+   turns on the spot); each is reached when the heading is within ``YAW_REACHED`` of it, or
+   dropped after ``LOOK_TIMEOUT_STEPS`` steps;
+2. **explore**: the agent's frontier, as a pose at the frontier facing away from the robot;
+   the agent re-plans when it is reached, gone, or timed out;
+3. **goal**: once the semantic map holds the goal, the approach pose: the free cell within
+   ``goal_stop_radius_m`` of the goal closest to the robot, facing the goal; STOP once the robot
+   is within ``goal_stop_radius_m`` of the goal (or the approach times out).
+
+Frames: ``map``, metres and radians.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from esc.mapping.grid import FREE
+from esc.planner.policy import Action, Agent, FrontierChoice, MapView
+
+LOOK_AROUND_GOALS = 3
+YAW_REACHED = math.radians(20.0)  # rad: an in-place goal is reached within this heading error
+LOOK_TIMEOUT_STEPS = 40  # steps before an in-place goal the other stack does not reach is dropped
+
+
+@dataclass(frozen=True)
+class NavStep:
+    """One step of the goal-pose mode.
+
+    :param target: the pose ``(x, y, yaw)`` in ``map`` the other stack should drive to now.
+    :param new_target: true when ``target`` differs from the previous step's (publish it).
+    :param stop: true when the search is over (``reason`` says why).
+    :param choice: the frontier chosen at this step, if any.
+    """
+
+    target: tuple[float, float, float] | None
+    new_target: bool
+    stop: bool = False
+    reason: str = ""
+    phase: str = ""
+    choice: FrontierChoice | None = None
+
+
+class GoalPoseDriver:
+    """The agent's decisions as goal poses for another navigation stack.
+
+    :param agent: the search (its config gives ``goal_stop_radius_m`` and ``max_steps``).
+    """
+
+    def __init__(self, agent: Agent) -> None:
+        self.agent = agent
+        self._look: list[float] | None = None  # remaining in-place headings
+        self._look_since = 0
+        self._target: tuple[float, float, float] | None = None
+
+    def _emit(self, target: tuple[float, float, float], phase: str,
+              choice: FrontierChoice | None = None) -> NavStep:
+        new = self._target is None or any(abs(a - b) > 1e-6 for a, b in zip(
+            target, self._target, strict=True))
+        self._target = target
+        return NavStep(target, new, phase=phase, choice=choice)
+
+    def step(self, pose: tuple[float, float, float], view: MapView,
+             far_goal_bearing: float | None = None) -> NavStep:
+        """The target for this step, or STOP."""
+        a, s, c = self.agent, self.agent.state, self.agent.config
+        s.steps += 1
+        if s.progress_anchor is None or math.dist(pose[:2], s.progress_anchor) > 1.0:
+            s.progress_anchor, s.progress_step = pose[:2], s.steps
+        if s.steps > c.max_steps:
+            return NavStep(None, False, True, f"step budget of {c.max_steps} spent", "done")
+        if self._look is None:
+            self._look = [math.remainder(pose[2] + k * math.tau / LOOK_AROUND_GOALS, math.tau)
+                          for k in range(1, LOOK_AROUND_GOALS + 1)]
+            self._look_since = s.steps
+        if self._look:
+            a.update_goal(view)
+            if s.goal_xy is None:
+                err = abs(math.remainder(self._look[0] - pose[2], math.tau))
+                if err < YAW_REACHED or s.steps - self._look_since > LOOK_TIMEOUT_STEPS:
+                    self._look.pop(0)
+                    self._look_since = s.steps
+                if self._look:
+                    return self._emit((pose[0], pose[1], self._look[0]), "look_around")
+            else:
+                self._look = []
+        choice, stop = a.decide(pose, view, far_goal_bearing)
+        if stop is not None:
+            return NavStep(None, False, True, stop.reason, stop.phase)
+        t = s.target
+        assert t is not None
+        if t.kind == "goal":
+            if math.dist(pose[:2], t.xy) <= c.goal_stop_radius_m:
+                return NavStep(None, False, True, "at the goal", "goal")
+            if s.steps - t.since_step > t.budget:
+                return NavStep(None, False, True, "goal not reachable; stopping near it",
+                               "goal")
+            x, y = approach_point(view, t.xy, pose[:2], c.goal_stop_radius_m)
+            return self._emit((x, y, math.atan2(t.xy[1] - y, t.xy[0] - x)), "goal")
+        if self._target is not None and math.dist(self._target[:2], t.xy) < 1e-6:
+            yaw = self._target[2]  # the same target keeps its heading
+        else:
+            yaw = math.atan2(t.xy[1] - pose[1], t.xy[0] - pose[0])
+        phase = "far_goal" if t.kind == "far_goal" else "explore"
+        return self._emit((t.xy[0], t.xy[1], yaw), phase, choice)
+
+    def as_action(self, nav: NavStep) -> Action:
+        """The step as the policy's :class:`Action` (for feedback and results)."""
+        return Action(stop=nav.stop, phase=nav.phase, reason=nav.reason, choice=nav.choice)
+
+
+def approach_point(view: MapView, goal_xy: tuple[float, float], robot_xy: tuple[float, float],
+                   radius_m: float) -> tuple[float, float]:
+    """The centre of the free cell within ``radius_m`` of ``goal_xy`` closest to ``robot_xy``
+    (``goal_xy`` itself when no such cell is known)."""
+    res, (ox, oy) = view.resolution_m, view.origin
+    rows, cols = view.grid.shape
+    gi, gj = math.floor((goal_xy[1] - oy) / res), math.floor((goal_xy[0] - ox) / res)
+    r = math.ceil(radius_m / res)
+    i0, i1 = max(gi - r, 0), min(gi + r + 1, rows)
+    j0, j1 = max(gj - r, 0), min(gj + r + 1, cols)
+    if i0 >= i1 or j0 >= j1:
+        return goal_xy
+    ii, jj = np.mgrid[i0:i1, j0:j1]
+    xs, ys = ox + (jj + 0.5) * res, oy + (ii + 0.5) * res
+    ok = (view.grid[i0:i1, j0:j1] == FREE) & (np.hypot(xs - goal_xy[0], ys - goal_xy[1])
+                                              <= radius_m * 0.8)
+    if not ok.any():
+        return goal_xy
+    d = np.where(ok, np.hypot(xs - robot_xy[0], ys - robot_xy[1]), np.inf)
+    k = np.unravel_index(int(np.argmin(d)), d.shape)
+    return float(xs[k]), float(ys[k])

@@ -1,0 +1,84 @@
+"""Processing statistics of one node: rate, latency and drops (ROS-free).
+
+Each node counts what it processes (one colour frame, one depth frame, one control decision)
+with the latency of each, and what it drops with the reason. Every few seconds the node
+publishes a :class:`StatsSnapshot` on ``/esc/status`` (``esc_interfaces/Status`` with
+``stats: true``), so ``esc launch`` and ``ros2 topic echo /esc/status`` show where a live graph
+is slow. Times are seconds of a monotonic clock.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from esc.sync import DropCounter
+
+
+@dataclass(frozen=True)
+class StatsSnapshot:
+    """Figures over the last period.
+
+    :param rate_hz: inputs processed per second since the previous snapshot.
+    :param latency_ms_p50: median latency of the processed inputs kept (ms; NaN: none yet).
+    :param latency_ms_p95: 95th percentile of the same (ms).
+    :param processed: inputs processed since start.
+    :param drops: inputs dropped since start, by reason.
+    :param stale: inputs that are stale now (topic names), empty when none.
+    """
+
+    rate_hz: float
+    latency_ms_p50: float
+    latency_ms_p95: float
+    processed: int
+    drops: dict[str, int] = field(default_factory=dict)
+    stale: tuple[str, ...] = ()
+
+    def line(self) -> str:
+        """One log line: ``'4.9 Hz, latency p50 31 ms p95 48 ms, dropped stale 3'``."""
+        lat = ("no latency yet" if self.latency_ms_p50 != self.latency_ms_p50 else
+               f"latency p50 {self.latency_ms_p50:.0f} ms p95 {self.latency_ms_p95:.0f} ms")
+        drops = ", ".join(f"{k} {v}" for k, v in self.drops.items()) or "none"
+        stale = f"; stale: {', '.join(self.stale)}" if self.stale else ""
+        return f"{self.rate_hz:.1f} Hz, {lat}, dropped {drops}{stale}"
+
+
+class NodeStats:
+    """Rate, latency percentiles over the last ``window`` inputs, and drop counts.
+
+    :param window: latencies kept for the percentiles.
+    """
+
+    def __init__(self, window: int = 200) -> None:
+        self._latency_s: deque[float] = deque(maxlen=window)
+        self.drops = DropCounter()
+        self.processed = 0
+        self._since = 0
+        self._t_last: float | None = None
+
+    def done(self, latency_s: float | None = None) -> None:
+        """One input processed, with its latency in seconds when known."""
+        self.processed += 1
+        self._since += 1
+        if latency_s is not None and latency_s == latency_s:
+            self._latency_s.append(max(0.0, latency_s))
+
+    def drop(self, reason: str, n: int = 1) -> None:
+        """``n`` inputs dropped for ``reason``."""
+        self.drops.drop(reason, n)
+
+    def latencies_ms(self) -> list[float]:
+        """The latencies kept, in ms."""
+        return [1000.0 * v for v in self._latency_s]
+
+    def snapshot(self, now_s: float, stale: tuple[str, ...] = ()) -> StatsSnapshot:
+        """Figures since the previous snapshot (the first one: since start of counting)."""
+        elapsed = None if self._t_last is None else now_s - self._t_last
+        rate = self._since / elapsed if elapsed and elapsed > 0 else 0.0
+        self._t_last, self._since = now_s, 0
+        lat = np.asarray(self._latency_s, np.float64) * 1000.0
+        p50, p95 = ((float(np.percentile(lat, 50)), float(np.percentile(lat, 95)))
+                    if lat.size else (float("nan"), float("nan")))
+        return StatsSnapshot(rate, p50, p95, self.processed, self.drops.counts(), stale)
