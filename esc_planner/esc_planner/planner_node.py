@@ -37,6 +37,7 @@ from typing import Any
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.task import Future
 from sensor_msgs.msg import CameraInfo
@@ -133,6 +134,7 @@ class PlannerNode(Node):
         return int(self.get_clock().now().nanoseconds)
 
     def _on_goal(self, msg: String) -> None:
+        before = self.goal.goal
         try:
             update = self.goal.offer(msg.data)
         except GoalError as exc:
@@ -142,9 +144,11 @@ class PlannerNode(Node):
             return
         self.priors = {k: v for k, v in self.priors.items() if v.goal == update.goal}
         self.path_length_m, self.last_action = 0.0, None
-        self._restart_inputs()
+        if update.goal != before:  # mapping clears its maps for another goal: so do we
+            self._restart_inputs()
         self._restart_search()
         self.status.ok(f"goal {update.goal!r}: looking around", phase="look_around")
+        self._try_act()  # lockstep: an observation that came before the goal is answered
 
     def _restart_search(self) -> None:
         """A fresh agent at the next step (same goal)."""
@@ -503,9 +507,11 @@ class PlannerNode(Node):
 
 
 async def _sleep(node: Node, seconds: float) -> None:
-    """Yield to the executor for ``seconds`` (wall time) inside a coroutine callback."""
+    """Yield to the executor for ``seconds`` of wall time inside a coroutine callback (a
+    steady timer: simulated time stands still in lockstep once the robot has stopped)."""
     fut: Future = Future()
-    timer = node.create_timer(seconds, lambda: fut.done() or fut.set_result(True))
+    timer = node.create_timer(seconds, lambda: fut.done() or fut.set_result(True),
+                              clock=Clock(clock_type=ClockType.STEADY_TIME))
     try:
         await fut
     finally:

@@ -158,6 +158,20 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--domain-id", type=int, default=199, help="ROS domain (default: %(default)s)")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="bench:cmd_bench_transport")
+    sp = bsub2.add_parser("latency", help="the whole graph live on an episode: camera frame "
+                          "to /cmd_vel latency, the planner's control rate, each node's drops")
+    sp.add_argument("--episode", default=DEMO_EPISODE, metavar="SPLIT/ID",
+                    help="episode to run (default: %(default)s)")
+    sp.add_argument("--seconds", type=float, default=120.0,
+                    help="stop after this long if the episode has not ended (default: "
+                    "%(default)s)")
+    sp.add_argument("--width", type=int, default=640)
+    sp.add_argument("--height", type=int, default=480)
+    sp.add_argument("--domain-id", type=int, default=198, help="ROS domain (default: "
+                    "%(default)s)")
+    sp.add_argument("--log", help="write the nodes' output here (default: a temporary file)")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func="bench:cmd_bench_latency")
     sp = bsub2.add_parser("render", help="RGB + depth + semantic frames per second")
     sp.add_argument("--frames", type=int, default=50)
     sp.add_argument("--seed", type=int, default=0, help="house seed (default: %(default)s)")

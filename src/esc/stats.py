@@ -51,7 +51,7 @@ class NodeStats:
     :param window: latencies kept for the percentiles.
     """
 
-    def __init__(self, window: int = 200) -> None:
+    def __init__(self, window: int = 600) -> None:
         self._latency_s: deque[float] = deque(maxlen=window)
         self.drops = DropCounter()
         self.processed = 0

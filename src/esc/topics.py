@@ -6,9 +6,10 @@ a topic name or a QoS. :mod:`esc.ros.qos` turns a :class:`QosSpec` into an rclpy
 QoS rules of thumb used here (see ``docs/topics.md`` for the table with reasons):
 
 * Camera streams are *published* reliable with a short history and *subscribed* best effort
-  (rclpy's sensor-data profile). A best-effort subscriber matches reliable and best-effort
-  publishers alike, so the nodes also work with real camera drivers; a reliable publisher lets
-  the recorder (which subscribes reliable where the publisher offers it) lose nothing.
+  with depth 1: a busy node finds only the newest frame waiting (live operation never queues
+  up). A best-effort subscriber matches reliable and best-effort publishers alike, so the nodes
+  also work with real camera drivers; a reliable publisher lets the recorder (which subscribes
+  reliable where the publisher offers it) lose nothing.
 * Latched state (maps, priors, goal, the chosen frontier) is reliable + transient local so a
   late subscriber gets the latest value at once (navigation2's map convention).
 * Streams where every message matters (odometry, commands, detections) are reliable, volatile.
@@ -53,7 +54,8 @@ class QosSpec:
 
 
 SENSOR_PUB = QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 5)
-SENSOR_SUB = QosSpec(Reliability.BEST_EFFORT, Durability.VOLATILE, 5)
+# Depth 1: a busy node finds only the newest frame waiting, never a queue of stale ones.
+SENSOR_SUB = QosSpec(Reliability.BEST_EFFORT, Durability.VOLATILE, 1)
 STREAM = QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 10)
 LATCHED = QosSpec(Reliability.RELIABLE, Durability.TRANSIENT_LOCAL, 1)
 # Two prior tables (object and room) share /esc/prior: keep both for late subscribers.

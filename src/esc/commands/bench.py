@@ -200,3 +200,67 @@ def cmd_bench_psl(args: argparse.Namespace) -> int:
     if args.json:
         emit_json({k: v for k, v in res.items()})
     return 0
+
+
+def cmd_bench_latency(args: argparse.Namespace) -> int:
+    """The whole graph live on an episode: frame-to-command latency, control rate, drops."""
+    import statistics
+    import tempfile
+    from pathlib import Path
+
+    import yaml
+
+    from esc.commands import UserError
+    from esc.commands.graph import _default_params, run_graph
+
+    if args.width < 16 or args.height < 16:
+        raise UserError("--width and --height must be at least 16")
+    params = yaml.safe_load(_default_params().read_text())
+    params["sim_bridge_node"]["ros__parameters"].update(image_width=args.width,
+                                                        image_height=args.height)
+    with tempfile.TemporaryDirectory(prefix="esc-bench-latency-") as tmp:
+        pfile = Path(tmp) / "params.yaml"
+        pfile.write_text(yaml.safe_dump(params))
+        log = Path(args.log) if args.log else Path(tmp) / "graph.log"
+        print(f"live graph at {args.width}x{args.height} on episode {args.episode} for at most "
+              f"{args.seconds:g} s (node output: {log}) ...", flush=True)
+        run_args = argparse.Namespace(
+            params=str(pfile), goal=None, seed=None, duration=args.seconds,
+            domain_id=args.domain_id, lockstep=False, episode=args.episode, set=[],
+            record=None, compression="none", json=False, until_stop=False, log=str(log))
+        summary = run_graph(run_args)
+    if "crashed" in summary:
+        raise UserError(f"{summary['crashed']} exited during the run; see {log}")
+    stats = summary.get("stats", {})
+
+    def last(node: str) -> dict[str, Any]:
+        lines = [x for x in stats.get(node, []) if x["processed"] > 0]
+        return lines[-1] if lines else {}
+
+    planner_lines = [x for x in stats.get("/planner_node", []) if x["processed"] > 0]
+    rates = [x["rate_hz"] for x in planner_lines[1:-1]] or [x["rate_hz"] for x in planner_lines]
+    res: dict[str, Any] = {
+        "size": f"{args.width}x{args.height}", "episode": summary.get("episode"),
+        "frame_to_cmd_ms_p50": last("/planner_node").get("latency_ms_p50"),
+        "frame_to_cmd_ms_p95": last("/planner_node").get("latency_ms_p95"),
+        "control_hz": round(statistics.median(rates), 2) if rates else None,
+        "drops": {n.lstrip("/"): last(n).get("drops", {}) for n in sorted(stats)},
+        "nodes": {n.lstrip("/"): {k: last(n).get(k) for k in
+                                  ("rate_hz", "latency_ms_p50", "latency_ms_p95", "processed")}
+                  for n in sorted(stats)}}
+    print(f"frame -> first /cmd_vel on a map that includes it: p50 "
+          f"{res['frame_to_cmd_ms_p50']} ms, p95 {res['frame_to_cmd_ms_p95']} ms")
+    print(f"planner control rate (median of its 5 s periods): {res['control_hz']} Hz "
+          "(target 1 / control_period_s, on simulated time)")
+    print(f"{'node':<18} {'rate Hz':>8} {'p50 ms':>8} {'p95 ms':>8} {'processed':>10}  drops")
+    for name, n in res["nodes"].items():
+        drops = ", ".join(f"{k} {v}" for k, v in res["drops"][name].items()) or "none"
+        print(f"{name:<18} {n['rate_hz']!s:>8} {n['latency_ms_p50']!s:>8} "
+              f"{n['latency_ms_p95']!s:>8} {n['processed']!s:>10}  {drops}")
+    if res["episode"]:
+        e = res["episode"]
+        print(f"episode {e['episode_id']}: success={e['success']} spl={e['spl']:.3f} "
+              f"steps={e['steps']} ({e['reason']})")
+    if args.json:
+        emit_json(res)
+    return 0

@@ -129,7 +129,9 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
 
         check_new_bag_dir(Path(args.record))
 
-    sup = launch.Supervisor()
+    log_path = getattr(args, "log", None)
+    log = Path(log_path).open("w") if log_path else None  # noqa: SIM115 - closed below
+    sup = launch.Supervisor(out=log)
     summary: dict[str, Any] = {"params": str(params), "goal": args.goal, "nodes": {}}
     goal_pub = None
     with launch.StopRequested() as stop:
@@ -181,9 +183,25 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
             n: {"level": int(s.level), "phase": s.phase, "message": s.message}
             for n, s in goal_pub.last_status.items()
         }
+        summary["stats"] = {n: [stats_dict(m) for m in lines]
+                            for n, lines in goal_pub.stats.items()}
         goal_pub.close()
     scratch.cleanup()
+    if log is not None:
+        log.close()
     return summary
+
+
+def stats_dict(m: Any) -> dict[str, Any]:
+    """One statistics line of ``/esc/status`` as plain values."""
+    def ms(v: float) -> float | None:
+        return round(float(v), 1) if v == v else None  # NaN: no latency yet
+
+    return {"rate_hz": round(float(m.rate_hz), 2),
+            "latency_ms_p50": ms(m.latency_ms_p50), "latency_ms_p95": ms(m.latency_ms_p95),
+            "processed": int(m.processed),
+            "drops": dict(zip(m.drop_reasons, (int(v) for v in m.drop_counts), strict=True)),
+            "stale": list(m.stale_inputs)}
 
 
 def cmd_launch(args: argparse.Namespace) -> int:

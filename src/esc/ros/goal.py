@@ -36,7 +36,13 @@ class GoalPublisher:
         self._pub = self.node.create_publisher(String, "/esc/goal", pub_qos("/esc/goal"))
         self.last_status: dict[str, Status] = {}
 
+        self.stats: dict[str, list[Status]] = {}  # the statistics lines of each node
+
         def on_msg(msg: Status) -> None:
+            if msg.stats:
+                self.stats.setdefault(msg.node, []).append(msg)
+                if msg.node in self.last_status:
+                    return  # a node's last status stays its last event line
             self.last_status[msg.node] = msg
             if on_status is not None:
                 on_status(msg)
