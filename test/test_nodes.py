@@ -306,8 +306,14 @@ def test_perception_grounds_the_sim_frame_and_survives_bad_frames(ros_context: A
         rgb, depth, sem, table = _semantic_frame(7_000_000_000)
         pubs["/sim/semantic/instance_table"].publish(table)
 
-        def sent() -> bool:
+        def refused() -> bool:  # alone: a camera subscriber keeps only the newest frame
             pubs["/camera/color/image_raw"].publish(bad)
+            return any(s.level == Status.ERROR and "encoding" in s.message
+                       for s in probe.got["/esc/status"])
+
+        assert spin_until(ex, refused, 10.0)
+
+        def sent() -> bool:
             for t, m in (("/sim/semantic/instances", sem), ("/camera/depth/image_raw", depth),
                          ("/camera/color/image_raw", rgb)):
                 pubs[t].publish(m)
@@ -326,8 +332,6 @@ def test_perception_grounds_the_sim_frame_and_survives_bad_frames(ros_context: A
         assert toilet.id == ""  # the simulator's instance ids are never published
         rooms = probe.got["/esc/detections/rooms"][-1]
         assert [d.results[0].hypothesis.class_id for d in rooms.detections] == ["bathroom"]
-        assert spin_until(ex, lambda: any(s.level == Status.ERROR and "encoding" in s.message
-                                          for s in probe.got["/esc/status"]), 5.0)
 
 
 def test_perception_reports_a_missing_model_and_stays_up(ros_context: Any,

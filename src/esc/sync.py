@@ -17,12 +17,13 @@ instead of buffers of its own:
 Stamps are integers: nanoseconds in the nodes, any increasing integers in tests.
 
 >>> j = StampJoin(("rgb", "depth"), capacity=4)
->>> j.put("rgb", 10, "c10"); j.put("depth", 10, "d10"); j.put("rgb", 20, "c20")
+>>> all([j.put("rgb", 10, "c10"), j.put("depth", 10, "d10"), j.put("rgb", 20, "c20")])
+True
 >>> j.newest_complete()
 10
 >>> j.take(10)
 {'rgb': 'c10', 'depth': 'd10'}
->>> j.put("depth", 20, "d20"); j.take(j.newest_complete())
+>>> j.put("depth", 20, "d20") and j.take(20)
 {'rgb': 'c20', 'depth': 'd20'}
 """
 
