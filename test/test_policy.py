@@ -160,3 +160,40 @@ def test_rule_weights_are_the_papers_unless_configured() -> None:
     w = {r.name: r.weight for r in tuned._rules(True, True)}
     assert (w["room_pos"], w["room_neg"], w["short_dist"], w["object_pos"]) == (3.0, 3.0, 0.5,
                                                                                1.0)
+
+
+def test_goal_pose_driver_looks_around_then_sends_frontiers_then_the_approach() -> None:
+    from esc.planner.goalpose import LOOK_AROUND_GOALS, GoalPoseDriver, approach_point
+    from esc.planner.policy import make_agent
+
+    grid = room()
+    grid[20:-20, -20:] = -1  # the room's east part is unknown: a frontier there
+    grid[20:-20, -21] = 0
+    cfg = dataclasses.replace(PlannerConfig(), method="gow")
+    pose = (1.0, 1.0, 0.0)
+    driver = GoalPoseDriver(make_agent(cfg, "bed", {}, {}, pose))
+    targets = []
+    for _ in range(LOOK_AROUND_GOALS):  # the other stack turns the robot on the spot
+        nav = driver.step(pose, view(grid, pose[:2]))
+        assert nav.phase == "look_around" and nav.new_target and not nav.stop
+        assert nav.target is not None and nav.target[:2] == pose[:2]
+        targets.append(nav.target[2])
+        pose = nav.target
+    assert [round(math.degrees(t)) % 360 for t in targets] == [120, 240, 0]
+    nav = driver.step(pose, view(grid, pose[:2]))
+    assert nav.phase == "explore" and nav.choice is not None and nav.target is not None
+    assert nav.target[:2] == (nav.choice.x, nav.choice.y)
+    again = driver.step(pose, view(grid, pose[:2]))
+    assert not again.new_target and again.target == nav.target  # the same target stays
+    # The goal appears: the approach pose is free, within the stop radius, facing the goal.
+    bed = SemanticObject("bed", 0.9, 3.0, 2.0)
+    nav = driver.step(pose, view(grid, pose[:2], [bed]))
+    assert nav.phase == "goal" and nav.new_target and nav.target is not None
+    x, y, yaw = nav.target
+    assert math.dist((x, y), (3.0, 2.0)) <= cfg.goal_stop_radius_m
+    assert grid[math.floor((y - ORIGIN[1]) / RES), math.floor((x - ORIGIN[0]) / RES)] == 0
+    assert yaw == pytest.approx(math.atan2(2.0 - y, 3.0 - x))
+    assert (x, y) == approach_point(view(grid, pose[:2]), (3.0, 2.0), pose[:2],
+                                    cfg.goal_stop_radius_m)
+    stop = driver.step((x, y, yaw), view(grid, (x, y), [bed]))
+    assert stop.stop and stop.reason == "at the goal"

@@ -55,7 +55,7 @@ POSE_BUFFER = 400  # odometry messages kept for the poses of depth frames (8 s a
 DEPTH_FRAMES_KEPT = 30  # depth frames kept for detections that come after them (3 s at 10 Hz)
 DETECTIONS_KEPT = 30  # detection arrays kept while their depth frame or pose is on its way
 EDGE_WARN_M = 1.0  # say so when the robot comes closer than this to the map's edge
-HOUSEKEEPING_S = 0.05  # period of the steady timer that publishes and times out
+HOUSEKEEPING_S = 0.02  # period of the steady timer that maps, publishes and times out
 
 
 class MappingNode(Node):
@@ -181,7 +181,8 @@ class MappingNode(Node):
                         keep_inputs=True)
             self._poses.clear()  # the poses before the jump are in another frame
         self._poses.put(stamp_ns, pose)
-        self._integrate_pending()
+        if self.config.lockstep:  # live: the housekeeping timer maps the newest frame
+            self._integrate_pending()
         self._fuse_ready()
 
     def _on_objects(self, msg: Detection2DArray) -> None:
@@ -223,7 +224,10 @@ class MappingNode(Node):
             self.status.stats.drop("stale")  # the older frame was never mapped
         if self._pending is None or self._pending < stamp_ns:
             self._pending = stamp_ns
-        self._integrate_pending()
+        if self.config.lockstep:
+            self._integrate_pending()
+        # Live: not here. Frames that queued while the node was busy are all taken in first
+        # (cheaply), then the housekeeping timer maps the newest of them.
 
     # -- mapping ---------------------------------------------------------------------------
     def _pose(self, stamp_ns: int) -> tuple[Pose2D | None, str]:
@@ -309,6 +313,8 @@ class MappingNode(Node):
         """Live: publish what changed once ``publish_period_s`` has passed. Lockstep: publish
         a frame whose detections did not come in time (perception down or slow)."""
         now = time.monotonic()
+        if not self.config.lockstep:
+            self._integrate_pending()
         if self.config.lockstep:
             if self._waiting is not None and \
                     now - self._waiting[1] > self.config.detection_timeout_s:

@@ -56,6 +56,9 @@ class QosSpec:
 SENSOR_PUB = QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 5)
 # Depth 1: a busy node finds only the newest frame waiting, never a queue of stale ones.
 SENSOR_SUB = QosSpec(Reliability.BEST_EFFORT, Durability.VOLATILE, 1)
+# Depth frames: every one reaches mapping (kept for the detections of its stamp, which come
+# later); taking one in is cheap, and only the newest is mapped.
+DEPTH_SUB = QosSpec(Reliability.BEST_EFFORT, Durability.VOLATILE, 10)
 STREAM = QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 10)
 LATCHED = QosSpec(Reliability.RELIABLE, Durability.TRANSIENT_LOCAL, 1)
 # Two prior tables (object and room) share /esc/prior: keep both for late subscribers.
@@ -106,7 +109,9 @@ TOPICS: tuple[TopicSpec, ...] = (
        "Large and periodic: subscribers take the newest frame and may drop late ones; the "
        "reliable publisher lets a reliable recorder keep every frame.", SENSOR_SUB),
     _t("/camera/depth/image_raw", "sensor_msgs/msg/Image", SENSOR_PUB, SIM,
-       "Same as the colour image (32FC1, metres).", SENSOR_SUB),
+       "As the colour image (32FC1, metres), but every frame reaches mapping: it keeps each "
+       "for the detections of its stamp, which come later, and maps only the newest.",
+       DEPTH_SUB),
     _t("/camera/camera_info", "sensor_msgs/msg/CameraInfo", SENSOR_PUB, SIM,
        "Sent with every frame, as camera drivers do.", SENSOR_SUB),
     _t("/odom", "nav_msgs/msg/Odometry", STREAM, SIM,
