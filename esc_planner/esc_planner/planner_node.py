@@ -47,7 +47,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from esc.goals import GoalError, GoalState, parse_goal
 from esc.planner.config import PlannerConfig
 from esc.planner.goalpose import GoalPoseDriver, NavStep
-from esc.planner.policy import Action, Agent, FrontierChoice, make_agent
+from esc.planner.policy import NO_FRONTIER_REASON, Action, Agent, FrontierChoice, make_agent
 from esc.planner.view import far_goal_bearing
 from esc.ros import convert
 from esc.ros.node import run
@@ -62,6 +62,7 @@ from esc_interfaces.msg import Frontier as FrontierMsg
 KEEP = 8  # messages kept per topic while waiting for the others of the same stamp
 NEEDS_PRIOR = ("esc", "esc-object", "esc-room")
 MAPS = ("map", "semantic", "frontiers")
+NO_FRONTIER_MAPS = 3  # live: maps that must agree on it before the search ends
 
 
 class PlannerNode(Node):
@@ -99,6 +100,7 @@ class PlannerNode(Node):
         self._stale: tuple[str, ...] = ()
         self._waiting_said = ""
         self._last_xy: tuple[float, float] | None = None
+        self._no_frontier_maps: set[int] = set()
         self._result: Future | None = None
         self._pub_cmd = self.create_publisher(Twist, "/cmd_vel", pub_qos("/cmd_vel"))
         self._pub_frontier = self.create_publisher(PoseStamped, "/esc/frontier",
@@ -153,6 +155,7 @@ class PlannerNode(Node):
     def _restart_search(self) -> None:
         """A fresh agent at the next step (same goal)."""
         self.agent, self.driver = None, None
+        self._no_frontier_maps: set[int] = set()
 
     def _restart_inputs(self) -> None:
         self._join.clear()
@@ -269,16 +272,15 @@ class PlannerNode(Node):
 
     def _bearing(self, stamp: int | None) -> float | None:
         """The far-goal bearing of a detection array not used before: the frame's own
-        (lockstep), or the newest one (live)."""
-        found = (self._dets.get(stamp), stamp) if stamp is not None else None
-        if found is None or found[0] is None:
-            newest = self._dets.newest() if stamp is None else None
-            found = (newest[1], newest[0]) if newest is not None else None
-        if found is None or found[0] is None or self._fx_cx is None or \
-                found[1] <= self._used_dets:
+        (lockstep, ``stamp`` given), or the newest one (live)."""
+        if stamp is not None:
+            key, dets = stamp, self._dets.get(stamp)
+        else:
+            key, dets = self._dets.newest() or (-1, None)
+        if dets is None or self._fx_cx is None or key <= self._used_dets:
             return None
-        self._used_dets = found[1]
-        return far_goal_bearing(convert.detections_from_msg(found[0]), self.goal.goal,
+        self._used_dets = key
+        return far_goal_bearing(convert.detections_from_msg(dets), self.goal.goal,
                                 *self._fx_cx)
 
     def _try_act(self) -> None:
@@ -376,6 +378,9 @@ class PlannerNode(Node):
         self.last_action = action
         if action.choice is not None:
             self._publish_choice(action.choice, stamp)
+        if action.stop and self._unconfirmed_end(action, stamp):
+            self._hold()
+            return
         if action.stop:
             self._finish(action)
             return
@@ -388,12 +393,28 @@ class PlannerNode(Node):
         if self.agent is not None and self.agent.state.steps == 13:
             self.status.ok("look-around done: exploring", phase="explore")
 
+    def _unconfirmed_end(self, action: Action, stamp: int) -> bool:
+        """Live: "no reachable frontier left" ends the search only once it holds on
+        ``NO_FRONTIER_MAPS`` different maps (live maps lag the robot: a map whose frontiers
+        are all unreachable from the pose it was made at may be followed by one that has
+        some). Lockstep decides on the first, as the benchmark's agent does."""
+        if self.config.lockstep or action.reason != NO_FRONTIER_REASON:
+            return False
+        self._no_frontier_maps.add(stamp)
+        if len(self._no_frontier_maps) >= NO_FRONTIER_MAPS:
+            return False
+        self.status.warn(f"{NO_FRONTIER_REASON} on this map; holding still until "
+                         f"{NO_FRONTIER_MAPS} maps agree", phase="explore")
+        return True
+
     def _apply_nav(self, nav: NavStep, stamp: int) -> None:
         assert self.driver is not None
         action = self.driver.as_action(nav)
         self.last_action = action
         if nav.choice is not None:
             self._publish_choice(nav.choice, stamp, publish_pose=False)
+        if nav.stop and self._unconfirmed_end(action, stamp):
+            return
         if nav.stop:
             self._finish(action)
             return

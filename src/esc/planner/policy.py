@@ -43,6 +43,7 @@ from esc.planner.groundings import RoomLayer, SemanticObject, ground
 from esc.planner.psl import Rule, rules_for, solve
 
 LOOK_AROUND_STEPS = 12
+NO_FRONTIER_REASON = "no reachable frontier left"  # the STOP reason when nothing is left
 TURN_STEP = math.radians(30.0)
 FORWARD_STEP_M = 0.25
 
@@ -209,8 +210,7 @@ class Agent:
             s.target = None
             choice = self._choose(pose, view)
             if choice is None:
-                return None, Action(stop=True, phase="done",
-                                    reason="no reachable frontier left")
+                return None, Action(stop=True, phase="done", reason=NO_FRONTIER_REASON)
             s.target = _Target("frontier", (choice.x, choice.y), s.steps,
                                max(60, int(4 * choice.candidates[choice.index]["path_m"]
                                            / FORWARD_STEP_M)))
