@@ -3,6 +3,7 @@ rule, and mapping at interpolated poses."""
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Any
 
@@ -198,3 +199,37 @@ def test_mapping_uses_the_pose_at_the_frame_stamp(ros_context: Any) -> None:
         assert _farthest_free_x(grid) == pytest.approx(
             _farthest_free_x(convert.grid_to_msg(want[0.0], 0.05, (-5.0, -5.0),
                                                  grid.header.stamp)) + 0.3, abs=0.051)
+
+
+def test_mapping_restarts_when_stamps_go_backwards(ros_context: Any) -> None:
+    node = MappingNode(context=ros_context, parameter_overrides=[
+        Parameter("size_m", value=10.0), Parameter("origin_x_m", value=-5.0),
+        Parameter("origin_y_m", value=-5.0), Parameter("publish_period_s", value=0.0)])
+    probe = Probe(ros_context, {"/esc/map": OccupancyGrid, "/esc/status": Status})
+    helper = Node("h", context=ros_context)
+    depth_pub = helper.create_publisher(Image, "/camera/depth/image_raw",
+                                        pub_qos("/camera/depth/image_raw"))
+    info_pub = helper.create_publisher(CameraInfo, "/camera/camera_info",
+                                       pub_qos("/camera/camera_info"))
+    odom_pub = helper.create_publisher(Odometry, "/odom", pub_qos("/odom"))
+    k = CameraIntrinsics.from_hfov(64, 48, 79.0)
+    depth = _floor_depth(k)
+
+    def frame(stamp_ns: int, x: float, yaw: float) -> bool:
+        t = convert.ns_to_time(stamp_ns)
+        odom_pub.publish(convert.odometry_msg(x, 0.0, yaw, 0.0, 0.0, t))
+        info_pub.publish(convert.camera_info_msg(k, t, "cam"))
+        depth_pub.publish(convert.array_to_image(depth, "32FC1", t, "cam"))
+        return any(convert.time_to_ns(m.header.stamp) == stamp_ns
+                   for m in probe.msgs("/esc/map"))
+
+    with spinning(ros_context, node, probe.node, helper) as ex:
+        assert spin_until(ex, lambda: frame(9_000_000_000, 0.0, 0.0), 10.0)
+        # A new episode: the clock starts again at 0.5 s, the robot looks the other way.
+        assert spin_until(ex, lambda: frame(500_000_000, 0.2, math.pi), 10.0)
+        assert probe.said("stamps went backwards")
+        fresh = Mapper(node.config)
+        fresh.update(depth, k, (0.2, 0.0, math.pi))
+        last = next(m for m in reversed(probe.msgs("/esc/map"))
+                    if convert.time_to_ns(m.header.stamp) == 500_000_000)
+        assert (convert.msg_to_grid(last) == fresh.grid()).all()  # nothing of the old map
