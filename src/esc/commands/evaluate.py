@@ -114,11 +114,16 @@ def cmd_eval(args: argparse.Namespace) -> int:
               f"{rec.get('goal', ''):<16} {line}  eta {eta / 60:.1f} min", flush=True)
 
     if args.workers == 1:
+        global _RUNNER
         _init_worker(settings, args.graph)
-        for job in jobs:
-            rec = _run_job(job)
-            (errors if "error" in rec else records).append(rec)
-            progress(rec)
+        try:
+            for job in jobs:
+                rec = _run_job(job)
+                (errors if "error" in rec else records).append(rec)
+                progress(rec)
+        finally:  # stop the graph and its rclpy context before the interpreter exits
+            _RUNNER.close()
+            _RUNNER = None
     else:
         ctx = mp.get_context("spawn")
         with ctx.Pool(args.workers, initializer=_init_worker,

@@ -153,9 +153,12 @@ class RosGraphRunner:
 
     def close(self) -> None:
         """Stop the graph and this runner's node."""
+        self.ctx.try_shutdown()
+        self._spin.join(timeout=2.0)  # no executor call may outlive the context
         with contextlib.suppress(Exception):
             self.ex.shutdown(timeout_sec=1.0)
-        self.ctx.try_shutdown()
+        with contextlib.suppress(Exception):
+            self.node.destroy_node()
         self.sup.stop()
         self._scratch.cleanup()
 

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import sys
+import time
 from collections.abc import Callable, Sequence
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+
+SIGNAL_SETTLE_S = 0.3  # s: how long a stray RuntimeError waits for a signal's shutdown
 
 
 def run(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> int:
@@ -29,6 +32,12 @@ def run(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         except (ValueError, RuntimeError) as exc:
+            if rclpy.ok() and isinstance(exc, RuntimeError):
+                # A SIGINT that lands while rclpy converts a message in C++ surfaces as a
+                # pybind11 RuntimeError ("Unable to convert call argument ...") before the
+                # signal handler has shut the context down (seen once at the end of a 150 s
+                # live run): give the handler a moment, then decide.
+                time.sleep(SIGNAL_SETTLE_S)
             if not rclpy.ok():
                 # A signal shut the context down inside spin, or while the constructor was
                 # still publishing (RCLError: context invalid): a normal stop.
