@@ -100,8 +100,13 @@ def test_live_planner_decides_each_period_and_holds_still_on_stale_odometry(
         odom_on[0] = False
         t_stop = time.monotonic()
         assert spin_until(ex, lambda: probe.said("stale input /odom", Status.WARN), 5.0)
-        zero_at = next(t for t, c in probe.got["/cmd_vel"] if t > t_stop and
-                       c.linear.x == 0.0 and c.angular.z == 0.0)
+
+        def zeros() -> list[float]:
+            return [t for t, c in probe.got["/cmd_vel"] if t > t_stop and
+                    c.linear.x == 0.0 and c.angular.z == 0.0]
+
+        assert spin_until(ex, lambda: bool(zeros()), 5.0)
+        zero_at = zeros()[0]
         assert zero_at - t_stop < 0.3 + 2 * period + 0.5  # timeout + one period (+ slack)
         n_stale = len(probe.msgs("/cmd_vel"))
         spin_until(ex, lambda: False, 0.5)
@@ -227,7 +232,7 @@ def test_mapping_restarts_when_stamps_go_backwards(ros_context: Any) -> None:
         assert spin_until(ex, lambda: frame(9_000_000_000, 0.0, 0.0), 10.0)
         # A new episode: the clock starts again at 0.5 s, the robot looks the other way.
         assert spin_until(ex, lambda: frame(500_000_000, 0.2, math.pi), 10.0)
-        assert probe.said("stamps went backwards")
+        assert spin_until(ex, lambda: probe.said("stamps went backwards"), 5.0)
         fresh = Mapper(node.config)
         fresh.update(depth, k, (0.2, 0.0, math.pi))
         last = next(m for m in reversed(probe.msgs("/esc/map"))

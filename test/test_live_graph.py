@@ -61,8 +61,10 @@ def test_live_graph_moves_publishes_frontiers_and_ends_the_episode(
     moving = [t for t in _twists(tmp_path / "bag") if t.linear.x > 0.0]
     assert len(moving) > 10
     assert ep["path_length_m"] > 0.5
-    stats = summary["status"]
-    assert any("stats:" in s["message"] or s["phase"] for s in stats.values())
+    # Every node that processes a stream reported its statistics on /esc/status.
+    for node in ("/perception_node", "/mapping_node", "/planner_node"):
+        lines = summary["stats"].get(node, [])
+        assert lines and lines[-1]["processed"] > 0 and lines[-1]["rate_hz"] >= 0.0, node
 
 
 class Follower:
@@ -148,5 +150,8 @@ def test_goal_pose_mode_with_an_independent_follower(tmp_path: Path, ros_env: di
     assert summary["status"]["/planner_node"]["phase"] in ("done", "goal")
     assert len(follower.goals) >= 3  # the in-place look-around goals, then the goal's approach
     assert follower.commands > 10
-    # Every /cmd_vel of the run came from the follower: the planner sent none.
-    assert len(_twists(tmp_path / "bag")) <= follower.commands
+    # Every /cmd_vel of the run came from the follower (which never sends an all-zero one;
+    # the planner in cmd_vel mode would, to hold still or stop): the planner sent none.
+    twists = _twists(tmp_path / "bag")
+    assert len(twists) <= follower.commands
+    assert not any(t.linear.x == 0.0 and t.angular.z == 0.0 for t in twists)
