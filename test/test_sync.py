@@ -19,7 +19,6 @@ def test_buffer_keeps_the_newest_in_stamp_order() -> None:
     assert b.put(40, "d") == 10  # the oldest goes
     assert b.newest() == (40, "d") and 10 not in b
     assert b.put(30, "c2") is None and b.get(30) == "c2" and len(b) == 3  # a re-sent stamp
-    assert b.nearest(33, 5) == (30, "c2") and b.nearest(35, 4) is None
     assert b.drop_until(30) == 2 and b.stamps() == [40]
     with pytest.raises(ValueError, match="capacity"):
         StampBuffer(0)

@@ -69,10 +69,6 @@ class NodeStats:
         """``n`` inputs dropped for ``reason``."""
         self.drops.drop(reason, n)
 
-    def latencies_ms(self) -> list[float]:
-        """The latencies kept, in ms."""
-        return [1000.0 * v for v in self._latency_s]
-
     def snapshot(self, now_s: float, stale: tuple[str, ...] = ()) -> StatsSnapshot:
         """Figures since the previous snapshot (the first one: since start of counting)."""
         elapsed = None if self._t_last is None else now_s - self._t_last

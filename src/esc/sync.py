@@ -43,7 +43,7 @@ Pose2D = tuple[float, float, float]  # x (m), y (m), yaw (rad)
 
 
 class DropCounter:
-    """Counts dropped inputs by reason (cumulative since start or the last :meth:`clear`)."""
+    """Counts dropped inputs by reason (cumulative since start)."""
 
     def __init__(self) -> None:
         self._counts: Counter[str] = Counter()
@@ -56,14 +56,6 @@ class DropCounter:
     def counts(self) -> dict[str, int]:
         """Drops per reason, sorted by reason."""
         return dict(sorted(self._counts.items()))
-
-    def total(self) -> int:
-        """All drops."""
-        return sum(self._counts.values())
-
-    def clear(self) -> None:
-        """Forget every count."""
-        self._counts.clear()
 
 
 class StampBuffer(Generic[T]):
@@ -109,13 +101,6 @@ class StampBuffer(Generic[T]):
             return None
         stamp = next(reversed(self._items))
         return stamp, self._items[stamp]
-
-    def nearest(self, stamp: int, tolerance: int) -> tuple[int, T] | None:
-        """The value whose stamp is closest to ``stamp`` within ``tolerance``, or None."""
-        best = min(self._items, key=lambda s: abs(s - stamp), default=None)
-        if best is None or abs(best - stamp) > tolerance:
-            return None
-        return best, self._items[best]
 
     def drop_until(self, stamp: int) -> int:
         """Remove every value with a stamp <= ``stamp``; return how many went."""
@@ -321,7 +306,3 @@ class ClockWatch:
     def went_back(self, stamp: int, stream: str = "") -> bool:
         """One stream: True when ``stamp`` starts a new epoch."""
         return self.observe(stream, stamp) == "new_epoch"
-
-    def reset(self) -> None:
-        """Forget every stream."""
-        self._last, self._newest, self._jumped = {}, None, False
