@@ -3,7 +3,9 @@
 #   1. a virtualenv in .venv with the pinned requirements (reinstalled when they change),
 #   2. the esc core and CLI installed into it (editable),
 #   3. the ROS wheels' CMake files patched for this interpreter,
-#   4. colcon build of the ROS packages into install/.
+#   4. the ROS 2 tools with no wheel from ../shared/vendor when the system has no ROS
+#      (scripts/vendor.sh),
+#   5. colcon build of the ROS packages into install/.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -31,11 +33,17 @@ else
   log "requirements up to date"
 fi
 
+# ROS 2 packages with no wheel (ros2cli, launch) from ../shared/vendor when there is no system ROS.
+bash scripts/vendor.sh .venv/bin/python
+vendor_src=()
+[ -d .stamps/vendor-src ] && vendor_src=(.stamps/vendor-src)
+
 # shellcheck disable=SC1091
 source scripts/env.sh
 log "colcon build"
 colcon --log-base log build --base-paths src esc_sim_bridge esc_perception esc_mapping \
-  esc_reasoning esc_planner --symlink-install --event-handlers console_cohesion- summary+ \
+  esc_reasoning esc_planner "${vendor_src[@]}" --symlink-install \
+  --event-handlers console_cohesion- summary+ \
   --cmake-args -DPython3_EXECUTABLE="$VIRTUAL_ENV/bin/python" \
   -DPYTHON_EXECUTABLE="$VIRTUAL_ENV/bin/python" 2>&1 \
   | grep -v -e "^$" -e "doesn't contain any 'local_setup" | tail -n 20

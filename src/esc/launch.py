@@ -48,6 +48,39 @@ GRAPH: tuple[NodeSpec, ...] = (
     NodeSpec("esc_planner", "planner_node"),
 )
 
+# Nodes with a lockstep parameter of their own (perception needs none: it grounds each frame
+# once either way).
+LOCKSTEP_NODES = ("mapping_node", "planner_node")
+
+
+def graph_overrides(spec: NodeSpec, *, seed: int | None = None, lockstep: bool = False,
+                    episode: tuple[str, str, int] | None = None,
+                    use_sim_time: bool | None = None) -> dict[str, object]:
+    """The parameters ``esc launch`` and ``ros2 launch esc_bringup esc.launch.py`` give one
+    node on top of the parameter file (the one place both take them from).
+
+    :param seed: house seed of the simulator.
+    :param lockstep: the simulator steps once per planner answer; mapping and the planner
+        answer every observation once.
+    :param episode: ``(split, episode id, house seed)`` of a benchmark episode to run.
+    :param use_sim_time: override of the graph's clock for every node but the simulator
+        (which is the clock); None keeps the parameter file's.
+    """
+    out: dict[str, object] = {}
+    if spec.executable == "sim_bridge_node":
+        if seed is not None:
+            out["house_seed"] = int(seed)
+        if lockstep:
+            out["mode"] = "lockstep"
+        if episode is not None:
+            out.update(episode_split=episode[0], episode_id=episode[1], house_seed=episode[2])
+    elif use_sim_time is not None:
+        out["use_sim_time"] = bool(use_sim_time)
+    if lockstep and spec.executable in LOCKSTEP_NODES:
+        out["lockstep"] = True
+    return out
+
+
 _PR_SET_PDEATHSIG = 1
 
 

@@ -12,6 +12,8 @@
   <exec_depend>esc_mapping</exec_depend>
   <exec_depend>esc_reasoning</exec_depend>
   <exec_depend>esc_planner</exec_depend>
+  <exec_depend>launch</exec_depend>
+  <exec_depend>launch_ros</exec_depend>
 
   <export>
     <build_type>ament_python</build_type>

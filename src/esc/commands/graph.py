@@ -11,10 +11,6 @@ from typing import Any
 
 from esc.commands import UserError, emit_json
 
-# Nodes with a lockstep parameter of their own (perception needs none: it grounds each frame
-# once either way).
-LOCKSTEP_NODES = ("mapping_node", "planner_node")
-
 
 def _default_params() -> Path:
     from esc import ament
@@ -107,19 +103,12 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
     scratch = tempfile.TemporaryDirectory(prefix="esc-launch-")
     argvs = []
     sets = parse_sets(getattr(args, "set", []) or [], [spec.name for spec in launch.GRAPH])
+    ep = (None if episode is None else
+          (args.episode.partition("/")[0], episode.episode_id, episode.house_seed))
     for spec in launch.GRAPH:
-        overrides: dict[str, object] = dict(sets.get(spec.name, {}))
-        if spec.executable == "sim_bridge_node":
-            if args.seed is not None:
-                overrides["house_seed"] = int(args.seed)
-            if args.lockstep:
-                overrides["mode"] = "lockstep"
-            if episode is not None:
-                split = args.episode.partition("/")[0]
-                overrides.update(house_seed=episode.house_seed, episode_split=split,
-                                 episode_id=episode.episode_id)
-        if args.lockstep and spec.executable in LOCKSTEP_NODES:
-            overrides["lockstep"] = True
+        overrides = launch.graph_overrides(spec, seed=args.seed, lockstep=args.lockstep,
+                                           episode=ep)
+        overrides.update(sets.get(spec.name, {}))
         files = [params]
         if overrides:
             files.append(launch.write_overrides(spec, overrides, Path(scratch.name)))

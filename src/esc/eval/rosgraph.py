@@ -28,9 +28,9 @@ import time
 from pathlib import Path
 from typing import Any
 
-from esc.commands.graph import LOCKSTEP_NODES
 from esc.eval.failures import classify
 from esc.eval.inproc import EvalSettings
+from esc.launch import LOCKSTEP_NODES
 from esc.sim.config import SimConfig
 from esc.sim.episodes import Episode
 from esc.sim.house import generate_house

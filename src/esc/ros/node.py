@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -49,6 +50,9 @@ def run(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     except KeyboardInterrupt:  # the signal's KeyboardInterrupt, raised while handling the above
         pass
     finally:
+        # Under `ros2 launch`, Ctrl-C reaches a node twice (from the terminal and from the
+        # launcher): a second SIGINT while cleaning up must not raise from destroy_node.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
         if node is not None:
             node.destroy_node()
         _shutdown()

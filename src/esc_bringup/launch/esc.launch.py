@@ -1,0 +1,147 @@
+"""The esc-ros graph for ``ros2 launch esc_bringup esc.launch.py``.
+
+The same graph as ``esc launch``, from the same place: the node list is ``esc.launch.GRAPH``
+and the per-node parameters on top of the parameter file come from
+``esc.launch.graph_overrides``. Arguments (``ros2 launch esc_bringup esc.launch.py
+--show-args`` lists them):
+
+* ``goal``: object to find, latched on ``/esc/goal`` for the run (``python -m esc.ros.goal``);
+* ``episode``: a benchmark episode ``SPLIT/ID`` (its house, start and goal);
+* ``seed``: house seed of the simulator; ``lockstep``: the reproducible benchmark mode;
+* ``params_file``: a ROS 2 parameter file (default: this package's ``params/esc.yaml``);
+* ``use_sim_time``: the clock of every node but the simulator;
+* ``nodes``: comma-separated node names to start, ``all`` or ``robot`` (every node but the
+  simulator, for a real robot);
+* ``record``: a bag folder to record every graph topic to (``esc bag record``).
+
+A bad value is refused with one line before anything starts.
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+from pathlib import Path
+
+from ament_index_python.packages import get_package_share_directory
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument, ExecuteProcess, OpaqueFunction, Shutdown
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+from esc.launch import GRAPH, graph_overrides, write_overrides
+
+SIM = "sim_bridge_node"
+ROBOT = tuple(spec.name for spec in GRAPH if spec.name != SIM)
+
+ARGUMENTS = (
+    ("goal", "", "Object to find, latched on /esc/goal (empty: none; send one later)."),
+    ("episode", "", "Benchmark episode SPLIT/ID to run, e.g. val/104-5 (its house, start "
+     "and goal)."),
+    ("seed", "", "House seed of the simulator (an integer >= 0; empty: the parameter "
+     "file's)."),
+    ("lockstep", "false", "true: the simulator steps once per planner answer (reproducible)."),
+    ("params_file", "", "ROS 2 parameter file (empty: esc_bringup's params/esc.yaml)."),
+    ("use_sim_time", "", "true or false for every node but the simulator (empty: the "
+     "parameter file's, true)."),
+    ("nodes", "all", f"Nodes to start: all, robot ({', '.join(ROBOT)}), or a comma-separated "
+     "list."),
+    ("record", "", "Record every graph topic to this new bag folder (empty: no recording)."),
+)
+
+
+class LaunchArgumentError(ValueError):
+    """A launch argument out of range; the message names it."""
+
+
+def _bool(name: str, text: str) -> bool:
+    if text.lower() in ("true", "1", "yes"):
+        return True
+    if text.lower() in ("false", "0", "no"):
+        return False
+    raise LaunchArgumentError(f"{name}:={text!r}: expected true or false")
+
+
+def _nodes(text: str) -> list[str]:
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if names == ["all"]:
+        return [spec.name for spec in GRAPH]
+    if names == ["robot"]:
+        return list(ROBOT)
+    unknown = [n for n in names if n not in {spec.name for spec in GRAPH}]
+    if unknown or not names:
+        raise LaunchArgumentError(f"nodes:={text!r}: unknown {', '.join(unknown) or '(none)'}"
+                                  f"; expected all, robot or some of "
+                                  f"{', '.join(spec.name for spec in GRAPH)}")
+    return names
+
+
+def _episode(text: str) -> tuple[tuple[str, str, int] | None, str]:
+    """``(split, id, house seed)`` and the goal of ``SPLIT/ID``, or (None, "")."""
+    if not text:
+        return None, ""
+    from esc.sim.episodes import EpisodeError, load_split
+
+    split, _, episode_id = text.partition("/")
+    try:
+        ep = next((e for e in load_split(split) if e.episode_id == episode_id), None)
+    except EpisodeError as exc:
+        raise LaunchArgumentError(f"episode:={text!r}: {exc}") from None
+    if ep is None:
+        raise LaunchArgumentError(f"episode:={text!r}: split {split!r} has no episode "
+                                  f"{episode_id!r}")
+    return (split, ep.episode_id, ep.house_seed), ep.goal
+
+
+def _setup(context: object) -> list[object]:
+    def arg(name: str) -> str:
+        return str(LaunchConfiguration(name).perform(context)).strip()  # type: ignore[arg-type]
+
+    try:
+        episode, episode_goal = _episode(arg("episode"))
+        goal = arg("goal") or episode_goal
+        seed_text = arg("seed")
+        if seed_text and (not seed_text.isdigit() or int(seed_text) > 2**31 - 1):
+            raise LaunchArgumentError(f"seed:={seed_text!r}: expected an integer in "
+                                      f"[0, {2**31 - 1}]")
+        seed = int(seed_text) if seed_text else None
+        lockstep = _bool("lockstep", arg("lockstep"))
+        sim_time = _bool("use_sim_time", arg("use_sim_time")) if arg("use_sim_time") else None
+        nodes = _nodes(arg("nodes"))
+        params = Path(arg("params_file") or Path(get_package_share_directory("esc_bringup"))
+                      / "params" / "esc.yaml")
+        if not params.is_file():
+            raise LaunchArgumentError(f"params_file:={str(params)!r}: no such file")
+    except LaunchArgumentError as exc:
+        print(f"[esc.launch.py] error: {exc}", file=sys.stderr)
+        return [Shutdown(reason=str(exc))]
+    scratch = Path(tempfile.mkdtemp(prefix="esc-ros2-launch-"))
+    actions: list[object] = []
+    record = arg("record")
+    if record:
+        actions.append(ExecuteProcess(
+            cmd=[sys.executable, "-m", "esc.cli", "bag", "record", record], output="screen",
+            name="recorder", sigterm_timeout="10"))
+    for spec in GRAPH:
+        if spec.name not in nodes:
+            continue
+        overrides = graph_overrides(spec, seed=seed, lockstep=lockstep, episode=episode,
+                                    use_sim_time=sim_time)
+        files = [str(params)]
+        if overrides:
+            files.append(str(write_overrides(spec, overrides, scratch)))
+        actions.append(Node(package=spec.package, executable=spec.executable, name=spec.name,
+                            parameters=files, output="screen"))
+    if goal:
+        # Latched for late subscribers; the publisher stays for the run (transient local
+        # samples live with their writer).
+        actions.append(ExecuteProcess(cmd=[sys.executable, "-m", "esc.ros.goal", goal],
+                                      output="screen", name="goal"))
+    return actions
+
+
+def generate_launch_description() -> LaunchDescription:
+    """The graph: every argument declared with its default and description."""
+    declared = [DeclareLaunchArgument(name, default_value=default, description=text)
+                for name, default, text in ARGUMENTS]
+    return LaunchDescription([*declared, OpaqueFunction(function=_setup)])

@@ -1,0 +1,121 @@
+"""The real ROS 2 command-line tools against the install (ros2cli and launch_ros from
+../shared/vendor, or a system ROS 2): ``ros2 run``, ``ros2 param``, ``ros2 launch``,
+``ros2 topic echo``, ``ros2 action send_goal``. Skipped, with the reason, where the tools are
+not installed."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+import yaml
+from helpers import ROOT
+
+pytestmark = [pytest.mark.ros, pytest.mark.graph]
+
+try:
+    import launch_ros  # noqa: F401
+    HAVE_TOOLS = shutil.which("ros2") is not None
+except ImportError:
+    HAVE_TOOLS = False
+if not HAVE_TOOLS:
+    pytest.skip("the ros2 command and launch_ros are not installed (no system ROS 2 and no "
+                "../shared/vendor at set-up; see README)", allow_module_level=True)
+
+
+def ros2(*args: str, env: dict[str, str], timeout: float = 60.0
+         ) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(["ros2", *args], env=env, text=True, capture_output=True,
+                          timeout=timeout, check=False)
+
+
+def _until(fn: Any, timeout_s: float) -> Any:
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        out = fn()
+        if out:
+            return out
+        time.sleep(0.5)
+    return fn()
+
+
+def test_ros2_run_starts_a_node_with_its_parameters(ros_env: dict[str, str]) -> None:
+    node = subprocess.Popen(["ros2", "run", "esc_planner", "planner_node", "--ros-args", "-p",
+                             "method:=gow", "-p", "d_frontier_m:=2.5"], env=ros_env,
+                            text=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            start_new_session=True)
+    try:
+        got = _until(lambda: (r := ros2("param", "get", "/planner_node", "method",
+                                        "--no-daemon", env=ros_env)).returncode == 0 and r,
+                     30.0)
+        assert got and "gow" in got.stdout, got
+        desc = ros2("param", "describe", "/planner_node", "d_frontier_m", "--no-daemon",
+                    env=ros_env)
+        assert desc.returncode == 0, desc.stderr
+        assert "d_f: frontiers closer than this are not candidates" in desc.stdout
+        assert "Min value: 0.0" in desc.stdout and "Max value: 20.0" in desc.stdout
+        value = ros2("param", "get", "/planner_node", "d_frontier_m", "--no-daemon",
+                     env=ros_env)
+        assert "2.5" in value.stdout
+        execs = ros2("pkg", "executables", "esc_planner", env=ros_env)
+        assert "esc_planner planner_node" in execs.stdout
+    finally:  # Ctrl-C in a terminal signals the group: ros2 run and the node
+        os.killpg(node.pid, signal.SIGINT)
+        out, _ = node.communicate(timeout=30)
+    assert node.returncode == 0, out
+    assert "Traceback" not in out, out
+
+
+def _small_params(tmp_path: Path) -> Path:
+    params = yaml.safe_load((ROOT / "src/esc_bringup/params/esc.yaml").read_text())
+    params["sim_bridge_node"]["ros__parameters"].update(image_width=160, image_height=120)
+    path = tmp_path / "params.yaml"
+    path.write_text(yaml.safe_dump(params))
+    return path
+
+
+def test_ros2_launch_runs_the_graph_for_topic_echo_and_the_action(
+        tmp_path: Path, ros_env: dict[str, str]) -> None:
+    launch = subprocess.Popen(
+        ["ros2", "launch", "esc_bringup", "esc.launch.py", "episode:=smoke/901-1",
+         f"params_file:={_small_params(tmp_path)}", f"record:={tmp_path / 'bag'}"],
+        env=ros_env, text=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+        start_new_session=True)
+    try:
+        echo = ros2("topic", "echo", "--once", "/esc/frontier", "geometry_msgs/msg/PoseStamped",
+                    "--qos-durability", "transient_local", "--qos-reliability", "reliable",
+                    env=ros_env, timeout=120.0)
+        assert echo.returncode == 0, echo.stderr
+        assert "frame_id: map" in echo.stdout and "position:" in echo.stdout
+        # The action attaches to the running search of the same goal and returns its result.
+        result = ros2("action", "send_goal", "/find_object", "esc_interfaces/action/FindObject",
+                      "{object_name: picture}", env=ros_env, timeout=180.0)
+        assert result.returncode == 0, result.stderr
+        assert "Goal accepted" in result.stdout and "Goal finished with status: SUCCEEDED" \
+            in result.stdout, result.stdout[-2000:]
+        assert "reason:" in result.stdout
+    finally:
+        os.killpg(launch.pid, signal.SIGINT)  # what Ctrl-C in the terminal sends
+        out, _ = launch.communicate(timeout=60)
+    assert "Traceback" not in out, out[-3000:]
+    for name in ("sim_bridge_node", "perception_node", "mapping_node", "reasoning_node",
+                 "planner_node", "goal"):
+        assert f"[INFO] [{name}-" in out and "process has finished cleanly" in out, name
+    assert "process has died" not in out, out[-3000:]
+    from esc.bag import bag_info
+
+    counts = {t.name: t.count for t in bag_info(tmp_path / "bag").topics}
+    assert counts["/esc/frontier"] >= 1 and counts["/odom"] > 10
+
+
+def test_ros2_launch_refuses_a_bad_argument_in_one_line(ros_env: dict[str, str]) -> None:
+    r = subprocess.run(["ros2", "launch", "esc_bringup", "esc.launch.py", "nodes:=magic"],
+                       env=ros_env, text=True, capture_output=True, timeout=60, check=False)
+    lines = [ln for ln in (r.stdout + r.stderr).splitlines() if "error" in ln.lower()]
+    assert lines and "nodes:='magic': unknown magic" in lines[0], r.stdout + r.stderr
