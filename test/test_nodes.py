@@ -116,6 +116,7 @@ def test_node_topics_and_types(name: str, ros_context: Any) -> None:
     ("sim_bridge_node", "mode", "turbo", "mode"),
     ("mapping_node", "resolution_m", 0.0, "resolution_m"),
     ("planner_node", "method", "magic", "not one of"),
+    ("planner_node", "goal", "123", "no letters"),
     ("perception_node", "threshold", 1.5, "threshold"),
 ])
 def test_bad_parameters_are_refused_clearly(name: str, param: str, value: object, message: str,

@@ -105,7 +105,7 @@ def test_ros2_launch_runs_the_graph_for_topic_echo_and_the_action(
         out, _ = launch.communicate(timeout=60)
     assert "Traceback" not in out, out[-3000:]
     for name in ("sim_bridge_node", "perception_node", "mapping_node", "reasoning_node",
-                 "planner_node", "goal"):
+                 "planner_node", "recorder"):
         assert f"[INFO] [{name}-" in out and "process has finished cleanly" in out, name
     assert "process has died" not in out, out[-3000:]
     from esc.bag import bag_info

@@ -127,6 +127,13 @@ class PlannerNode(Node):
         if not c.lockstep:
             self.create_timer(c.control_period_s, self._tick)
         self.status.start_stats(lambda: self._stale)
+        if c.goal:  # latched for the other nodes, as esc launch --goal does
+            try:
+                goal = parse_goal(c.goal)
+            except GoalError as exc:
+                raise ValueError(f"goal: {exc}") from None
+            self._pub_goal.publish(String(data=goal))
+            self._on_goal(String(data=goal))
         mode = "lockstep" if c.lockstep else f"live at {1.0 / c.control_period_s:g} Hz"
         self.status.ok(f"method {c.method}, solver {c.solver}, {mode}, drive {c.drive}; "
                        "waiting for a goal", phase="idle")

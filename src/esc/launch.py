@@ -55,7 +55,7 @@ LOCKSTEP_NODES = ("mapping_node", "planner_node")
 
 def graph_overrides(spec: NodeSpec, *, seed: int | None = None, lockstep: bool = False,
                     episode: tuple[str, str, int] | None = None,
-                    use_sim_time: bool | None = None) -> dict[str, object]:
+                    use_sim_time: bool | None = None, goal: str = "") -> dict[str, object]:
     """The parameters ``esc launch`` and ``ros2 launch esc_bringup esc.launch.py`` give one
     node on top of the parameter file (the one place both take them from).
 
@@ -65,6 +65,8 @@ def graph_overrides(spec: NodeSpec, *, seed: int | None = None, lockstep: bool =
     :param episode: ``(split, episode id, house seed)`` of a benchmark episode to run.
     :param use_sim_time: override of the graph's clock for every node but the simulator
         (which is the clock); None keeps the parameter file's.
+    :param goal: the planner's start goal, which it latches on ``/esc/goal`` (``ros2
+        launch``; ``esc launch`` latches the goal itself).
     """
     out: dict[str, object] = {}
     if spec.executable == "sim_bridge_node":
@@ -78,6 +80,8 @@ def graph_overrides(spec: NodeSpec, *, seed: int | None = None, lockstep: bool =
         out["use_sim_time"] = bool(use_sim_time)
     if lockstep and spec.executable in LOCKSTEP_NODES:
         out["lockstep"] = True
+    if goal and spec.executable == "planner_node":
+        out["goal"] = goal
     return out
 
 

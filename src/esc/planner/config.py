@@ -13,6 +13,8 @@ METHODS = ("esc", "esc-object", "esc-room", "gow", "random-frontier")
 class PlannerConfig:
     """Method, solver, PSL weights and thresholds, and the control loop."""
 
+    goal: str = param("", "Object to find from the start, published latched on /esc/goal for "
+                      "the other nodes; empty: wait for a goal on /esc/goal or find_object.")
     method: str = param("esc", "Frontier selection method.", choices=METHODS)
     solver: str = param("onehot", "PSL solver.", choices=("onehot", "admm", "psl"))
     hinge: str = param("linear", "Hinge of the potentials: linear (p=1) or squared (p=2).",

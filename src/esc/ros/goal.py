@@ -103,28 +103,3 @@ class GoalPublisher:
         self._executor.shutdown()
         self.node.destroy_node()
 
-
-def main(argv: list[str] | None = None) -> int:
-    """``python -m esc.ros.goal GOAL``: latch GOAL on ``/esc/goal`` until SIGINT or SIGTERM
-    (the goal publisher of ``ros2 launch esc_bringup esc.launch.py``; a transient-local
-    sample lives as long as its writer)."""
-    import signal
-    import sys
-
-    args = sys.argv[1:] if argv is None else argv
-    if len(args) != 1:
-        print("usage: python -m esc.ros.goal GOAL", file=sys.stderr)
-        return 2
-    stop = threading.Event()
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: stop.set())
-    pub = GoalPublisher(args[0])
-    pub.published.wait()
-    print(f"goal {args[0]!r} latched on /esc/goal", flush=True)
-    stop.wait()
-    pub.close()
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -5,7 +5,8 @@ and the per-node parameters on top of the parameter file come from
 ``esc.launch.graph_overrides``. Arguments (``ros2 launch esc_bringup esc.launch.py
 --show-args`` lists them):
 
-* ``goal``: object to find, latched on ``/esc/goal`` for the run (``python -m esc.ros.goal``);
+* ``goal``: object to find: the planner's ``goal`` parameter, which it latches on ``/esc/goal``
+  for the other nodes (so with ``nodes`` leaving out the planner, publish a goal yourself);
 * ``episode``: a benchmark episode ``SPLIT/ID`` (its house, start and goal);
 * ``seed``: house seed of the simulator; ``lockstep``: the reproducible benchmark mode;
 * ``params_file``: a ROS 2 parameter file (default: this package's ``params/esc.yaml``);
@@ -126,17 +127,12 @@ def _setup(context: object) -> list[object]:
         if spec.name not in nodes:
             continue
         overrides = graph_overrides(spec, seed=seed, lockstep=lockstep, episode=episode,
-                                    use_sim_time=sim_time)
+                                    use_sim_time=sim_time, goal=goal)
         files = [str(params)]
         if overrides:
             files.append(str(write_overrides(spec, overrides, scratch)))
         actions.append(Node(package=spec.package, executable=spec.executable, name=spec.name,
                             parameters=files, output="screen"))
-    if goal:
-        # Latched for late subscribers; the publisher stays for the run (transient local
-        # samples live with their writer).
-        actions.append(ExecuteProcess(cmd=[sys.executable, "-m", "esc.ros.goal", goal],
-                                      output="screen", name="goal"))
     return actions
 
 
