@@ -79,7 +79,8 @@ def test_launch_runs_the_graph_and_stops_cleanly(tmp_path: Path, ros_context: An
         assert ok, f"no messages on {missing}"
         published = dict(probe.get_topic_names_and_types())
         for spec in TOPICS:
-            if spec.name in ("/esc/frontier", "/sim/episode_metrics"):  # none published yet
+            if spec.name in ("/esc/frontier", "/esc/frontiers/scored",  # no choice yet
+                             "/esc/frontiers/scored/markers", "/sim/episode_metrics"):
                 continue
             assert published.get(spec.name) == [spec.type], spec.name
         img = got["/camera/color/image_raw"][-1]

@@ -54,8 +54,8 @@ NODES: dict[str, tuple[type, type, dict[str, list[str]], dict[str, list[str]]]] 
     "reasoning_node": (ReasoningNode, ReasoningConfig, {
         "pub": ["/esc/prior", "/esc/status"], "sub": ["/esc/goal"]}, {}),
     "planner_node": (PlannerNode, PlannerConfig, {
-        "pub": ["/cmd_vel", "/esc/frontier", "/esc/frontiers", "/esc/frontiers/markers",
-                "/esc/status"],
+        "pub": ["/cmd_vel", "/esc/frontier", "/esc/frontiers/scored",
+                "/esc/frontiers/scored/markers", "/esc/status"],
         "sub": ["/esc/goal", "/esc/prior", "/esc/map", "/esc/semantic_map", "/esc/frontiers",
                 "/odom", "/esc/detections/objects", "/camera/camera_info"]}, {}),
 }

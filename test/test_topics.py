@@ -30,6 +30,8 @@ def test_issue_topics_present_with_types() -> None:
         "/esc/prior": "esc_interfaces/msg/PriorTable",
         "/esc/frontiers": "esc_interfaces/msg/FrontierArray",
         "/esc/frontiers/markers": "visualization_msgs/msg/MarkerArray",
+        "/esc/frontiers/scored": "esc_interfaces/msg/FrontierArray",
+        "/esc/frontiers/scored/markers": "visualization_msgs/msg/MarkerArray",
         "/esc/frontier": "geometry_msgs/msg/PoseStamped",
     }
     for name, type_ in expected.items():

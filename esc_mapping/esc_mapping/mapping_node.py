@@ -397,8 +397,8 @@ class MappingNode(Node):
 
     def _markers(self, fronts: list[Frontier], header: Any) -> MarkerArray:
         arr = MarkerArray()
-        clear = Marker()
-        clear.header, clear.action = header, Marker.DELETEALL
+        clear = Marker()  # this node's namespace only
+        clear.header, clear.ns, clear.action = header, "frontiers", Marker.DELETEALL
         arr.markers.append(clear)
         for f in fronts:
             m = Marker()

@@ -4,8 +4,9 @@ Subscribes ``/esc/map``, ``/esc/semantic_map``, ``/esc/frontiers`` (from mapping
 ``/esc/prior``, ``/odom``, ``/esc/goal``, ``/esc/detections/objects`` and
 ``/camera/camera_info`` (a goal detected beyond the depth range gives a bearing). Publishes
 ``/cmd_vel``, ``/esc/frontier`` (the chosen frontier, ``PoseStamped`` in ``map``, on every new
-choice), the scored frontiers on ``/esc/frontiers`` (each candidate's total loss and the
-contribution of each rule) with markers, and ``/esc/status``. Serves the ``find_object``
+choice), the scored frontiers on ``/esc/frontiers/scored`` (each candidate's total loss and the
+contribution of each rule) with markers on ``/esc/frontiers/scored/markers``, and
+``/esc/status``. Serves the ``find_object``
 action (``esc_interfaces/action/FindObject``): goal name in, feedback every 0.2 s, result when
 the robot stops; cancelling stops the robot.
 
@@ -105,10 +106,10 @@ class PlannerNode(Node):
         self._pub_cmd = self.create_publisher(Twist, "/cmd_vel", pub_qos("/cmd_vel"))
         self._pub_frontier = self.create_publisher(PoseStamped, "/esc/frontier",
                                                    pub_qos("/esc/frontier"))
-        self._pub_scored = self.create_publisher(FrontierArray, "/esc/frontiers",
-                                                 pub_qos("/esc/frontiers"))
-        self._pub_markers = self.create_publisher(MarkerArray, "/esc/frontiers/markers",
-                                                  pub_qos("/esc/frontiers/markers"))
+        self._pub_scored = self.create_publisher(FrontierArray, "/esc/frontiers/scored",
+                                                 pub_qos("/esc/frontiers/scored"))
+        self._pub_markers = self.create_publisher(MarkerArray, "/esc/frontiers/scored/markers",
+                                                  pub_qos("/esc/frontiers/scored/markers"))
         self._pub_goal = self.create_publisher(String, "/esc/goal", pub_qos("/esc/goal"))
         self.create_subscription(String, "/esc/goal", self._on_goal, sub_qos("/esc/goal"))
         self.create_subscription(PriorTable, "/esc/prior", self._on_prior, sub_qos("/esc/prior"))
@@ -224,8 +225,6 @@ class PlannerNode(Node):
         self._on_maps("semantic", msg)
 
     def _on_frontiers(self, msg: FrontierArray) -> None:
-        if msg.method:  # our own scored republication
-            return
         self._on_maps("frontiers", msg)
 
     def _on_dets(self, msg: Detection2DArray) -> None:
@@ -454,8 +453,8 @@ class PlannerNode(Node):
         arr.method, arr.solver = choice.method, self.config.solver
         arr.has_choice, arr.chosen_id = True, int(choice.index)
         markers = MarkerArray()
-        clear = Marker()
-        clear.header, clear.action = pose.header, Marker.DELETEALL
+        clear = Marker()  # this node's namespace only: mapping's frontiers stay
+        clear.header, clear.ns, clear.action = pose.header, "scored_frontiers", Marker.DELETEALL
         markers.markers.append(clear)
         for i, cand in enumerate(choice.candidates):
             m = FrontierMsg()

@@ -135,10 +135,15 @@ TOPICS: tuple[TopicSpec, ...] = (
     _t("/esc/prior", "esc_interfaces/msg/PriorTable", LATCHED_PRIOR, ("reasoning_node",),
        "Object and room tables of the current goal (depth 2: both) for a planner that starts "
        "later."),
-    _t("/esc/frontiers", "esc_interfaces/msg/FrontierArray", LATCHED,
-       ("mapping_node", "planner_node"), "Latest frontiers and, from the planner, their scores."),
+    _t("/esc/frontiers", "esc_interfaces/msg/FrontierArray", LATCHED, ("mapping_node",),
+       "Latest frontiers with their path distances, for the planner and late subscribers."),
     _t("/esc/frontiers/markers", "visualization_msgs/msg/MarkerArray", LATCHED,
-       ("mapping_node", "planner_node"), "RViz view of the latest frontiers."),
+       ("mapping_node",), "RViz view of the latest frontiers (namespace frontiers)."),
+    _t("/esc/frontiers/scored", "esc_interfaces/msg/FrontierArray", LATCHED, ("planner_node",),
+       "The candidates of the last frontier choice with each one's total loss and the "
+       "contribution of each rule."),
+    _t("/esc/frontiers/scored/markers", "visualization_msgs/msg/MarkerArray", LATCHED,
+       ("planner_node",), "RViz view of the last choice (namespace scored_frontiers)."),
     _t("/esc/frontier", "geometry_msgs/msg/PoseStamped", LATCHED, ("planner_node",),
        "The frontier the planner chose; other stacks that subscribe late get the current one."),
     _t("/sim/semantic/instances", "sensor_msgs/msg/Image", SENSOR_PUB, SIM,

@@ -12,8 +12,8 @@ lockstep (the default: reproducible) or in realtime (``realtime=True``: the simu
 3. the action's result (the robot stopped) is followed by ``/sim/stop``, or the bridge ends
    the episode at its step budget; ``/sim/episode_metrics`` gives the metrics.
 
-The trajectory comes from ``/odom`` and the decisions from the planner's scored
-``/esc/frontiers``. The planner is restarted when the method changes.
+The trajectory comes from ``/odom`` and the decisions from the planner's
+``/esc/frontiers/scored``. The planner is restarted when the method changes.
 """
 
 from __future__ import annotations
@@ -91,8 +91,8 @@ class RosGraphRunner:
         self.node.create_subscription(EpisodeMetrics, "/sim/episode_metrics",
                                       self._on_metrics, sub_qos("/sim/episode_metrics"))
         self.node.create_subscription(Odometry, "/odom", self._on_odom, sub_qos("/odom"))
-        self.node.create_subscription(FrontierArray, "/esc/frontiers", self._on_scored,
-                                      sub_qos("/esc/frontiers"))
+        self.node.create_subscription(FrontierArray, "/esc/frontiers/scored", self._on_scored,
+                                      sub_qos("/esc/frontiers/scored"))
         self.ex = SingleThreadedExecutor(context=self.ctx)
         self.ex.add_node(self.node)
         self._spin = threading.Thread(target=self._spin_forever, daemon=True)
