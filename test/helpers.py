@@ -51,3 +51,14 @@ def spinning(context: object, *nodes: object) -> Iterator[object]:
         ex.shutdown()
         for n in reversed(nodes):
             n.destroy_node()  # type: ignore[attr-defined]
+
+
+def small_params(tmp_path: Path, width: int = 160, height: int = 120) -> Path:
+    """The graph's parameter file with small camera images (fast graph tests)."""
+    import yaml
+
+    params = yaml.safe_load((ROOT / "src/esc_bringup/params/esc.yaml").read_text())
+    params["sim_bridge_node"]["ros__parameters"].update(image_width=width, image_height=height)
+    path = tmp_path / "params.yaml"
+    path.write_text(yaml.safe_dump(params))
+    return path

@@ -144,6 +144,15 @@ def test_one_goal_rule_in_the_planner_and_mapping(ros_context: Any) -> None:
                           probe.said("goal 'sofa': looking around"), 5.0)
 
 
+def _camera_pubs(node: Node) -> tuple[Any, Any, Any]:
+    """Publishers of depth frames, camera_info and odometry, as the simulator's."""
+    return (node.create_publisher(Image, "/camera/depth/image_raw",
+                                  pub_qos("/camera/depth/image_raw")),
+            node.create_publisher(CameraInfo, "/camera/camera_info",
+                                  pub_qos("/camera/camera_info")),
+            node.create_publisher(Odometry, "/odom", pub_qos("/odom")))
+
+
 def _floor_depth(k: CameraIntrinsics) -> np.ndarray:
     depth = np.full((48, 64), np.nan, np.float32)
     for v in range(30, 48):
@@ -165,11 +174,7 @@ def test_mapping_uses_the_pose_at_the_frame_stamp(ros_context: Any) -> None:
         Parameter("pose_gap_s", value=2.0)])
     probe = Probe(ros_context, {"/esc/map": OccupancyGrid})
     helper = Node("h", context=ros_context)
-    depth_pub = helper.create_publisher(Image, "/camera/depth/image_raw",
-                                        pub_qos("/camera/depth/image_raw"))
-    info_pub = helper.create_publisher(CameraInfo, "/camera/camera_info",
-                                       pub_qos("/camera/camera_info"))
-    odom_pub = helper.create_publisher(Odometry, "/odom", pub_qos("/odom"))
+    depth_pub, info_pub, odom_pub = _camera_pubs(helper)
     k = CameraIntrinsics.from_hfov(64, 48, 79.0)
     depth = _floor_depth(k)
     s = 1_000_000_000
@@ -212,11 +217,7 @@ def test_mapping_restarts_when_stamps_go_backwards(ros_context: Any) -> None:
         Parameter("origin_y_m", value=-5.0), Parameter("publish_period_s", value=0.0)])
     probe = Probe(ros_context, {"/esc/map": OccupancyGrid, "/esc/status": Status})
     helper = Node("h", context=ros_context)
-    depth_pub = helper.create_publisher(Image, "/camera/depth/image_raw",
-                                        pub_qos("/camera/depth/image_raw"))
-    info_pub = helper.create_publisher(CameraInfo, "/camera/camera_info",
-                                       pub_qos("/camera/camera_info"))
-    odom_pub = helper.create_publisher(Odometry, "/odom", pub_qos("/odom"))
+    depth_pub, info_pub, odom_pub = _camera_pubs(helper)
     k = CameraIntrinsics.from_hfov(64, 48, 79.0)
     depth = _floor_depth(k)
 

@@ -13,8 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-import yaml
-from helpers import ROOT
+from helpers import small_params
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
@@ -24,17 +23,9 @@ from esc.bag.types import typestore
 pytestmark = [pytest.mark.ros, pytest.mark.graph]
 
 
-def _params(tmp_path: Path) -> Path:
-    params = yaml.safe_load((ROOT / "src/esc_bringup/params/esc.yaml").read_text())
-    params["sim_bridge_node"]["ros__parameters"].update(image_width=160, image_height=120)
-    path = tmp_path / "params.yaml"
-    path.write_text(yaml.safe_dump(params))
-    return path
-
-
 def _launch(tmp_path: Path, env: dict[str, str], *extra: str) -> dict[str, Any]:
     r = subprocess.run(
-        [sys.executable, "-m", "esc.cli", "launch", "--params", str(_params(tmp_path)),
+        [sys.executable, "-m", "esc.cli", "launch", "--params", str(small_params(tmp_path)),
          "--record", str(tmp_path / "bag"), "--duration", "240", "--json", *extra],
         env=env, text=True, capture_output=True, timeout=400, check=False)
     assert r.returncode == 0, (r.stdout[-3000:], r.stderr[-3000:])

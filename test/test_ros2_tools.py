@@ -14,8 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-import yaml
-from helpers import ROOT
+from helpers import small_params
 
 pytestmark = [pytest.mark.ros, pytest.mark.graph]
 
@@ -72,19 +71,11 @@ def test_ros2_run_starts_a_node_with_its_parameters(ros_env: dict[str, str]) -> 
     assert "Traceback" not in out, out
 
 
-def _small_params(tmp_path: Path) -> Path:
-    params = yaml.safe_load((ROOT / "src/esc_bringup/params/esc.yaml").read_text())
-    params["sim_bridge_node"]["ros__parameters"].update(image_width=160, image_height=120)
-    path = tmp_path / "params.yaml"
-    path.write_text(yaml.safe_dump(params))
-    return path
-
-
 def test_ros2_launch_runs_the_graph_for_topic_echo_and_the_action(
         tmp_path: Path, ros_env: dict[str, str]) -> None:
     launch = subprocess.Popen(
         ["ros2", "launch", "esc_bringup", "esc.launch.py", "episode:=smoke/901-1",
-         f"params_file:={_small_params(tmp_path)}", f"record:={tmp_path / 'bag'}"],
+         f"params_file:={small_params(tmp_path)}", f"record:={tmp_path / 'bag'}"],
         env=ros_env, text=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
         start_new_session=True)
     try:

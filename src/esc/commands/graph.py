@@ -60,18 +60,12 @@ def _episode(args: argparse.Namespace) -> Any:
     name = getattr(args, "episode", None)
     if not name:
         return None
-    from esc.sim.episodes import EpisodeError, load_split
+    from esc.sim.episodes import EpisodeError, find_episode
 
-    split, sep, episode_id = name.partition("/")
-    if not sep or not episode_id:
-        raise UserError(f"--episode {name!r}: expected SPLIT/ID, e.g. val/104-5")
     try:
-        ep = next((e for e in load_split(split) if e.episode_id == episode_id), None)
+        _, ep = find_episode(name)
     except EpisodeError as exc:
         raise UserError(f"--episode {name!r}: {exc}") from None
-    if ep is None:
-        raise UserError(f"--episode {name!r}: split {split!r} has no episode {episode_id!r} "
-                        f"(esc episodes --split {split} --list)")
     if args.goal and args.goal.strip().lower() != ep.goal:
         raise UserError(f"--goal {args.goal!r} is not episode {name}'s goal ({ep.goal!r})")
     args.goal = ep.goal

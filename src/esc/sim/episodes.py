@@ -134,6 +134,21 @@ def load_split(name: str, path: Path | None = None) -> list[Episode]:
                     e["goal"], e["d0_m"]) for e in data["episodes"]]
 
 
+def find_episode(name: str) -> tuple[str, Episode]:
+    """The episode ``SPLIT/ID`` (e.g. ``val/104-5``) and its split's name.
+
+    :raises EpisodeError: for a malformed name, an unknown split or an unknown episode.
+    """
+    split, sep, episode_id = name.partition("/")
+    if not sep or not split or not episode_id:
+        raise EpisodeError("expected SPLIT/ID, e.g. val/104-5")
+    ep = next((e for e in load_split(split) if e.episode_id == episode_id), None)
+    if ep is None:
+        raise EpisodeError(f"split {split!r} has no episode {episode_id!r} (esc episodes "
+                           f"--split {split} --list)")
+    return split, ep
+
+
 def check_episode(ep: Episode, house: House, nav: NavGrid) -> GoalField:
     """Refuse an episode this house cannot run; return its goal field.
 

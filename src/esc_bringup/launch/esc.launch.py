@@ -81,16 +81,12 @@ def _episode(text: str) -> tuple[tuple[str, str, int] | None, str]:
     """``(split, id, house seed)`` and the goal of ``SPLIT/ID``, or (None, "")."""
     if not text:
         return None, ""
-    from esc.sim.episodes import EpisodeError, load_split
+    from esc.sim.episodes import EpisodeError, find_episode
 
-    split, _, episode_id = text.partition("/")
     try:
-        ep = next((e for e in load_split(split) if e.episode_id == episode_id), None)
+        split, ep = find_episode(text)
     except EpisodeError as exc:
         raise LaunchArgumentError(f"episode:={text!r}: {exc}") from None
-    if ep is None:
-        raise LaunchArgumentError(f"episode:={text!r}: split {split!r} has no episode "
-                                  f"{episode_id!r}")
     return (split, ep.episode_id, ep.house_seed), ep.goal
 
 
