@@ -3,8 +3,10 @@
 # used only when the system has no ROS 2 of its own (a full install's packages win):
 #   - Python tools into the venv: ros2cli (the `ros2` command), launch, launch_ros, ros2launch
 #     (`ros2 launch`), rosidl_runtime_py;
-#   - interface packages unpacked under .stamps/vendor-src/ for setup.sh's colcon build into
-#     the workspace: composition_interfaces (launch_ros imports it at start).
+#   - packages unpacked under .stamps/vendor-src/ for setup.sh's colcon build into the
+#     workspace: composition_interfaces (launch_ros imports it at start), the tf2 stack (tf2,
+#     tf2_msgs, tf2_py, tf2_ros_py) and vision_msgs (about 70 s of colcon here, once; colcon
+#     rebuilds them only when their sources change).
 # Idempotent: each part is redone only when its archives change (hash stamps in .stamps/).
 # Called by scripts/setup.sh with the venv's python as $1.
 set -euo pipefail
@@ -50,7 +52,7 @@ fi
 
 # Interface packages: unpacked for colcon (setup.sh adds .stamps/vendor-src to its base paths).
 mkdir -p .stamps/vendor-src
-for name in rcl_interfaces-jazzy-composition; do
+for name in rcl_interfaces-jazzy-composition geometry2-jazzy-tf2 vision_msgs-ros2; do
   a="$VENDOR/$name.tar.gz"
   h=$(hash_of "$a")
   if [ "$(cat ".stamps/vendor-src/$name.hash" 2>/dev/null)" != "$h" ]; then

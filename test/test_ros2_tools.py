@@ -110,3 +110,39 @@ def test_ros2_launch_refuses_a_bad_argument_in_one_line(ros_env: dict[str, str])
                        env=ros_env, text=True, capture_output=True, timeout=60, check=False)
     lines = [ln for ln in (r.stdout + r.stderr).splitlines() if "error" in ln.lower()]
     assert lines and "nodes:='magic': unknown magic" in lines[0], r.stdout + r.stderr
+
+
+def test_tf2_and_vision_msgs_from_the_workspace(ros_context: Any) -> None:
+    """The tf2 stack and vision_msgs that set-up builds: a transform chain is looked up
+    through a real Buffer and TransformListener, and vision_msgs' types load."""
+    tf2_ros = pytest.importorskip("tf2_ros", reason="tf2_ros is not built (no vendor tf2)")
+    from geometry_msgs.msg import TransformStamped
+    from helpers import spin_until, spinning
+    from rclpy.node import Node
+    from rclpy.time import Time
+    from vision_msgs.msg import Detection2DArray
+
+    def tf(parent: str, child: str, x: float, z: float, node: Node) -> TransformStamped:
+        t = TransformStamped()
+        t.header.stamp = node.get_clock().now().to_msg()
+        t.header.frame_id, t.child_frame_id = parent, child
+        t.transform.translation.x, t.transform.translation.z = x, z
+        t.transform.rotation.w = 1.0
+        return t
+
+    pub_node = Node("tf_pub", context=ros_context)
+    sub_node = Node("tf_sub", context=ros_context)
+    static = tf2_ros.StaticTransformBroadcaster(pub_node)
+    moving = tf2_ros.TransformBroadcaster(pub_node)
+    buffer = tf2_ros.Buffer()
+    tf2_ros.TransformListener(buffer, sub_node)
+    static.sendTransform(tf("base_link", "camera_link", 0.0, 0.88, pub_node))
+    with spinning(ros_context, pub_node, sub_node) as ex:
+        def found() -> bool:
+            moving.sendTransform(tf("odom", "base_link", 1.5, 0.0, pub_node))
+            return buffer.can_transform("odom", "camera_link", Time())
+
+        assert spin_until(ex, found, 10.0)
+        t = buffer.lookup_transform("odom", "camera_link", Time()).transform.translation
+        assert (t.x, t.y, t.z) == pytest.approx((1.5, 0.0, 0.88))
+    assert Detection2DArray().detections == []
