@@ -121,8 +121,9 @@ class MappingNode(Node):
         c = self.config
         return SemanticGrid((c.cells, c.cells), c.resolution_m, (c.origin_x_m, c.origin_y_m))
 
-    def _clear(self, why: str, keep_inputs: bool = False) -> None:
-        """Forget the maps (and, unless ``keep_inputs``, the buffered inputs)."""
+    def _clear(self, why: str, keep_inputs: bool = False, warn: bool = False) -> None:
+        """Forget the maps (and, unless ``keep_inputs``, the buffered inputs); ``warn``: an
+        anomaly (a pose jump), not a normal restart."""
         self.mapper.reset()
         self.semantic = self._new_semantic()
         if not keep_inputs:
@@ -134,7 +135,7 @@ class MappingNode(Node):
         self._waiting = None
         self._dirty = None
         self._edge_warned = False
-        self.status.ok(f"{why}: maps cleared")
+        (self.status.warn if warn else self.status.ok)(f"{why}: maps cleared")
 
     # -- inputs ----------------------------------------------------------------------------
     def _on_goal(self, msg: String) -> None:
@@ -178,7 +179,7 @@ class MappingNode(Node):
                 math.dist(pose[:2], newest[1][:2]) > self.config.max_jump_m:
             self._clear(f"odometry jumped {math.dist(pose[:2], newest[1][:2]):.2f} m (more "
                         f"than {self.config.max_jump_m:g} m) between two messages",
-                        keep_inputs=True)
+                        keep_inputs=True, warn=True)
             self._poses.clear()  # the poses before the jump are in another frame
         self._poses.put(stamp_ns, pose)
         if self.config.lockstep:  # live: the housekeeping timer maps the newest frame
