@@ -49,11 +49,12 @@ class ReasoningNode(Node):
         self.create_subscription(String, "/esc/goal", self._on_goal, sub_qos("/esc/goal"))
         self.goal = ""  # the goal of the tables now published
         odd = non_english([*self.config.object_candidates, *self.config.room_candidates])
-        if odd and self.config.backend in ("embedding", "deberta"):
+        loads_model = self.service.loads_model  # a language model, read from PRIORS
+        if odd and loads_model:
             self.status.warn(f"candidates {', '.join(odd[:5])} are not English; the "
                              f"{self.config.backend} model reads English and will score them "
                              "poorly")
-        if self.config.backend in ("embedding", "deberta"):
+        if loads_model:
             self.service.warm_up()  # load the model while the graph starts
         self.status.ok(f"backend {self.config.backend!r}, waiting for a goal", phase="idle")
 

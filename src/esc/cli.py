@@ -14,6 +14,7 @@ import sys
 from collections.abc import Sequence
 
 from esc import __version__
+from esc.registry import LazyNames
 
 # The demo's episode: a val house with a toilet 7.5 m (geodesic) from the start.
 DEMO_EPISODE = "val/104-5"
@@ -96,9 +97,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--kind", choices=("object", "room"), default="object",
                     help="object- or room-level reasoning (default: %(default)s)")
     sp.add_argument("--candidates", help="comma-separated candidates (default: the prompt's)")
-    sp.add_argument("--backend", default="embedding",
-                    choices=("embedding", "deberta", "chat", "table", "uniform"),
-                    help="prior backend (default: %(default)s)")
+    sp.add_argument("--backend", default="embedding", metavar="BACKEND",
+                    choices=LazyNames("esc.reasoning.backend:PRIORS"),
+                    help="prior backend: %(choices)s (default: %(default)s)")
     sp.add_argument("--model", help="model folder / hub id (deberta), model name (chat), "
                     "table file (table)")
     sp.add_argument("--chat-base-url", help="chat: OpenAI-compatible base URL")
@@ -189,14 +190,18 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="bench:cmd_bench_mapping")
 
-    sp = bsub2.add_parser("psl", help="PSL solvers (onehot, admm, the real PSL engine): time "
-                          "per inference and agreement with brute force")
+    sp = bsub2.add_parser("psl", help="every registered PSL solver (onehot, admm, psl = the "
+                          "real PSL engine, ...): time per inference and agreement with brute "
+                          "force")
     sp.add_argument("--sizes", type=int, nargs="+", default=[50, 200, 500],
                     help="frontier counts (default: %(default)s)")
     sp.add_argument("--objects", type=int, default=30, help="objects (default: %(default)s)")
     sp.add_argument("--rooms", type=int, default=9, help="rooms (default: %(default)s)")
     sp.add_argument("--hinge", choices=("linear", "squared"), default="linear")
     sp.add_argument("--no-psl", action="store_true", help="skip the real PSL engine (Java)")
+    sp.add_argument("--solvers", nargs="+", metavar="SOLVER",
+                    choices=LazyNames("esc.planner.psl:SOLVERS"),
+                    help="solvers to time: %(choices)s (default: all)")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="bench:cmd_bench_psl")
 

@@ -22,9 +22,11 @@ from __future__ import annotations
 import dataclasses
 import math
 import typing
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 from typing import Any, TypeVar
+
+from esc.registry import Registry
 
 T = TypeVar("T")
 
@@ -40,7 +42,9 @@ class ParamMeta:
     :param unit: unit of the value (``m``, ``deg``, ``px``, ``Hz``, ...), empty when none.
     :param min: smallest allowed value (numbers only), ``None`` for no bound.
     :param max: largest allowed value (numbers only), ``None`` for no bound.
-    :param choices: allowed values (strings only), empty for any.
+    :param choices: allowed values (strings only), empty for any: a tuple, or the
+        :class:`esc.registry.Registry` of an extension point (read live, so an implementation
+        registered later is allowed and listed too).
     :param read_only: true when the value cannot change after start-up.
     """
 
@@ -48,8 +52,15 @@ class ParamMeta:
     unit: str = ""
     min: float | None = None
     max: float | None = None
-    choices: tuple[str, ...] = ()
+    choices: Collection[str] = ()
     read_only: bool = True
+
+    def choices_text(self) -> str:
+        """The allowed values as shown to users; each with its help when they come from a
+        registry (``embedding (offline all-MiniLM-L6-v2), ...``)."""
+        if isinstance(self.choices, Registry):
+            return self.choices.describe()
+        return ", ".join(self.choices)
 
     def full_description(self) -> str:
         """Description with unit and choices appended, as shown to users."""
@@ -57,7 +68,7 @@ class ParamMeta:
         if self.unit:
             text += f" [{self.unit}]"
         if self.choices:
-            text += f" One of: {', '.join(self.choices)}."
+            text += f" One of: {self.choices_text()}."
         return text
 
 
@@ -68,7 +79,7 @@ def param(
     unit: str = "",
     min: float | None = None,  # noqa: A002 - mirrors the descriptor's wording
     max: float | None = None,  # noqa: A002
-    choices: tuple[str, ...] = (),
+    choices: Collection[str] = (),
     read_only: bool = True,
 ) -> Any:
     """Declare a configuration field with its parameter metadata.

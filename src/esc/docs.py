@@ -7,6 +7,7 @@ from esc.mapping.config import MappingConfig
 from esc.perception.config import PerceptionConfig
 from esc.planner.config import PlannerConfig
 from esc.reasoning.config import ReasoningConfig
+from esc.registry import Registry
 from esc.sim.config import SimConfig
 
 # The config dataclass behind each node's ROS parameters.
@@ -47,6 +48,8 @@ def parameters_markdown() -> str:
             else:
                 rng = ""
             desc = meta.description + (f" [{meta.unit}]" if meta.unit else "")
+            if isinstance(meta.choices, Registry):  # an extension point: say what each one is
+                desc += f" One of: {meta.choices_text()}."
             out.append(f"| `{name}` | {kind} | {_fmt(default)} | {rng} | {desc} |")
         out.append("")
     return "\n".join(out)

@@ -173,16 +173,17 @@ def cmd_bench_perception(args: argparse.Namespace) -> int:
 
 def cmd_bench_psl(args: argparse.Namespace) -> int:
     """PSL solvers: time per inference at 50/200/500 frontiers, agreement with brute force."""
-    from esc.planner.psl import bench
+    from esc.planner.psl import SOLVERS, bench
 
     sizes = tuple(args.sizes)
+    names = list(dict.fromkeys(getattr(args, "solvers", None) or SOLVERS.names()))
     print(f"PSL inference, ESC rules ({args.hinge} hinge), {args.objects} objects, {args.rooms} "
           f"rooms, one random instance per size; psl = the real PSL engine (pslpython)",
           flush=True)
     res = bench(sizes=sizes, objects=args.objects, rooms=args.rooms, with_psl=not args.no_psl,
-                hinge=args.hinge)
+                hinge=args.hinge, solvers=names)
     print(f"{'solver':8s} " + " ".join(f"{'F=' + str(n):>24s}" for n in sizes))
-    for solver in ("onehot", "admm", "psl"):
+    for solver in names:
         cells = []
         for n in sizes:
             e = res.get(f"{solver}_{n}")

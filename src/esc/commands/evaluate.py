@@ -81,11 +81,12 @@ def cmd_eval(args: argparse.Namespace) -> int:
     w, h = _parse_size(args.size)
     import dataclasses
 
-    from esc.reasoning.config import BACKENDS, ReasoningConfig
+    from esc.reasoning.backend import PRIORS
+    from esc.reasoning.config import ReasoningConfig
 
     backend, _, model = args.prior.partition(":")
-    if backend not in BACKENDS:
-        raise UserError(f"--prior {args.prior!r}: backend one of {', '.join(BACKENDS)}")
+    if backend not in PRIORS:
+        raise UserError(f"--prior {args.prior!r}: backend one of {', '.join(PRIORS)}")
     if backend != "embedding" and args.graph != "inproc":
         raise UserError("--prior applies to --graph inproc (the graph reads its parameter "
                         "file: esc launch --set reasoning_node.backend=...)")

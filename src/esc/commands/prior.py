@@ -69,7 +69,8 @@ def cmd_bench_prior(args: argparse.Namespace) -> int:
     from esc.reasoning.config import ReasoningConfig
     from esc.reasoning.embedding import PHRASINGS, EmbeddingBackend
     from esc.reasoning.evaluate import evaluate, goal_sets, hm3d_top1, load_weights
-    from esc.reasoning.service import PriorService, _Uniform
+    from esc.reasoning.service import PriorService
+    from esc.reasoning.uniform import UniformBackend
 
     res: dict[str, Any] = {}
     room_types, weights = load_weights()
@@ -122,7 +123,7 @@ def cmd_bench_prior(args: argparse.Namespace) -> int:
     # The default backend and the no-knowledge baseline on the reported set.
     print()
     default = EmbeddingBackend()
-    for name, score in (("embedding", default.score), ("uniform", _Uniform().score)):
+    for name, score in (("embedding", default.score), ("uniform", UniformBackend().score)):
         q = evaluate(score, sets["prompt"], room_types, weights)
         res[f"{name}_room_auc"] = round(q.room_auc, 4)
         res[f"{name}_room_auc_per_goal"] = round(q.room_auc_per_goal, 4)

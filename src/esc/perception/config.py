@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from esc.config import param
+from esc.perception.detection import DETECTORS
 from esc.perception.prompts import MP3D_OBJECTS, ROOMS, THRESHOLD
 from esc.perception.sim_detector import SimNoise
 
@@ -20,9 +21,8 @@ class PerceptionConfig:
     room_prompt: tuple[str, ...] = param(ROOMS, "Room types to ground.")
     threshold: float = param(THRESHOLD, "Minimum grounding score of a published detection "
                              "(the paper's GLIP threshold).", min=0.0, max=1.0)
-    backend: str = param("sim", "Detector backend: sim reads the simulator's semantic sensor; "
-                         "transformers runs a zero-shot detector (Grounding DINO, OWLv2).",
-                         choices=("sim", "transformers"))
+    backend: str = param("sim", "Detector backend (docs/extending.md adds one).",
+                         choices=DETECTORS)
     model: str = param("", "transformers backend: local folder or hub id of the detector "
                        "(e.g. IDEA-Research/grounding-dino-tiny).")
     device: str = param("auto", "transformers backend: torch device (auto = cuda if present).")

@@ -2,16 +2,24 @@
 
 Image frame: pixels, x to the right, y down, origin at the top-left corner of the top-left
 pixel (as sensor_msgs/Image and vision_msgs/BoundingBox2D).
+
+Backends are registered by name in :data:`DETECTORS`; perception_node's ``backend`` parameter
+chooses one and :func:`make_detector` builds it (docs/extending.md).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 import numpy.typing as npt
+
+from esc.registry import Registry
+
+if TYPE_CHECKING:
+    from esc.perception.config import PerceptionConfig
 
 
 @dataclass(frozen=True)
@@ -75,6 +83,46 @@ class Detector(Protocol):
 
 class DetectorError(RuntimeError):
     """A detector could not load or run; the message says why and what to do."""
+
+
+class DetectorFactory(Protocol):
+    """What :data:`DETECTORS` holds: a detector class, used through its class-level members.
+
+    Required: ``from_config(config)``, the detector built from perception_node's
+    :class:`~esc.perception.config.PerceptionConfig` (loads its model; raises
+    :class:`DetectorError`). Optional: ``needs_semantics: bool`` (default false): it reads the
+    simulator's semantic sensor, so the node also subscribes the depth and instance images and
+    the instance table and hands :meth:`Detector.detect` a :class:`SemanticFrame`.
+    """
+
+    def from_config(self, config: PerceptionConfig) -> Detector:
+        """The detector for ``config``; raises :class:`DetectorError`."""
+        ...
+
+
+DETECTORS: Registry[DetectorFactory] = Registry(
+    "detector backend", modules=("esc.perception.sim_detector", "esc.perception.hf"),
+    requires=("from_config",))
+"""Detector backends by name (the ``backend`` parameter); one ``@DETECTORS.register`` line
+each."""
+
+
+def _factory(backend: str) -> DetectorFactory:
+    try:
+        return DETECTORS.get(backend)
+    except KeyError as exc:
+        raise DetectorError(str(exc)) from None
+
+
+def make_detector(config: PerceptionConfig) -> Detector:
+    """The backend named by ``config.backend`` (loads its model; raises DetectorError)."""
+    return _factory(config.backend).from_config(config)
+
+
+def needs_semantics(backend: str) -> bool:
+    """Whether the backend reads the simulator's semantic sensor (``sim``); raises
+    DetectorError for an unknown name."""
+    return bool(getattr(_factory(backend), "needs_semantics", False))
 
 
 def detect_frame(detector: Detector, rgb: npt.NDArray[np.uint8], object_phrases: Sequence[str],

@@ -49,10 +49,12 @@ import numpy as np
 import numpy.typing as npt
 
 from esc.hfmodels import check_model_source, resolve_device
-from esc.perception.detection import Detection, DetectorError, SemanticFrame
+from esc.perception.detection import DETECTORS, Detection, DetectorError, SemanticFrame
 
 if TYPE_CHECKING:
     import torch
+
+    from esc.perception.config import PerceptionConfig
 
 __all__ = ["SUPPORTED_MODEL_TYPES", "TransformersDetector", "model_text"]
 
@@ -191,6 +193,7 @@ def _phrase_tokens(tokenizer: Any, text: str, spans: Sequence[tuple[int, int]],
     return positions
 
 
+@DETECTORS.register("transformers", help="a zero-shot detector: Grounding DINO, OWLv2")
 class TransformersDetector:
     """A Hugging Face zero-shot object detector (Grounding DINO, OWLv2, OWL-ViT).
 
@@ -208,6 +211,15 @@ class TransformersDetector:
     """
 
     backend = "transformers"
+
+    @classmethod
+    def from_config(cls, config: PerceptionConfig) -> TransformersDetector:
+        """The detector of perception_node's parameters; ``model`` must be set."""
+        if not config.model:
+            raise DetectorError("backend transformers needs the model parameter: a local "
+                                "folder or hub id (see docs/perception.md)")
+        return cls(config.model, device=config.device,
+                   local_files_only=config.local_files_only)
 
     def __init__(self, model: str, device: str = "auto", box_threshold: float = 0.05,
                  text_threshold: float = 0.05, local_files_only: bool = True) -> None:

@@ -42,13 +42,17 @@ import math
 import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
 
-from esc.perception.detection import Detection, DetectorError, SemanticFrame
-from esc.text import PhraseEmbedder
+from esc.perception.detection import DETECTORS, Detection, DetectorError, SemanticFrame
+from esc.text import PhraseEmbedder, TextModelError
+
+if TYPE_CHECKING:
+    from esc.perception.config import PerceptionConfig
 
 STRUCTURE = frozenset({"floor", "wall", "ceiling"})
 BASE_SCORE = 0.9
@@ -98,6 +102,7 @@ class _Region:
     distance_m: float
 
 
+@DETECTORS.register("sim", help="reads the simulator's semantic sensor")
 class SimDetector:
     """Grounding from the semantic sensor with a seeded GLIP-like noise model.
 
@@ -107,6 +112,15 @@ class SimDetector:
     """
 
     backend = "sim"
+    needs_semantics = True
+
+    @classmethod
+    def from_config(cls, config: PerceptionConfig) -> SimDetector:
+        """The detector of perception_node's parameters (its noise model and depth range)."""
+        try:
+            return cls(PhraseEmbedder(), config.noise(), config.depth_max_m)
+        except TextModelError as exc:
+            raise DetectorError(str(exc)) from exc
 
     def __init__(self, embedder: PhraseEmbedder, noise: SimNoise | None = None,
                  max_depth_m: float = 5.0) -> None:

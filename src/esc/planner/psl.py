@@ -49,15 +49,16 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
 
+from esc.registry import Registry
+
 FloatArray = npt.NDArray[np.float64]
 
 HINGES = ("linear", "squared")
-SOLVERS = ("onehot", "admm", "psl")
 LEVELS = ("object", "room", "distance", "constraint")
 
 CONSTRAINT = "sum_constraint"
@@ -272,6 +273,20 @@ class Decision:
     converged: bool = True
 
 
+class Solver(Protocol):
+    """What :data:`SOLVERS` holds: a MAP solver of the ESC PSL model."""
+
+    def __call__(self, groundings: Groundings, rules: Sequence[Rule]) -> Decision:
+        """The chosen frontier of ``groundings`` under ``rules`` (checked ESC rules, the sum
+        constraint included); ``Decision.solver`` is the registered name."""
+        ...
+
+
+SOLVERS: Registry[Solver] = Registry("solver", modules=(__name__,))
+"""PSL solvers by name (the planner's ``solver`` parameter); one ``@SOLVERS.register`` line each.
+A solver in another module adds that module to ``modules`` (docs/extending.md)."""
+
+
 def _argbest(values: FloatArray, lowest: bool) -> int:
     """Index of the smallest (``lowest``) or largest value; near-ties go to the lowest index."""
     best = float(values.min() if lowest else values.max())
@@ -349,6 +364,7 @@ def _onehot(k: int, n: int) -> FloatArray:
     return y
 
 
+@SOLVERS.register("onehot", help="the paper's: the best one-hot assignment, exact and fast")
 def solve_onehot(groundings: Groundings, rules: Sequence[Rule]) -> Decision:
     """The paper's one-hot solver: the frontier whose one-hot assignment has the lowest loss."""
     loss, contributions = onehot_losses(groundings, rules)
@@ -538,6 +554,7 @@ def project_feasible(v: npt.ArrayLike, iterations: int = 100) -> FloatArray:
     return y
 
 
+@SOLVERS.register("admm", help="consensus ADMM on the convex relaxation")
 def solve_admm(groundings: Groundings, rules: Sequence[Rule], rho: float = 1.0,
                max_iter: int = 20000, tol: float = 1e-6) -> Decision:
     """MAP of the convex relaxation by consensus ADMM (:func:`admm_map`); the frontier with the
@@ -652,6 +669,7 @@ def psl_map(groundings: Groundings, rules: Sequence[Rule],
     return y
 
 
+@SOLVERS.register("psl", help="the real PSL engine: pslpython, needs Java")
 def solve_psl(groundings: Groundings, rules: Sequence[Rule],
               psl_options: Mapping[str, str | int | float | bool] | None = None) -> Decision:
     """MAP by the real PSL engine (:func:`psl_map`); the largest Choose value is chosen;
@@ -663,14 +681,11 @@ def solve_psl(groundings: Groundings, rules: Sequence[Rule],
 
 
 def solve(groundings: Groundings, rules: Sequence[Rule], solver: str) -> Decision:
-    """Select a frontier with ``solver``: ``onehot``, ``admm`` or ``psl``."""
-    if solver == "onehot":
-        return solve_onehot(groundings, rules)
-    if solver == "admm":
-        return solve_admm(groundings, rules)
-    if solver == "psl":
-        return solve_psl(groundings, rules)
-    raise ValueError(f"solver must be one of {SOLVERS}, got {solver!r}")
+    """Select a frontier with the solver registered as ``solver`` in :data:`SOLVERS`
+    (``onehot``, ``admm``, ``psl``, ...); ValueError for an unknown name."""
+    if solver not in SOLVERS:
+        raise ValueError(f"solver must be one of {', '.join(SOLVERS)}, got {solver!r}")
+    return SOLVERS.get(solver)(groundings, rules)
 
 
 # -- benchmark --------------------------------------------------------------------------------
@@ -712,9 +727,14 @@ BenchEntry = dict[str, float | bool | str]
 def bench(sizes: Sequence[int] = (50, 200, 500), objects: int = 30, rooms: int = 9,
           repeats: Mapping[str, int] | None = None, seed: int = 0, with_psl: bool = True,
           use_object: bool = True, use_room: bool = True, hinge: str = "linear",
-          python_bruteforce_max: int = 50) -> dict[str, BenchEntry]:
+          python_bruteforce_max: int = 50, solvers: Sequence[str] | None = None
+          ) -> dict[str, BenchEntry]:
     """Time each solver per inference on one random instance per size (full ESC rules by
     default) and check its choice against the brute-force one-hot optimum.
+
+    ``solvers``: names in :data:`SOLVERS` (default: every registered one; ``psl`` only with
+    ``with_psl``). ``repeats`` maps a name to its timing runs (default 200 for ``onehot``, 3
+    for ``psl``, 20 for the others).
 
     The reference optimum is :func:`solve_bruteforce` (plain loops) for sizes up to
     ``python_bruteforce_max``; above it the loops take O(F^2 (O + R)) Python steps (~20 M at
@@ -728,6 +748,11 @@ def bench(sizes: Sequence[int] = (50, 200, 500), objects: int = 30, rooms: int =
     start included, excluded from the medians); ``check_vectorised_vs_loops`` -> ``ok``.
     """
     reps = {"onehot": 200, "admm": 20, "psl": 3, **(repeats or {})}
+    names = [n for n in (SOLVERS.names() if solvers is None else solvers)
+             if with_psl or n != "psl"]
+    for name in names:
+        SOLVERS.get(name)  # an unknown name fails before any timing
+    with_psl = "psl" in names
     rng = np.random.default_rng(seed)
     rules = rules_for(use_object, use_room, hinge)
     out: dict[str, BenchEntry] = {}
@@ -753,21 +778,17 @@ def bench(sizes: Sequence[int] = (50, 200, 500), objects: int = 30, rooms: int =
             method = "vectorised-enumeration"
         out[f"reference_{size}"] = {"method": method, "ms": (time.perf_counter() - t0) * 1e3}
         best = _argbest(ref_loss, lowest=True)
-        solvers: dict[str, Callable[[], Decision]] = {
-            "onehot": partial(solve_onehot, g, rules),
-            "admm": partial(solve_admm, g, rules),
-        }
-        if with_psl:
-            solvers["psl"] = partial(solve_psl, g, rules)
-        for name, fn in solvers.items():
-            ms, d = _median_ms(fn, reps[name])
+        timed: dict[str, Callable[[], Decision]] = {
+            name: partial(SOLVERS.get(name), g, rules) for name in names}
+        for name, fn in timed.items():
+            ms, d = _median_ms(fn, reps.get(name, 20))
             entry: BenchEntry = {"ms_median": ms, "agrees_with_bruteforce": d.choice == best}
-            if name == "admm":
+            if name == "admm" or d.iterations > 0:
                 entry["iterations"] = float(d.iterations)
             out[f"{name}_{size}"] = entry
         if with_psl:
             psl_ms = float(out[f"psl_{size}"]["ms_median"])
-            for name in solvers:
+            for name in timed:
                 entry = out[f"{name}_{size}"]
                 entry["ratio_to_psl"] = psl_ms / max(float(entry["ms_median"]), 1e-9)
     return out

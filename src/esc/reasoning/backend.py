@@ -3,15 +3,23 @@
 A backend answers: for goal G, how likely is G near each candidate object (``kind="object"``)
 or inside each candidate room (``kind="room"``)? Scores are in [0, 1]; they become the values
 of ``IsCooccur(G, O)`` / ``IsCooccur(G, R)`` in the PSL rules.
+
+Backends are registered by name in :data:`PRIORS`; the ``backend`` parameter of
+``reasoning_node`` and ``esc prior --backend`` choose among them (docs/extending.md).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 import numpy.typing as npt
+
+from esc.registry import Registry
+
+if TYPE_CHECKING:
+    from esc.reasoning.config import ReasoningConfig
 
 KINDS = ("object", "room")
 
@@ -41,7 +49,7 @@ class PriorError(RuntimeError):
 class PriorBackend(Protocol):
     """Scores a goal against candidates of one kind."""
 
-    name: str  # "embedding", "deberta", "chat", "table"
+    name: str  # its name in PRIORS: "embedding", "deberta", "chat", "table", "uniform"
     model: str  # model folder, hub id, endpoint model name or table file
     prompt_version: str  # changes whenever the wording or scoring changes (cache key)
 
@@ -49,6 +57,36 @@ class PriorBackend(Protocol):
               ) -> npt.NDArray[np.float64]:
         """Scores in [0, 1], one per candidate, in order; raises :class:`PriorError`."""
         ...
+
+
+class PriorFactory(Protocol):
+    """What :data:`PRIORS` holds: a backend class, used through its class-level members.
+
+    Required: ``from_config(config)``, the backend built from the node's
+    :class:`~esc.reasoning.config.ReasoningConfig` (may load a model; raises
+    :class:`PriorError`, e.g. for a missing ``model``). Optional, read with defaults by
+    :class:`esc.reasoning.service.PriorService`:
+
+    - ``identity(config) -> (name, model, prompt_version)``: the cache key known without
+      building the backend, so a cached goal loads no model (default: build it and read its
+      attributes);
+    - ``cacheable: bool``: serve and store its tables in the on-disk cache (default true; false
+      for backends that are cheaper than a cache look-up, such as ``table`` and ``uniform``);
+    - ``loads_model: bool``: it loads a language model that reads English; reasoning_node starts
+      loading it at start-up and warns about non-English candidates (default false).
+    """
+
+    def from_config(self, config: ReasoningConfig) -> PriorBackend:
+        """The backend for ``config``; raises :class:`PriorError`."""
+        ...
+
+
+PRIORS: Registry[PriorFactory] = Registry(
+    "prior backend",
+    modules=("esc.reasoning.embedding", "esc.reasoning.deberta", "esc.reasoning.chat",
+             "esc.reasoning.table", "esc.reasoning.uniform"),
+    requires=("from_config",))
+"""Prior backends by name (the ``backend`` parameter); one ``@PRIORS.register`` line each."""
 
 
 def check_kind(kind: str) -> None:

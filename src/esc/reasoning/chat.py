@@ -36,13 +36,16 @@ import urllib.error
 import urllib.parse
 import urllib.request
 from collections.abc import Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
 
 from esc.goals import MAX_GOAL_CHARS  # the graph's one goal rule
-from esc.reasoning.backend import CHAT_PROMPTS, PriorError, check_kind, readable
+from esc.reasoning.backend import CHAT_PROMPTS, PRIORS, PriorError, check_kind, readable
+
+if TYPE_CHECKING:
+    from esc.reasoning.config import ReasoningConfig
 
 __all__ = ["MAX_GOAL_CHARS", "ChatBackend", "parse_scores"]
 
@@ -192,6 +195,7 @@ def _content(body: bytes) -> str:
     return content
 
 
+@PRIORS.register("chat", help="an OpenAI-compatible endpoint")
 class ChatBackend:
     """Prior scores from an OpenAI-compatible chat-completions endpoint (the paper's ChatGPT).
 
@@ -206,6 +210,19 @@ class ChatBackend:
 
     name = "chat"
     prompt_version = "chat-1"
+
+    @classmethod
+    def from_config(cls, config: ReasoningConfig) -> ChatBackend:
+        """The backend of ``reasoning_node``'s parameters; ``model`` must be set."""
+        if not config.model:
+            raise PriorError("backend chat needs the model parameter (e.g. gpt-4o-mini)")
+        return cls(config.model, config.chat_base_url, config.chat_api_key_env,
+                   config.chat_timeout_s, config.chat_retries)
+
+    @classmethod
+    def identity(cls, config: ReasoningConfig) -> tuple[str, str, str]:
+        """(name, model, prompt version) of :meth:`from_config`, without building it."""
+        return cls.name, f"{config.model} @ {config.chat_base_url}", cls.prompt_version
 
     def __init__(self, model: str, base_url: str = "https://api.openai.com/v1",
                  api_key_env: str = "OPENAI_API_KEY", timeout_s: float = 30.0,

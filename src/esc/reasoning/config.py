@@ -6,20 +6,18 @@ from dataclasses import dataclass
 
 from esc.config import param
 from esc.perception.prompts import MP3D_OBJECTS, ROOMS
+from esc.reasoning.backend import PRIORS
 from esc.reasoning.embedding import DEFAULT_PHRASINGS, PHRASINGS
 
-BACKENDS = ("embedding", "deberta", "chat", "table", "uniform")
+BACKENDS = PRIORS  # the registered prior backends' names (a live collection)
 
 
 @dataclass(frozen=True)
 class ReasoningConfig:
     """Backend and candidates of the prior tables."""
 
-    backend: str = param(
-        "embedding", "Prior backend: embedding (offline all-MiniLM-L6-v2), deberta (a "
-        "multiple-choice model fine-tuned on CommonsenseQA), chat (an OpenAI-compatible "
-        "endpoint), table (a YAML/CSV file), uniform (0.5 everywhere: no commonsense).",
-        choices=BACKENDS)
+    backend: str = param("embedding", "Prior backend (docs/extending.md adds one).",
+                         choices=PRIORS)
     model: str = param("", "deberta: model folder or hub id; chat: model name; table: file; "
                        "embedding: model folder (empty: the bundled all-MiniLM-L6-v2).")
     object_candidates: tuple[str, ...] = param(MP3D_OBJECTS, "Objects to score (the goal "

@@ -43,10 +43,19 @@ import numpy.typing as npt
 
 from esc.goals import MAX_GOAL_CHARS  # the graph's one goal rule
 from esc.hfmodels import check_model_source, resolve_device
-from esc.reasoning.backend import QUESTIONS, PriorError, check_kind, linear_normalise, readable
+from esc.reasoning.backend import (
+    PRIORS,
+    QUESTIONS,
+    PriorError,
+    check_kind,
+    linear_normalise,
+    readable,
+)
 
 if TYPE_CHECKING:
     import torch
+
+    from esc.reasoning.config import ReasoningConfig
 
 __all__ = ["MAX_GOAL_CHARS", "DebertaBackend"]
 
@@ -84,6 +93,7 @@ def _check_source(model: str) -> None:
         raise PriorError(str(exc)) from exc
 
 
+@PRIORS.register("deberta", help="a multiple-choice model fine-tuned on CommonsenseQA")
 class DebertaBackend:
     """Commonsense prior from a multiple-choice model (DeBERTa-v3 fine-tuned on CommonsenseQA).
 
@@ -100,6 +110,20 @@ class DebertaBackend:
 
     name = "deberta"
     prompt_version = "deberta-csqa-1"
+    loads_model = True
+
+    @classmethod
+    def from_config(cls, config: ReasoningConfig) -> DebertaBackend:
+        """The backend of ``reasoning_node``'s parameters; ``model`` must be set."""
+        if not config.model:
+            raise PriorError("backend deberta needs the model parameter: a folder or hub "
+                             "id of a multiple-choice model (docs/reasoning.md)")
+        return cls(config.model, config.device, config.local_files_only)
+
+    @classmethod
+    def identity(cls, config: ReasoningConfig) -> tuple[str, str, str]:
+        """(name, model, prompt version) of :meth:`from_config`, without loading the model."""
+        return cls.name, config.model, cls.prompt_version
 
     def __init__(self, model: str, device: str = "auto", local_files_only: bool = True,
                  batch_size: int = 32, max_length: int = 64) -> None:

@@ -24,12 +24,16 @@ import csv
 import hashlib
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 import yaml
 
-from esc.reasoning.backend import KINDS, PriorError, check_kind, readable
+from esc.reasoning.backend import KINDS, PRIORS, PriorError, check_kind, readable
+
+if TYPE_CHECKING:
+    from esc.reasoning.config import ReasoningConfig
 
 Table = dict[str, dict[str, dict[str, float]]]  # goal -> kind -> candidate -> score
 
@@ -84,6 +88,7 @@ def load_table(path: Path) -> Table:
     return out
 
 
+@PRIORS.register("table", help="a YAML/CSV file")
 class TableBackend:
     """Scores looked up in a table file.
 
@@ -91,6 +96,14 @@ class TableBackend:
     """
 
     name = "table"
+    cacheable = False  # reading the file is the cache
+
+    @classmethod
+    def from_config(cls, config: ReasoningConfig) -> TableBackend:
+        """The table named by ``reasoning_node``'s ``model`` parameter."""
+        if not config.model:
+            raise PriorError("backend table needs the model parameter: the table file")
+        return cls(config.model)
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path).expanduser()

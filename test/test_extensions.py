@@ -1,0 +1,256 @@
+"""One new implementation per extension point, registered here with one decorator line, is
+reachable through the normal path: the config choices, the factory or service the node uses,
+the node itself and the ``esc`` command line (docs/extending.md)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+import pytest
+
+from esc.cli import build_parser, main
+from esc.config import fields_of, from_mapping
+from esc.perception.config import PerceptionConfig
+from esc.perception.detection import (
+    DETECTORS,
+    Detection,
+    DetectorError,
+    SemanticFrame,
+    detect_frame,
+    make_detector,
+    needs_semantics,
+)
+from esc.planner.config import PlannerConfig
+from esc.planner.psl import (
+    SOLVERS,
+    Decision,
+    Groundings,
+    Rule,
+    bench,
+    onehot_losses,
+    random_groundings,
+    rules_for,
+    solve,
+)
+from esc.reasoning.backend import PRIORS, PriorError, check_kind
+from esc.reasoning.config import ReasoningConfig
+from esc.reasoning.service import PriorService
+
+
+def _choices(cls: type, field: str) -> Any:
+    return next(meta for name, _, meta, _ in fields_of(cls) if name == field)
+
+
+# -- a prior backend ----------------------------------------------------------------------------
+
+class ConstantBackend:
+    """0.3 for every candidate."""
+
+    name, model, prompt_version = "constant", "", "constant-1"
+    built = 0
+
+    @classmethod
+    def from_config(cls, config: ReasoningConfig) -> ConstantBackend:
+        cls.built += 1
+        return cls()
+
+    @staticmethod
+    def identity(config: ReasoningConfig) -> tuple[str, str, str]:
+        return "constant", "", "constant-1"
+
+    def score(self, goal: str, candidates: Sequence[str], kind: str
+              ) -> npt.NDArray[np.float64]:
+        check_kind(kind)
+        return np.full(len(candidates), 0.3)
+
+
+@pytest.fixture
+def constant_prior() -> Iterator[type[ConstantBackend]]:
+    PRIORS.register("constant", help="0.3 everywhere")(ConstantBackend)
+    ConstantBackend.built = 0
+    try:
+        yield ConstantBackend
+    finally:
+        PRIORS.unregister("constant")
+
+
+def test_prior_backend_is_a_choice_and_served(constant_prior: type, tmp_path: Path) -> None:
+    meta = _choices(ReasoningConfig, "backend")
+    assert "constant" in meta.choices
+    assert "constant (0.3 everywhere)" in meta.full_description()  # ros2 param describe
+    config = from_mapping(ReasoningConfig, {"backend": "constant", "cache_dir": str(tmp_path)})
+    first = PriorService(config).table("toilet", ["bathroom", "kitchen"], "room")
+    assert (first.backend, first.scores, first.cached) == ("constant", [0.3, 0.3], False)
+    again = PriorService(config)  # identity() without building: served from the cache
+    assert again.table("toilet", ["bathroom", "kitchen"], "room").cached
+    assert again._backend is None and constant_prior.built == 1
+    assert not again.loads_model  # the node neither warms it up nor warns about English
+
+
+def test_prior_backend_gone_after_unregistering(constant_prior: type) -> None:
+    PRIORS.unregister("constant")
+    try:
+        assert "constant" not in _choices(ReasoningConfig, "backend").choices
+        with pytest.raises(ValueError, match="not one of embedding"):
+            from_mapping(ReasoningConfig, {"backend": "constant"})
+        service = PriorService(dataclasses.replace(ReasoningConfig(), backend="constant"))
+        with pytest.raises(PriorError, match=r"unknown prior backend 'constant' \(known: "
+                                             r"embedding, deberta, chat, table, uniform\)"):
+            service.table("toilet", ["bathroom"], "room")
+    finally:
+        PRIORS.register("constant")(ConstantBackend)  # the fixture removes it again
+
+
+def test_prior_backend_from_the_cli(constant_prior: type, capsys: pytest.CaptureFixture[str]
+                                    ) -> None:
+    args = build_parser().parse_args(["prior", "--goal", "toilet", "--backend", "constant"])
+    assert args.backend == "constant"
+    assert main(["prior", "--goal", "toilet", "--kind", "room", "--backend", "constant",
+                 "--candidates", "bathroom,kitchen", "--no-cache", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert out["backend"] == "constant" and out["scores"] == {"bathroom": 0.3, "kitchen": 0.3}
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["prior", "--help"])
+    assert "constant" in capsys.readouterr().out
+
+
+def test_prior_backend_in_reasoning_node(constant_prior: type, ros_context: Any) -> None:
+    from esc_reasoning.reasoning_node import ReasoningNode
+    from helpers import spin_until, spinning
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from std_msgs.msg import String
+
+    from esc.ros.qos import pub_qos, sub_qos
+    from esc_interfaces.msg import PriorTable
+
+    node = ReasoningNode(context=ros_context, parameter_overrides=[
+        Parameter("backend", value="constant"), Parameter("use_cache", value=False)])
+    probe = Node("probe", context=ros_context)
+    got: list[Any] = []
+    probe.create_subscription(PriorTable, "/esc/prior", got.append, sub_qos("/esc/prior"))
+    goal = probe.create_publisher(String, "/esc/goal", pub_qos("/esc/goal"))
+    assert "constant" in node.describe_parameter("backend").additional_constraints
+    with spinning(ros_context, node, probe) as ex:
+        goal.publish(String(data="toilet"))
+        assert spin_until(ex, lambda: len(got) == 2, 10.0)
+    assert {t.backend for t in got} == {"constant"}
+    assert all(s == pytest.approx(0.3) for t in got for s in t.scores)
+
+
+# -- a detector ---------------------------------------------------------------------------------
+
+class CornerDetector:
+    """Every phrase, scored 0.8, in the image's top-left 10 x 10 pixels."""
+
+    backend, model = "corner", "none"
+
+    @classmethod
+    def from_config(cls, config: PerceptionConfig) -> CornerDetector:
+        return cls()
+
+    def detect(self, rgb: npt.NDArray[np.uint8], phrases: Sequence[str],
+               semantics: SemanticFrame | None = None, kind: str = "object"
+               ) -> list[Detection]:
+        return [Detection(p, 0.8, (5.0, 5.0, 10.0, 10.0)) for p in phrases]
+
+
+@pytest.fixture
+def corner_detector() -> Iterator[None]:
+    DETECTORS.register("corner", help="boxes in the corner")(CornerDetector)
+    try:
+        yield
+    finally:
+        DETECTORS.unregister("corner")
+
+
+def test_detector_is_a_choice_and_built(corner_detector: None) -> None:
+    meta = _choices(PerceptionConfig, "backend")
+    assert meta.choices.names() == ("sim", "transformers", "corner")
+    assert "corner (boxes in the corner)" in meta.full_description()
+    config = from_mapping(PerceptionConfig, {"backend": "corner"})
+    detector = make_detector(config)
+    assert isinstance(detector, CornerDetector) and not needs_semantics("corner")
+    assert needs_semantics("sim")
+    objects, rooms = detect_frame(detector, np.zeros((20, 20, 3), np.uint8), ["toilet"],
+                                  ["bathroom"], None, threshold=0.61)
+    assert [d.label for d in objects] == ["toilet"] and [d.label for d in rooms] == ["bathroom"]
+    with pytest.raises(DetectorError, match=r"unknown detector backend 'nope' \(known: sim, "
+                                            r"transformers, corner\)"):
+        make_detector(dataclasses.replace(config, backend="nope"))
+
+
+def test_detector_in_perception_node(corner_detector: None, ros_context: Any) -> None:
+    from esc_perception.perception_node import PerceptionNode
+    from rclpy.parameter import Parameter
+
+    node = PerceptionNode(context=ros_context,
+                          parameter_overrides=[Parameter("backend", value="corner")])
+    try:
+        assert isinstance(node.detector, CornerDetector)
+        assert node.semantic is False  # RGB only: no semantic sensor subscriptions
+        assert "corner" in node.describe_parameter("backend").additional_constraints
+    finally:
+        node.destroy_node()
+
+
+# -- a solver -----------------------------------------------------------------------------------
+
+def solve_last(groundings: Groundings, rules: Sequence[Rule]) -> Decision:
+    """Always the last frontier (a test solver)."""
+    loss, contributions = onehot_losses(groundings, rules)
+    k = groundings.n_frontiers - 1
+    choose = np.zeros(groundings.n_frontiers)
+    choose[k] = 1.0
+    return Decision(k, loss, contributions, choose, float(loss[k]), "last")
+
+
+@pytest.fixture
+def last_solver() -> Iterator[None]:
+    SOLVERS.register("last", help="the last frontier")(solve_last)
+    try:
+        yield
+    finally:
+        SOLVERS.unregister("last")
+
+
+def test_solver_is_a_choice_and_dispatched(last_solver: None) -> None:
+    meta = _choices(PlannerConfig, "solver")
+    assert tuple(meta.choices) == ("onehot", "admm", "psl", "last")
+    assert from_mapping(PlannerConfig, {"solver": "last"}).solver == "last"
+    g = random_groundings(4, 3, 2, np.random.default_rng(1))
+    d = solve(g, rules_for(True, True), "last")
+    assert (d.solver, d.choice) == ("last", 3)
+    out = bench(sizes=(5,), objects=3, rooms=2, repeats={"onehot": 1, "admm": 1, "last": 1},
+                with_psl=False)
+    assert {"onehot_5", "admm_5", "last_5"} <= set(out) and "psl_5" not in out
+
+
+def test_solver_from_the_cli(last_solver: None, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["bench", "psl", "--sizes", "5", "--objects", "3", "--rooms", "2", "--no-psl",
+                 "--solvers", "last", "onehot", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert {"last_5", "onehot_5"} <= set(out) and "admm_5" not in out
+    with pytest.raises(SystemExit):
+        build_parser().parse_args(["bench", "psl", "--help"])
+    assert "onehot, admm, psl, last" in capsys.readouterr().out
+
+
+def test_solver_in_planner_node(last_solver: None, ros_context: Any) -> None:
+    """planner_node accepts and describes it (its policy calls :func:`solve` with it)."""
+    from esc_planner.planner_node import PlannerNode
+    from rclpy.parameter import Parameter
+
+    node = PlannerNode(context=ros_context,
+                       parameter_overrides=[Parameter("solver", value="last")])
+    try:
+        assert node.config.solver == "last"
+        assert "last" in node.describe_parameter("solver").additional_constraints
+    finally:
+        node.destroy_node()
