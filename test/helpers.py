@@ -62,3 +62,27 @@ def small_params(tmp_path: Path, width: int = 160, height: int = 120) -> Path:
     path = tmp_path / "params.yaml"
     path.write_text(yaml.safe_dump(params))
     return path
+
+
+def decode_with_stored_definitions(bag_dir: Path) -> dict[str, int]:
+    """Decode every message of an MCAP bag with ``rosbags`` from an *empty* typestore that
+    knows only the definitions stored in the bag's schemas (as a reader on another machine,
+    without our packages, would): messages decoded per topic. Raises on any failure."""
+    from mcap.reader import make_reader
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    store = get_typestore(Stores.EMPTY)
+    counts: dict[str, int] = {}
+    for path in sorted(bag_dir.glob("*.mcap")):
+        with path.open("rb") as f:
+            reader = make_reader(f)
+            summary = reader.get_summary()
+            assert summary is not None, path
+            for schema in summary.schemas.values():
+                assert schema.encoding == "ros2msg", schema.name
+                store.register(get_types_from_msg(schema.data.decode(), schema.name))
+            for schema, channel, message in reader.iter_messages():
+                assert schema is not None
+                store.deserialize_cdr(message.data, schema.name)
+                counts[channel.topic] = counts.get(channel.topic, 0) + 1
+    return counts

@@ -19,10 +19,10 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image
 
+from esc.ros.msgtypes import detection_classes
 from esc.ros.qos import sub_qos
-from esc.topics import TOPICS
+from esc.topics import TOPICS, type_installed
 from esc_interfaces.msg import (
-    Detection2DArray,
     FrontierArray,
     InstanceTable,
     PriorTable,
@@ -65,9 +65,9 @@ def test_launch_runs_the_graph_and_stops_cleanly(tmp_path: Path, ros_context: An
              "/camera/camera_info": CameraInfo, "/odom": Odometry, "/clock": Clock,
              "/esc/map": OccupancyGrid, "/esc/semantic_map": SemanticMap,
              "/esc/frontiers": FrontierArray, "/esc/prior": PriorTable,
-             "/esc/detections/objects": Detection2DArray,
+             "/esc/detections/objects": detection_classes()[0],
              "/sim/semantic/instances": Image, "/sim/semantic/instance_table": InstanceTable,
-             "/esc/detections/rooms": Detection2DArray}
+             "/esc/detections/rooms": detection_classes()[0]}
     got: dict[str, list[Any]] = {t: [] for t in types}
     for name, cls in types.items():
         probe.create_subscription(cls, name, got[name].append, sub_qos(name))
@@ -81,6 +81,9 @@ def test_launch_runs_the_graph_and_stops_cleanly(tmp_path: Path, ros_context: An
         for spec in TOPICS:
             if spec.name in ("/esc/frontier", "/esc/frontiers/scored",  # no choice yet
                              "/esc/frontiers/scored/markers", "/sim/episode_metrics"):
+                continue
+            if not type_installed(spec.type):  # /tf without tf2_msgs: not published
+                assert spec.name not in published, spec.name
                 continue
             assert published.get(spec.name) == [spec.type], spec.name
         img = got["/camera/color/image_raw"][-1]

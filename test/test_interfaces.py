@@ -40,7 +40,6 @@ def test_roundtrip_with_content() -> None:
     hyp.hypothesis.class_id, hyp.hypothesis.score = "toilet", 0.8
     det.results.append(hyp)
     arr.detections.append(det)
-    arr.phrases = ["toilet", "sink"]
     back = deserialize_message(serialize_message(arr), Detection2DArray)
     assert back == arr
 

@@ -27,11 +27,16 @@ from esc.perception.config import PerceptionConfig
 from esc.planner.config import PlannerConfig
 from esc.reasoning.config import ReasoningConfig
 from esc.ros import convert
+from esc.ros.msgtypes import detection_classes
 from esc.ros.qos import pub_qos, sub_qos
+from esc.ros.tf import HAVE_TF2
 from esc.sim.config import SimConfig
 from esc.topics import topic
-from esc_interfaces.msg import Detection2DArray, PriorTable, SemanticMap, Status
+from esc_interfaces.msg import DetectionInfo, PriorTable, SemanticMap, Status
 from esc_interfaces.srv import ResetEpisode
+
+Detection2DArray, Detection2D, ObjectHypothesisWithPose = detection_classes()
+TF_TOPICS = ["/tf", "/tf_static"] if HAVE_TF2 else []
 
 SMALL_SIM = [Parameter("image_width", value=64), Parameter("image_height", value=48),
              Parameter("rate_hz", value=20.0)]
@@ -40,24 +45,25 @@ NODES: dict[str, tuple[type, type, dict[str, list[str]], dict[str, list[str]]]] 
     "sim_bridge_node": (SimBridgeNode, SimConfig, {
         "pub": ["/camera/color/image_raw", "/camera/depth/image_raw", "/camera/camera_info",
                 "/odom", "/clock", "/esc/status", "/sim/semantic/instances",
-                "/sim/semantic/instance_table", "/sim/episode_metrics"],
+                "/sim/semantic/instance_table", "/sim/episode_metrics", *TF_TOPICS],
         "sub": ["/cmd_vel", "/esc/frontier"]}, {}),
     "perception_node": (PerceptionNode, PerceptionConfig, {
-        "pub": ["/esc/detections/objects", "/esc/detections/rooms", "/esc/status"],
+        "pub": ["/esc/detections/objects", "/esc/detections/rooms", "/esc/detections/info",
+                "/esc/status"],
         "sub": ["/camera/color/image_raw", "/esc/goal", "/camera/depth/image_raw",
                 "/sim/semantic/instances", "/sim/semantic/instance_table"]}, {}),
     "mapping_node": (MappingNode, MappingConfig, {
         "pub": ["/esc/map", "/esc/semantic_map", "/esc/frontiers", "/esc/frontiers/markers",
                 "/esc/status"],
         "sub": ["/camera/depth/image_raw", "/camera/camera_info", "/odom", "/esc/goal",
-                "/esc/detections/objects", "/esc/detections/rooms"]}, {}),
+                "/esc/detections/objects", "/esc/detections/rooms", *TF_TOPICS]}, {}),
     "reasoning_node": (ReasoningNode, ReasoningConfig, {
         "pub": ["/esc/prior", "/esc/status"], "sub": ["/esc/goal"]}, {}),
     "planner_node": (PlannerNode, PlannerConfig, {
         "pub": ["/cmd_vel", "/esc/frontier", "/esc/frontiers/scored",
                 "/esc/frontiers/scored/markers", "/esc/status"],
         "sub": ["/esc/goal", "/esc/prior", "/esc/map", "/esc/semantic_map", "/esc/frontiers",
-                "/odom", "/esc/detections/objects", "/camera/camera_info"]}, {}),
+                "/odom", "/esc/detections/objects", "/camera/camera_info", *TF_TOPICS]}, {}),
 }
 
 
@@ -294,6 +300,7 @@ def test_perception_grounds_the_sim_frame_and_survives_bad_frames(ros_context: A
                                                   Parameter("sim_min_pixels", value=10)])
     probe = Probe(ros_context, {"/esc/detections/objects": Detection2DArray,
                                 "/esc/detections/rooms": Detection2DArray,
+                                "/esc/detections/info": DetectionInfo,
                                 "/esc/status": Status})
     pubs = {t: probe.node.create_publisher(cls, t, pub_qos(t)) for t, cls in (
         ("/camera/color/image_raw", Image), ("/camera/depth/image_raw", Image),
@@ -323,8 +330,12 @@ def test_perception_grounds_the_sim_frame_and_survives_bad_frames(ros_context: A
 
         assert spin_until(ex, sent, 15.0)
         out = probe.got["/esc/detections/objects"][-1]
-        assert out.header.stamp.sec == 7 and "washing machine" in out.phrases
-        assert out.backend == "sim"
+        assert out.header.stamp.sec == 7
+        assert spin_until(ex, lambda: bool(probe.got["/esc/detections/info"]), 5.0)
+        info = probe.got["/esc/detections/info"][-1]  # latched: what the class ids mean
+        assert "washing machine" in info.object_phrases and "bathroom" in info.room_phrases
+        assert (info.backend, info.goal, info.header.frame_id) == ("sim", "washing machine",
+                                                                   out.header.frame_id)
         [toilet] = out.detections
         assert toilet.results[0].hypothesis.class_id == "toilet"
         assert toilet.results[0].hypothesis.score >= 0.61
@@ -522,7 +533,7 @@ def test_planner_looks_around_then_stops_with_nothing_to_explore(ros_context: An
 
 def test_mapping_fuses_detections_into_the_semantic_map(ros_context: Any) -> None:
     from esc.camera import CameraIntrinsics
-    from esc_interfaces.msg import Detection2D, ObjectHypothesisWithPose, SemanticMap
+    from esc_interfaces.msg import SemanticMap
 
     node = _make("mapping_node", ros_context, [Parameter("size_m", value=10.0),
                                                Parameter("origin_x_m", value=-5.0),

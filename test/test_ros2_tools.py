@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from helpers import small_params
+from helpers import decode_with_stored_definitions, small_params
 
 pytestmark = [pytest.mark.ros, pytest.mark.graph]
 
@@ -71,6 +71,17 @@ def test_ros2_run_starts_a_node_with_its_parameters(ros_env: dict[str, str]) -> 
     assert "Traceback" not in out, out
 
 
+def test_ros2_run_refuses_a_bad_frame_name_in_one_line(ros_env: dict[str, str]) -> None:
+    r = subprocess.run(["ros2", "run", "esc_mapping", "mapping_node", "--ros-args", "-p",
+                        "map_frame:=/map"], env=ros_env, text=True, capture_output=True,
+                       timeout=60, check=False)
+    assert r.returncode != 0
+    lines = [ln for ln in r.stderr.splitlines() if "fatal" in ln]
+    assert lines == ["[mapping_node] fatal: map_frame '/map' is not a tf2 frame id (letters, "
+                     "digits, _ and /, no leading slash)"], r.stderr
+    assert "Traceback" not in r.stderr
+
+
 def test_ros2_launch_runs_the_graph_for_topic_echo_and_the_action(
         tmp_path: Path, ros_env: dict[str, str]) -> None:
     launch = subprocess.Popen(
@@ -99,10 +110,16 @@ def test_ros2_launch_runs_the_graph_for_topic_echo_and_the_action(
                  "planner_node", "recorder"):
         assert f"[INFO] [{name}-" in out and "process has finished cleanly" in out, name
     assert "process has died" not in out, out[-3000:]
-    from esc.bag import bag_info
+    from esc.bag import BagReader, bag_info
 
     counts = {t.name: t.count for t in bag_info(tmp_path / "bag").topics}
     assert counts["/esc/frontier"] >= 1 and counts["/odom"] > 10
+    # TF is in the bag, and every message decodes from the bag's own definitions.
+    decoded = decode_with_stored_definitions(tmp_path / "bag")
+    assert decoded == {t: n for t, n in counts.items() if n}  # channels without messages
+    assert decoded["/tf"] > 10 and decoded["/tf_static"] == 1
+    with BagReader(tmp_path / "bag") as r:
+        assert r.topics["/esc/detections/objects"] == "vision_msgs/msg/Detection2DArray"
 
 
 def test_ros2_launch_refuses_a_bad_argument_in_one_line(ros_env: dict[str, str]) -> None:

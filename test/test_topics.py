@@ -23,8 +23,11 @@ def test_issue_topics_present_with_types() -> None:
         "/clock": "rosgraph_msgs/msg/Clock",
         "/cmd_vel": "geometry_msgs/msg/Twist",
         "/esc/goal": "std_msgs/msg/String",
-        "/esc/detections/objects": "esc_interfaces/msg/Detection2DArray",
-        "/esc/detections/rooms": "esc_interfaces/msg/Detection2DArray",
+        "/esc/detections/objects": topics.DETECTIONS_TYPE,
+        "/esc/detections/rooms": topics.DETECTIONS_TYPE,
+        "/esc/detections/info": "esc_interfaces/msg/DetectionInfo",
+        "/tf": "tf2_msgs/msg/TFMessage",
+        "/tf_static": "tf2_msgs/msg/TFMessage",
         "/esc/map": "nav_msgs/msg/OccupancyGrid",
         "/esc/semantic_map": "esc_interfaces/msg/SemanticMap",
         "/esc/prior": "esc_interfaces/msg/PriorTable",
@@ -61,3 +64,35 @@ def test_unknown_topic_is_a_clear_error() -> None:
 def test_docs_list_the_table_as_it_is() -> None:
     doc = (ROOT / "docs" / "topics.md").read_text()
     assert topics.markdown_table() in doc, "regenerate docs/topics.md: esc info --topics"
+
+
+def test_foxglove_layout_names_only_graph_topics_and_frames() -> None:
+    import json
+
+    from esc.frames import BASE_FRAME, MAP_FRAME
+
+    layout = json.loads((ROOT / "docs" / "foxglove" / "esc.layout.json").read_text())
+    panels = layout["configById"]
+
+    def leaves(node: object) -> list[str]:
+        if isinstance(node, str):
+            return [node]
+        assert isinstance(node, dict)
+        return leaves(node["first"]) + leaves(node["second"])
+
+    assert sorted(leaves(layout["layout"])) == sorted(panels)
+    named: set[str] = set()
+    for pid, cfg in panels.items():
+        named |= {t for t in cfg.get("topics", {}) if cfg["topics"][t].get("visible", True)}
+        if "imageMode" in cfg and "imageTopic" in cfg["imageMode"]:
+            named.add(cfg["imageMode"]["imageTopic"])
+        if "topicPath" in cfg:
+            named.add(cfg["topicPath"].split(".")[0])
+        assert pid.split("!")[0] in ("3D", "Image", "RawMessages"), pid
+    graph = set(topics.graph_topic_names())
+    assert named and named <= graph, named - graph
+    assert {"/esc/map", "/esc/frontiers/markers", "/camera/color/image_raw",
+            "/esc/status"} <= named
+    three_d = panels["3D!esc-map"]
+    assert three_d["followTf"] == BASE_FRAME and three_d["layers"]["grid"]["frameId"] == \
+        MAP_FRAME

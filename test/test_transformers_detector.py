@@ -329,27 +329,32 @@ def test_perception_node_publishes_the_tiny_models_boxes(gdino_dir: Path,
     from sensor_msgs.msg import Image
 
     from esc.ros import convert
+    from esc.ros.msgtypes import detection_classes
     from esc.ros.qos import pub_qos, sub_qos
-    from esc_interfaces.msg import Detection2DArray
+    from esc_interfaces.msg import DetectionInfo
 
+    Detection2DArray = detection_classes()[0]  # noqa: N806 - a message class
     node = PerceptionNode(context=ros_context, parameter_overrides=[
         Parameter("backend", value="transformers"), Parameter("model", value=str(gdino_dir)),
         Parameter("threshold", value=0.0), Parameter("object_prompt", value=list(PHRASES))])
     assert node.detector is not None
     probe = Node("probe", context=ros_context)
     got: list[Any] = []
+    info: list[Any] = []
     probe.create_subscription(Detection2DArray, "/esc/detections/objects", got.append,
                               sub_qos("/esc/detections/objects"))
+    probe.create_subscription(DetectionInfo, "/esc/detections/info", info.append,
+                              sub_qos("/esc/detections/info"))
     pub = probe.create_publisher(Image, "/camera/color/image_raw",
                                  pub_qos("/camera/color/image_raw"))
     img = _image(3)
     msg = convert.array_to_image(img, "rgb8", convert.ns_to_time(42), "camera")
     with spinning(ros_context, node, probe) as ex:
-        assert spin_until(ex, lambda: bool(pub.publish(msg)) or bool(got), 20.0)
+        assert spin_until(ex, lambda: bool(pub.publish(msg)) or bool(got and info), 20.0)
     out = got[0]
     expected = sorted(node.detector.detect(img, PHRASES), key=lambda d: -d.score)
-    assert out.backend == "transformers" and out.model == str(gdino_dir)
-    assert out.header.stamp.nanosec == 42 and list(out.phrases) == list(PHRASES)
+    assert info[-1].backend == "transformers" and info[-1].model == str(gdino_dir)
+    assert out.header.stamp.nanosec == 42 and list(info[-1].object_phrases) == list(PHRASES)
     assert len(out.detections) == len(expected) > 0
     for m, d in zip(out.detections, expected, strict=True):
         assert m.results[0].hypothesis.class_id == d.label in PHRASES

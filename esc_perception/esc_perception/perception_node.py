@@ -28,39 +28,26 @@ from std_msgs.msg import String
 
 from esc.goals import GoalError, GoalState
 from esc.perception.config import PerceptionConfig
-from esc.perception.detection import Detector, DetectorError, SemanticFrame, detect_frame
+from esc.perception.detection import (
+    Detector,
+    DetectorError,
+    SemanticFrame,
+    detect_frame,
+    make_detector,
+    needs_semantics,
+)
 from esc.perception.prompts import with_goal
 from esc.ros import convert
+from esc.ros.msgtypes import detection_classes
 from esc.ros.node import run
 from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
 from esc.sync import CLOCK_BACK_TOLERANCE_NS, ClockWatch, StampBuffer, StampJoin
-from esc_interfaces.msg import Detection2DArray, InstanceTable
+from esc_interfaces.msg import DetectionInfo, InstanceTable
 
 FRAMES_KEPT = 4  # colour/depth/semantic frames kept per stream while their partners come
 CAMERA_STALE_S = 2.0  # the colour stream is reported stale after this long without a frame
-
-
-def make_detector(config: PerceptionConfig) -> Detector:
-    """The configured backend (loads its model; raises DetectorError)."""
-    if config.backend == "sim":
-        from esc.perception.sim_detector import SimDetector
-        from esc.text import PhraseEmbedder, TextModelError
-
-        try:
-            return SimDetector(PhraseEmbedder(), config.noise(), config.depth_max_m)
-        except TextModelError as exc:
-            raise DetectorError(str(exc)) from exc
-    if config.backend == "transformers":
-        from esc.perception.hf import TransformersDetector
-
-        if not config.model:
-            raise DetectorError("backend transformers needs the model parameter: a local "
-                                "folder or hub id (see docs/perception.md)")
-        return TransformersDetector(config.model, device=config.device,
-                                    local_files_only=config.local_files_only)
-    raise DetectorError(f"unknown detector backend {config.backend!r}")
 
 
 class PerceptionNode(Node):
@@ -74,13 +61,19 @@ class PerceptionNode(Node):
         self.goal = GoalState()
         self.object_phrases = with_goal(self.config.object_prompt, "")
         self.room_phrases = with_goal(self.config.room_prompt, "")
+        detection2d_array = detection_classes()[0]
         self._pub_obj = self.create_publisher(
-            Detection2DArray, "/esc/detections/objects", pub_qos("/esc/detections/objects"))
+            detection2d_array, "/esc/detections/objects", pub_qos("/esc/detections/objects"))
         self._pub_room = self.create_publisher(
-            Detection2DArray, "/esc/detections/rooms", pub_qos("/esc/detections/rooms"))
+            detection2d_array, "/esc/detections/rooms", pub_qos("/esc/detections/rooms"))
+        self._pub_info = self.create_publisher(DetectionInfo, "/esc/detections/info",
+                                               pub_qos("/esc/detections/info"))
+        self._info_sent: tuple[str, str] | None = None
         self.detector: Detector | None = None
         self.frames = 0
-        streams = ("rgb", "depth", "semantic") if self.config.backend == "sim" else ("rgb",)
+        # The backend's needs, from DETECTORS (sim: the simulator's semantic sensor).
+        self.semantic = needs_semantics(self.config.backend)
+        streams = ("rgb", "depth", "semantic") if self.semantic else ("rgb",)
         self._join = StampJoin(streams, FRAMES_KEPT, self.status.stats.drops)
         self._arrived: StampBuffer[float] = StampBuffer(FRAMES_KEPT * 2)  # first arrival
         self._stamps = ClockWatch(CLOCK_BACK_TOLERANCE_NS)
@@ -90,7 +83,7 @@ class PerceptionNode(Node):
         self.create_subscription(Image, "/camera/color/image_raw", self._on_image,
                                  sub_qos("/camera/color/image_raw"))
         self.create_subscription(String, "/esc/goal", self._on_goal, sub_qos("/esc/goal"))
-        if self.config.backend == "sim":
+        if self.semantic:
             self.create_subscription(Image, "/camera/depth/image_raw", self._on_depth,
                                      sub_qos("/camera/depth/image_raw"))
             self.create_subscription(Image, "/sim/semantic/instances", self._on_semantic,
@@ -108,6 +101,15 @@ class PerceptionNode(Node):
         self.status.ok(f"detector {self.detector.backend} ({self.detector.model}) loaded in "
                        f"{time.monotonic() - t0:.1f} s; threshold {self.config.threshold}",
                        phase="ready")
+
+    def _publish_info(self, header: Any) -> None:
+        """Latch what the detections mean (once per goal and camera frame)."""
+        assert self.detector is not None
+        self._pub_info.publish(convert.detection_info_msg(
+            header.stamp, header.frame_id, self.goal.goal, list(self.object_phrases),
+            list(self.room_phrases), self.detector.backend, self.detector.model,
+            self.config.threshold))
+        self._info_sent = (self.goal.goal, header.frame_id)
 
     def _stale(self) -> tuple[str, ...]:
         if self._last_rgb < 0 or time.monotonic() - self._last_rgb <= CAMERA_STALE_S:
@@ -191,7 +193,7 @@ class PerceptionNode(Node):
         """Detect in the newest frame whose streams are all here (older ones are stale)."""
         if self.detector is None:
             return
-        if self.config.backend == "sim" and self._table is None:
+        if self.semantic and self._table is None:
             return
         stamp = self._join.newest_complete(after=self._join.last_taken)
         if stamp is None:
@@ -199,7 +201,7 @@ class PerceptionNode(Node):
         parts = self._join.take(stamp)
         rgb, header = parts["rgb"]  # type: ignore[misc]
         semantics = None
-        if self.config.backend == "sim":
+        if self.semantic:
             assert self._table is not None
             cats, types, rooms = self._table
             semantics = SemanticFrame(parts["semantic"][0], parts["depth"][0],  # type: ignore[index]
@@ -215,10 +217,10 @@ class PerceptionNode(Node):
             self.status.stats.drop("detector_failed")
             self.status.error(f"detector raised {type(exc).__name__}: {exc}")
             return
-        for pub, dets, phrases in ((self._pub_obj, objects, self.object_phrases),
-                                   (self._pub_room, rooms_, self.room_phrases)):
-            pub.publish(convert.detections_msg(dets, header, list(phrases),
-                                               self.detector.backend, self.detector.model))
+        if self._info_sent != (self.goal.goal, header.frame_id):
+            self._publish_info(header)
+        self._pub_obj.publish(convert.detections_msg(objects, header))
+        self._pub_room.publish(convert.detections_msg(rooms_, header))
         arrived = self._arrived.pop(stamp)
         self.status.stats.done(None if arrived is None else time.monotonic() - arrived)
         self.frames += 1

@@ -24,6 +24,11 @@ publishes a frame's maps after fusing its detections), so a run takes the same d
 ``/esc/frontier`` (remap it to ``/goal_pose``); the planner decides from the pose when a target
 is reached and ends the search as in ``cmd_vel`` mode (:mod:`esc.planner.goalpose`).
 
+The robot pose is the odometry moved into ``map_frame`` by tf2 (``map_frame`` → the
+odometry's frame at its stamp, or the newest: SLAM or localisation on a robot, identity in the
+simulator); with ``pose_source: odom``, or ``auto`` while no TF has arrived, the odometry pose
+as it is (docs/frames.md).
+
 The goal rule is :mod:`esc.goals`: re-sending the running goal changes nothing; a new goal,
 a pose jump above ``max_jump_m`` and stamps that go backwards restart the search state with a
 logged reason. The policy itself is :mod:`esc.planner.policy`.
@@ -45,20 +50,23 @@ from sensor_msgs.msg import CameraInfo
 from std_msgs.msg import String
 from visualization_msgs.msg import Marker, MarkerArray
 
+from esc.frames import planar_T, pose2d
 from esc.goals import GoalError, GoalState, parse_goal
 from esc.planner.config import PlannerConfig
 from esc.planner.goalpose import GoalPoseDriver, NavStep
 from esc.planner.policy import NO_FRONTIER_REASON, Action, Agent, FrontierChoice, make_agent
 from esc.planner.view import far_goal_bearing
 from esc.ros import convert
+from esc.ros.msgtypes import detection_classes
 from esc.ros.node import run
 from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
+from esc.ros.tf import HAVE_TF2, TF2_MISSING, TfInput
 from esc.sync import CLOCK_BACK_TOLERANCE_NS, ClockWatch, Pose2D, StampBuffer, StampJoin
 from esc_interfaces.action import FindObject
-from esc_interfaces.msg import Detection2DArray, FrontierArray, PriorTable, SemanticMap
 from esc_interfaces.msg import Frontier as FrontierMsg
+from esc_interfaces.msg import FrontierArray, PriorTable, SemanticMap
 
 KEEP = 8  # messages kept per topic while waiting for the others of the same stamp
 NEEDS_PRIOR = ("esc", "esc-object", "esc-room")
@@ -90,7 +98,7 @@ class PlannerNode(Node):
         # Lockstep: odometry and maps of one stamp; live: the three maps of one stamp.
         self._join = StampJoin(("odom", *MAPS) if c.lockstep else MAPS, KEEP, drops)
         self._answered = -1
-        self._dets: StampBuffer[Detection2DArray] = StampBuffer(KEEP)
+        self._dets: StampBuffer[Any] = StampBuffer(KEEP)  # Detection2DArray
         self._used_dets = -1
         self._frames: StampBuffer[float] = StampBuffer(64)  # camera frame stamp -> arrival
         self._decided_on = -1  # map stamp of the last decision (live)
@@ -103,6 +111,13 @@ class PlannerNode(Node):
         self._last_xy: tuple[float, float] | None = None
         self._no_frontier_maps: set[int] = set()
         self._result: Future | None = None
+        self._source_said = ""
+        self.tf: TfInput | None = None
+        if c.pose_source != "odom":
+            if HAVE_TF2:
+                self.tf = TfInput(self, c.max_jump_m, on_error=self.status.error)
+            elif c.pose_source == "tf":
+                raise ValueError("pose_source tf: " + TF2_MISSING.split(" (")[0])
         self._pub_cmd = self.create_publisher(Twist, "/cmd_vel", pub_qos("/cmd_vel"))
         self._pub_frontier = self.create_publisher(PoseStamped, "/esc/frontier",
                                                    pub_qos("/esc/frontier"))
@@ -119,8 +134,8 @@ class PlannerNode(Node):
         self.create_subscription(FrontierArray, "/esc/frontiers", self._on_frontiers,
                                  sub_qos("/esc/frontiers"))
         self.create_subscription(Odometry, "/odom", self._on_odom, sub_qos("/odom"))
-        self.create_subscription(Detection2DArray, "/esc/detections/objects", self._on_dets,
-                                 sub_qos("/esc/detections/objects"))
+        self.create_subscription(detection_classes()[0], "/esc/detections/objects",
+                                 self._on_dets, sub_qos("/esc/detections/objects"))
         self.create_subscription(CameraInfo, "/camera/camera_info", self._on_info,
                                  sub_qos("/camera/camera_info"))
         self._action = ActionServer(self, FindObject, "find_object", self._execute,
@@ -227,7 +242,7 @@ class PlannerNode(Node):
     def _on_frontiers(self, msg: FrontierArray) -> None:
         self._on_maps("frontiers", msg)
 
-    def _on_dets(self, msg: Detection2DArray) -> None:
+    def _on_dets(self, msg: Any) -> None:
         self._dets.put(convert.time_to_ns(msg.header.stamp), msg)
 
     def _on_odom(self, msg: Odometry) -> None:
@@ -240,6 +255,11 @@ class PlannerNode(Node):
         stamp = convert.time_to_ns(msg.header.stamp)
         if not self._same_epoch("odom", stamp):
             return
+        in_map = self._in_map(pose, msg.header.frame_id, stamp)
+        if in_map is None:
+            self.status.stats.drop("no_tf")
+            return
+        pose = in_map
         if self.pose is not None and math.dist(pose[:2], self.pose[:2]) > \
                 self.config.max_jump_m and self.goal.running and self.agent is not None:
             self._restart_search()
@@ -251,6 +271,37 @@ class PlannerNode(Node):
         if self.config.lockstep:
             self._join.put("odom", stamp, pose)
             self._try_act()
+
+    def _in_map(self, pose: Pose2D, odom_frame: str, stamp: int) -> Pose2D | None:
+        """An odometry pose in ``map_frame``: moved by tf2's ``map_frame -> odom_frame`` at
+        its stamp (or the newest: it changes slowly), as it is without TF (auto, odom)."""
+        c = self.config
+        if self.tf is None or odom_frame == c.map_frame:
+            return pose
+        if not odom_frame:
+            self._say_source("no_frame", "odometry without a frame_id: its pose is taken as "
+                             f"{c.map_frame}", warn=True)
+            return pose
+        look = self.tf.lookup(c.map_frame, odom_frame, stamp)
+        if look.matrix is None and look.reason in ("wait", "too_old"):
+            look = self.tf.lookup(c.map_frame, odom_frame, None)
+        if look.matrix is not None:
+            self._say_source("tf", f"robot pose in {c.map_frame} from TF {c.map_frame} -> "
+                             f"{odom_frame}")
+            return pose2d(look.matrix @ planar_T(*pose))
+        if look.reason == "no_tf" and c.pose_source == "auto":
+            self._say_source("odom", f"no TF yet: the robot pose is the odometry's "
+                             f"({odom_frame} taken as {c.map_frame})", warn=True)
+            return pose
+        self._say_source(look.reason, f"holding still: no robot pose in {c.map_frame} "
+                         f"({look.detail})", error=look.reason != "no_tf")
+        return None
+
+    def _say_source(self, state: str, line: str, warn: bool = False, error: bool = False
+                    ) -> None:
+        if state != self._source_said:
+            self._source_said = state
+            (self.status.error if error else self.status.warn if warn else self.status.ok)(line)
 
     # -- acting ------------------------------------------------------------------------------
     def _ensure_agent(self, pose: Pose2D) -> bool:
@@ -427,7 +478,8 @@ class PlannerNode(Node):
         if nav.new_target and nav.target is not None:
             x, y, yaw = nav.target
             pose = PoseStamped()
-            pose.header.stamp, pose.header.frame_id = self.get_clock().now().to_msg(), "map"
+            pose.header.stamp = self.get_clock().now().to_msg()
+            pose.header.frame_id = self.config.map_frame
             pose.pose.position.x, pose.pose.position.y = float(x), float(y)
             pose.pose.orientation = convert.yaw_to_quaternion(yaw)
             self._pub_frontier.publish(pose)
@@ -441,7 +493,7 @@ class PlannerNode(Node):
                         publish_pose: bool = True) -> None:
         header_stamp = convert.ns_to_time(stamp)
         pose = PoseStamped()
-        pose.header.stamp, pose.header.frame_id = header_stamp, "map"
+        pose.header.stamp, pose.header.frame_id = header_stamp, self.config.map_frame
         pose.pose.position.x, pose.pose.position.y = float(choice.x), float(choice.y)
         pose.pose.orientation.w = 1.0
         if publish_pose:
@@ -515,7 +567,7 @@ class PlannerNode(Node):
             target = self.agent.state.target if self.agent else None
             fb.has_frontier = target is not None
             if target is not None:
-                fb.current_frontier.header.frame_id = "map"
+                fb.current_frontier.header.frame_id = self.config.map_frame
                 fb.current_frontier.pose.position.x = float(target.xy[0])
                 fb.current_frontier.pose.position.y = float(target.xy[1])
             handle.publish_feedback(fb)

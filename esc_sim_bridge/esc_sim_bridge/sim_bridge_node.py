@@ -1,7 +1,11 @@
 """sim_bridge_node: a PyBullet house standing in for the robot's RGB-D camera and odometry.
 
 Publishes ``/camera/color/image_raw`` (rgb8), ``/camera/depth/image_raw`` (32FC1, m),
-``/camera/camera_info``, ``/odom`` (``odom`` → ``base_link``), ``/clock``, the semantic sensor
+``/camera/camera_info`` (all in ``camera_color_optical_frame``), ``/odom`` (``odom`` →
+``base_link``), TF (REP-105: ``odom`` → ``base_link`` on ``/tf`` at every step; ``map`` →
+``odom`` (identity: the simulator's odometry is perfect), ``base_link`` → ``camera_link`` (the
+``camera_*`` mount) and ``camera_link`` → ``camera_color_optical_frame`` (REP-103) on
+``/tf_static``; needs tf2_msgs), ``/clock``, the semantic sensor
 (``/sim/semantic/instances`` + ``/sim/semantic/instance_table``, for the simulated detector
 only) and, when an episode ends, ``/sim/episode_metrics``. Integrates ``/cmd_vel`` one control
 step at a time: in ``realtime`` mode on a wall-clock timer at ``rate_hz`` (a command lasts until
@@ -16,6 +20,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock as RclClock
@@ -25,6 +30,15 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image
 from std_srvs.srv import Trigger
 
+from esc.frames import (
+    BASE_FRAME,
+    CAMERA_LINK,
+    LINK_R_OPTICAL,
+    MAP_FRAME,
+    ODOM_FRAME,
+    OPTICAL_FRAME,
+    planar_T,
+)
 from esc.ros import convert
 from esc.ros.node import run
 from esc.ros.params import declare_config
@@ -41,7 +55,7 @@ from esc_interfaces.srv import ResetEpisode
 # Commands beyond these are refused as absurd (the step clips sane ones to its limits).
 ABSURD_LINEAR_MPS = 100.0
 ABSURD_ANGULAR_RPS = 100.0
-CAMERA_FRAME = "camera_color_optical_frame"
+CAMERA_FRAME = OPTICAL_FRAME
 
 
 class SimBridgeNode(Node):
@@ -72,6 +86,24 @@ class SimBridgeNode(Node):
                                                 pub_qos("/sim/semantic/instance_table"))
         self._pub_metrics = self.create_publisher(EpisodeMetrics, "/sim/episode_metrics",
                                                   pub_qos("/sim/episode_metrics"))
+        self._pub_tf: Any = None
+        tf_line = "no TF (publish_tf false)"
+        if self.config.publish_tf:
+            try:
+                from tf2_msgs.msg import TFMessage
+            except ImportError:
+                tf_line = ("no TF: tf2_msgs is not installed (no ROS 2 install and no "
+                           "../shared/vendor build)")
+            else:
+                self._tf_message = TFMessage
+                self._pub_tf = self.create_publisher(TFMessage, "/tf", pub_qos("/tf"))
+                self._pub_tf_static = self.create_publisher(TFMessage, "/tf_static",
+                                                            pub_qos("/tf_static"))
+                self._publish_static_tf()
+                m = self.config.mount()
+                tf_line = (f"TF {MAP_FRAME} -> {ODOM_FRAME} -> {BASE_FRAME} -> {CAMERA_LINK} "
+                           f"(camera {m.height_m:g} m up, {m.forward_m:g} m forward, tilted "
+                           f"{m.pitch_deg:g} deg) -> {OPTICAL_FRAME}")
         self.create_subscription(Twist, "/cmd_vel", self._on_cmd, sub_qos("/cmd_vel"))
         self.create_subscription(PoseStamped, "/esc/frontier", self._on_frontier,
                                  sub_qos("/esc/frontier"))
@@ -94,7 +126,7 @@ class SimBridgeNode(Node):
                        f"{len(self.world.house.objects)} objects), renderer "
                        f"{self.world.renderer}, {self.config.image_width}x"
                        f"{self.config.image_height} {self.config.hfov_deg:.0f} deg, "
-                       f"{self.config.mode}", phase="ready")
+                       f"{self.config.mode}; {tf_line}", phase="ready")
         self._publish_observation(0.0, 0.0)
 
     # -- inputs ----------------------------------------------------------------------------
@@ -243,6 +275,9 @@ class SimBridgeNode(Node):
         # on the pose of the new step, not the previous one), then the images that need them
         # (as robot drivers do).
         x, y, yaw = self.world.pose
+        if self._pub_tf is not None:
+            self._pub_tf.publish(self._tf_message(transforms=[convert.matrix_to_transform(
+                planar_T(x, y, yaw), ODOM_FRAME, BASE_FRAME, stamp)]))
         self._pub_odom.publish(convert.odometry_msg(x, y, yaw, vx, wz, stamp))
         self._pub_info.publish(convert.camera_info_msg(self.world.intrinsics, stamp,
                                                        CAMERA_FRAME))
@@ -257,6 +292,19 @@ class SimBridgeNode(Node):
                 inst, self._goal_ids), chosen_frontier=self._frontier))
             if self._meter.done:
                 self._finish("max_steps")
+
+    def _publish_static_tf(self) -> None:
+        """The fixed part of the tree, once (latched): map -> odom, the camera mount, and the
+        REP-103 optical rotation."""
+        stamp = self._stamp()
+        link_t_optical = np.eye(4)
+        link_t_optical[:3, :3] = LINK_R_OPTICAL
+        self._pub_tf_static.publish(self._tf_message(transforms=[
+            convert.matrix_to_transform(np.eye(4), MAP_FRAME, ODOM_FRAME, stamp),
+            convert.matrix_to_transform(self.config.mount().base_T_link(), BASE_FRAME,
+                                        CAMERA_LINK, stamp),
+            convert.matrix_to_transform(link_t_optical, CAMERA_LINK, OPTICAL_FRAME, stamp),
+        ]))
 
     def _publish_table(self) -> None:
         t = InstanceTable()

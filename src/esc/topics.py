@@ -17,6 +17,7 @@ QoS rules of thumb used here (see ``docs/topics.md`` for the table with reasons)
 
 from __future__ import annotations
 
+import importlib.util
 from dataclasses import dataclass
 from enum import StrEnum
 
@@ -65,6 +66,27 @@ LATCHED = QosSpec(Reliability.RELIABLE, Durability.TRANSIENT_LOCAL, 1)
 LATCHED_PRIOR = QosSpec(Reliability.RELIABLE, Durability.TRANSIENT_LOCAL, 2)
 # Durability is per writer: each node keeps its own last lines for late subscribers.
 STATUS = QosSpec(Reliability.RELIABLE, Durability.TRANSIENT_LOCAL, 10)
+# tf2_ros's own profiles: /tf reliable, volatile, depth 100; /tf_static latched (its
+# StaticTransformBroadcaster publishes with depth 1, its listener asks for depth 100).
+TF = QosSpec(Reliability.RELIABLE, Durability.VOLATILE, 100)
+TF_STATIC_PUB = QosSpec(Reliability.RELIABLE, Durability.TRANSIENT_LOCAL, 1)
+TF_STATIC_SUB = QosSpec(Reliability.RELIABLE, Durability.TRANSIENT_LOCAL, 100)
+
+
+def type_installed(type_name: str) -> bool:
+    """True when the Python package of a ROS type (``pkg/msg/Name``) can be imported here.
+
+    tf2_msgs and vision_msgs have no PyPI wheel: they come from a ROS 2 install or from the
+    vendor build of ``scripts/setup.sh``.
+    """
+    return importlib.util.find_spec(type_name.split("/")[0]) is not None
+
+
+# Detections use vision_msgs' standard type when it is installed; without it, our copy of
+# its layout (esc_interfaces/Detection2DArray: same fields, so the same conversion code).
+DETECTIONS_TYPE = ("vision_msgs/msg/Detection2DArray"
+                   if type_installed("vision_msgs/msg/Detection2DArray")
+                   else "esc_interfaces/msg/Detection2DArray")
 
 
 @dataclass(frozen=True)
@@ -124,10 +146,21 @@ TOPICS: tuple[TopicSpec, ...] = (
     _t("/esc/goal", "std_msgs/msg/String", LATCHED,
        ("esc launch", "user", "planner_node (find_object action)"),
        "The current goal; a node that starts later must still get it."),
-    _t("/esc/detections/objects", "esc_interfaces/msg/Detection2DArray", STREAM,
-       ("perception_node",), "One array per frame; each feeds the semantic map."),
-    _t("/esc/detections/rooms", "esc_interfaces/msg/Detection2DArray", STREAM,
+    _t("/tf", "tf2_msgs/msg/TFMessage", TF, SIM,
+       "odom -> base_link at every step (REP-105); tf2_ros's own QoS. On a robot: its "
+       "odometry and localisation publish it."),
+    _t("/tf_static", "tf2_msgs/msg/TFMessage", TF_STATIC_PUB, SIM,
+       "map -> odom (identity in the simulator), base_link -> camera_link -> "
+       "camera_color_optical_frame (the camera mount, REP-103); latched as tf2_ros does.",
+       TF_STATIC_SUB),
+    _t("/esc/detections/objects", DETECTIONS_TYPE, STREAM,
+       ("perception_node",), "One array per frame (vision_msgs: class id = the phrase, "
+       "score); each feeds the semantic map."),
+    _t("/esc/detections/rooms", DETECTIONS_TYPE, STREAM,
        ("perception_node",), "One array per frame; each feeds the room map."),
+    _t("/esc/detections/info", "esc_interfaces/msg/DetectionInfo", LATCHED,
+       ("perception_node",), "What the detections mean: prompt phrases, backend, model; "
+       "changes with the goal, latched for late subscribers."),
     _t("/esc/map", "nav_msgs/msg/OccupancyGrid", LATCHED, ("mapping_node",),
        "Latest map for late subscribers (RViz, planner restarts), as nav2's map_server."),
     _t("/esc/semantic_map", "esc_interfaces/msg/SemanticMap", LATCHED, ("mapping_node",),
@@ -180,7 +213,8 @@ def graph_topic_names() -> list[str]:
 
 
 def markdown_table() -> str:
-    """The topic table in Markdown, as it appears in ``docs/topics.md``."""
+    """The topic table in Markdown, as it appears in ``docs/topics.md`` (the same on every
+    install: detections are listed with vision_msgs' type)."""
 
     def fmt(q: QosSpec) -> str:
         return f"{q.reliability.value}, {q.durability.value}, depth {q.depth}"
@@ -190,8 +224,9 @@ def markdown_table() -> str:
         "|---|---|---|---|---|---|",
     ]
     for t in TOPICS:
+        shown = "vision_msgs/msg/Detection2DArray" if t.type == DETECTIONS_TYPE else t.type
         rows.append(
-            f"| `{t.name}` | `{t.type}` | {fmt(t.publisher)} | {fmt(t.subscriber)} | "
+            f"| `{t.name}` | `{shown}` | {fmt(t.publisher)} | {fmt(t.subscriber)} | "
             f"{', '.join(t.publishers)} | {t.reason} |"
         )
     return "\n".join(rows)

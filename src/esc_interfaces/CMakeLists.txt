@@ -17,6 +17,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ObjectHypothesisWithPose.msg"
   "msg/Detection2D.msg"
   "msg/Detection2DArray.msg"
+  "msg/DetectionInfo.msg"
   # Commonsense priors.
   "msg/PriorTable.msg"
   # Semantic map.

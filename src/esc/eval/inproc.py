@@ -17,7 +17,7 @@ from typing import Any
 from esc.eval.failures import classify
 from esc.mapping.config import MappingConfig
 from esc.mapping.frontiers import Frontier
-from esc.mapping.mapper import Mapper
+from esc.mapping.mapper import Mapper, camera_pose, mapping_for_sim
 from esc.mapping.semantic import SemanticMap, fuse_frame
 from esc.perception.config import PerceptionConfig
 from esc.perception.detection import SemanticFrame, detect_frame
@@ -92,8 +92,7 @@ class InprocRunner:
         world.pose = ep.start
         goal_field = check_episode(ep, house, world.nav)
         meter = EpisodeMeter(goal_field, ep.d0_m, ep.start[:2], s.planner.max_steps)
-        mcfg = dataclasses.replace(MappingConfig(), camera_height_m=world.config.camera_height_m,
-                                   depth_max_m=world.config.depth_max_m)
+        mcfg = mapping_for_sim(MappingConfig(), world.config)
         mapper = Mapper(mcfg)
         semantic = SemanticMap((mcfg.cells, mcfg.cells), mcfg.resolution_m,
                                (mcfg.origin_x_m, mcfg.origin_y_m))
@@ -130,8 +129,8 @@ class InprocRunner:
             dets_o, dets_r = detect_frame(self.detector, rgb, objects, rooms_prompt, frame,
                                           pcfg.threshold)
             mapper.update(depth, k, pose)
-            fuse_frame(semantic, dets_o, dets_r, depth, k, pose, mcfg.camera_height_m,
-                       mcfg.camera_pitch_deg, mcfg.depth_max_m)
+            fuse_frame(semantic, dets_o, dets_r, depth, k, camera_pose(mcfg, pose),
+                       mcfg.depth_max_m)
             view = MapView(mapper.grid(), message_resolution(mcfg.resolution_m),
                            (mcfg.origin_x_m, mcfg.origin_y_m),
                            partial(_frontiers, mapper, pose[:2]),

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from esc.config import param
+from esc.frames import FrameError, check_frame_id
 
 
 @dataclass(frozen=True)
@@ -19,12 +20,14 @@ class MappingConfig:
     origin_y_m: float = param(-20.0, "y of the map's corner cell (0, 0) in map.", unit="m")
     robot_radius_m: float = param(0.18, "Robot radius for inflation.", unit="m",
                                   min=0.0, max=1.0)
-    camera_height_m: float = param(0.88, "Camera height above the floor.", unit="m",
-                                   min=0.1, max=2.5)
+    camera_height_m: float = param(0.88, "Camera height above the floor (used only when no "
+                                   "TF arrives).", unit="m", min=0.1, max=2.5)
+    camera_forward_m: float = param(0.0, "Camera offset along the robot's forward axis (used "
+                                    "only when no TF arrives).", unit="m", min=-2.0, max=2.0)
     depth_max_m: float = param(5.0, "Depth range; farther readings are not mapped.",
                                unit="m", min=0.5, max=100.0)
-    camera_pitch_deg: float = param(0.0, "Downward tilt of the camera.", unit="deg",
-                                    min=-45.0, max=45.0)
+    camera_pitch_deg: float = param(0.0, "Downward tilt of the camera (used only when no TF "
+                                    "arrives).", unit="deg", min=-45.0, max=45.0)
     floor_band_m: float = param(0.1, "Points lower than this are floor (free).", unit="m",
                                 min=0.01, max=0.5)
     robot_top_m: float = param(1.05, "Points between floor_band_m and this are obstacles.",
@@ -59,9 +62,31 @@ class MappingConfig:
     depth_timeout_s: float = param(2.0, "Live: say on /esc/status that the depth stream is "
                                    "stale after this long without a frame.", unit="s",
                                    min=0.1, max=600.0)
-    max_jump_m: float = param(1.0, "A pose jump larger than this between frames clears the "
-                              "map (teleport or odometry reset).", unit="m", min=0.1,
-                              max=100.0)
+    max_jump_m: float = param(1.0, "A pose jump larger than this between two odometry or TF "
+                              "messages clears the map (teleport or odometry reset).", unit="m",
+                              min=0.1, max=100.0)
+    pose_source: str = param("auto", "Where the camera pose of a depth frame comes from. tf: "
+                             "tf2, map -> camera frame at the frame's stamp; odom: /odom and "
+                             "the camera_* parameters; auto: tf, or odom while no TF has "
+                             "arrived at all (said on /esc/status).",
+                             choices=("auto", "tf", "odom"))
+    map_frame: str = param("map", "Fixed frame of the maps (REP-105 map); TF from it to the "
+                           "camera and robot frames.")
+    robot_frame: str = param("base_link", "The robot's base frame (REP-105 base_link).")
+    camera_frame: str = param("", "Optical frame of the depth camera; empty: the depth "
+                              "image's header frame_id.")
+    tf_timeout_s: float = param(0.5, "How long (wall time) a depth frame waits for its "
+                                "transform before it is dropped; auto: with no TF at all after "
+                                "this long, the pose comes from /odom.", unit="s", min=0.0,
+                                max=60.0)
+
+    def __post_init__(self) -> None:
+        check_frame_id(self.map_frame, "map_frame")
+        check_frame_id(self.robot_frame, "robot_frame")
+        if self.camera_frame:
+            check_frame_id(self.camera_frame, "camera_frame")
+        if self.map_frame == self.robot_frame:
+            raise FrameError(f"map_frame and robot_frame are both {self.map_frame!r}")
 
     @property
     def cells(self) -> int:

@@ -29,8 +29,7 @@ import numpy.typing as npt
 
 from esc.mapping.config import MappingConfig
 from esc.mapping.grid import FREE
-from esc.mapping.mapper import Mapper
-from esc.mapping.projection import map_T_camera
+from esc.mapping.mapper import Mapper, camera_pose, mapping_for_sim
 from esc.mapping.semantic import SemanticMap, fuse_detections
 from esc.perception.detection import SemanticFrame
 from esc.perception.prompts import ROOMS, THRESHOLD
@@ -92,8 +91,8 @@ def sweep_house(seed: int, sim: SimConfig | None = None, mapping: MappingConfig 
     cfg = dataclasses.replace(base, resolution_m=truth.resolution, origin_x_m=truth.origin[0],
                               origin_y_m=truth.origin[1],
                               size_m=max(rows, cols) * truth.resolution,
-                              max_jump_m=1e6, camera_height_m=sim.camera_height_m,
-                              depth_max_m=sim.depth_max_m)
+                              max_jump_m=1e6)
+    cfg = mapping_for_sim(cfg, sim)
     mapper = Mapper(cfg)
     world = World(sim, house)
     frames = 0
@@ -147,7 +146,7 @@ def _fuse_frame(detector: SimDetector, frame: SemanticFrame, rgb: npt.NDArray[np
                 sem: SemanticMap) -> set[int]:
     """Detect and fuse one frame as perception_node + mapping_node do; ids of true objects
     detected."""
-    t = map_T_camera(*world.pose, cfg.camera_height_m, math.radians(cfg.camera_pitch_deg))
+    t = camera_pose(cfg, world.pose)
     objects = sorted({o.category for o in world.house.objects})
     seen: set[int] = set()
     for kind, phrases in (("object", objects), ("room", list(ROOMS))):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -13,6 +14,7 @@ from esc.mapping.config import MappingConfig
 from esc.mapping.frontiers import Frontier, extract_frontiers
 from esc.mapping.grid import NavigationMap
 from esc.mapping.projection import back_project, map_T_camera, visible_free_rays
+from esc.sim.config import SimConfig
 
 
 @dataclass
@@ -46,8 +48,12 @@ class Mapper:
         self.last_pose = None
 
     def update(self, depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
-               pose: tuple[float, float, float], check_jump: bool = True) -> UpdateResult:
+               pose: tuple[float, float, float], check_jump: bool = True,
+               map_t_camera: npt.NDArray[np.float64] | None = None) -> UpdateResult:
         """Integrate one depth frame taken at robot pose ``(x, y, yaw)`` (map frame).
+
+        ``map_t_camera``: the optical frame's pose in ``map`` at the frame's stamp (from TF);
+        None: from ``pose`` and the ``camera_*`` parameters.
 
         With ``check_jump``, a pose more than ``max_jump_m`` from the previous frame's clears
         the map first: the old map would be in another frame (teleport, odometry reset). A
@@ -64,8 +70,9 @@ class Mapper:
             self.map = self._new_map()
             cleared = True
         c = self.config
-        t = map_T_camera(pose[0], pose[1], pose[2], c.camera_height_m,
-                         math.radians(c.camera_pitch_deg))
+        t = camera_pose(c, pose) if map_t_camera is None else map_t_camera
+        if not np.isfinite(t).all():
+            raise ValueError("camera pose is not finite")
         pts = back_project(depth_m, k, t, c.depth_max_m, c.pixel_stride)
         n = self.map.integrate(pts)
         if c.carve_free_rays:
@@ -84,6 +91,22 @@ class Mapper:
         c = self.config
         return extract_frontiers(self.grid(), c.resolution_m, (c.origin_x_m, c.origin_y_m),
                                  robot_xy, c.robot_radius_m, c.min_frontier_cells)
+
+
+def camera_pose(c: MappingConfig, pose: tuple[float, float, float]
+                ) -> npt.NDArray[np.float64]:
+    """``map_T_camera`` of a robot at ``pose`` with the camera mount of the parameters."""
+    return map_T_camera(pose[0], pose[1], pose[2], c.camera_height_m,
+                        math.radians(c.camera_pitch_deg), c.camera_forward_m)
+
+
+def mapping_for_sim(c: MappingConfig, sim: SimConfig) -> MappingConfig:
+    """``c`` with the simulated camera's mount and range (the in-process evaluators map with
+    the mount the bridge publishes on /tf_static)."""
+    return dataclasses.replace(c, camera_height_m=sim.camera_height_m,
+                               camera_forward_m=sim.camera_forward_m,
+                               camera_pitch_deg=sim.camera_pitch_deg,
+                               depth_max_m=sim.depth_max_m)
 
 
 def depth_from_16uc1(raw: npt.NDArray[np.uint16]) -> npt.NDArray[np.float32]:

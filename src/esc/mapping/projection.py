@@ -13,32 +13,26 @@ import numpy as np
 import numpy.typing as npt
 
 from esc.camera import CameraIntrinsics
-
-# Optical axes expressed in a forward-looking, z-up body frame: x_body = z_opt,
-# y_body = -x_opt, z_body = -y_opt.
-_BODY_R_OPTICAL = np.array([[0.0, 0.0, 1.0], [-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
+from esc.frames import CameraMount, planar_T
 
 
 def map_T_camera(x: float, y: float, yaw: float, camera_height_m: float,  # noqa: N802
-                 pitch: float = 0.0) -> npt.NDArray[np.float64]:
+                 pitch: float = 0.0, forward_m: float = 0.0) -> npt.NDArray[np.float64]:
     """Pose of a forward-looking camera on a planar robot at ``(x, y, yaw)`` (m, rad).
+
+    The fallback when no TF arrives: the mount comes from parameters (:class:`CameraMount`).
 
     :param camera_height_m: height of the optical centre above the floor.
     :param pitch: downward tilt of the camera, radians (positive looks down).
+    :param forward_m: offset of the optical centre along the robot's forward axis.
     :return: 4x4 ``map_T_camera``.
 
     >>> T = map_T_camera(1.0, 2.0, 0.0, 0.88)
     >>> T[:3, :3] @ [0.0, 0.0, 1.0]  # the optical axis points along map +x
     array([1., 0., 0.])
     """
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    map_r_body = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
-    body_r_tilted = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
-    t = np.eye(4)
-    t[:3, :3] = map_r_body @ body_r_tilted @ _BODY_R_OPTICAL
-    t[:3, 3] = (x, y, camera_height_m)
-    return t
+    mount = CameraMount(camera_height_m, forward_m, math.degrees(pitch))
+    return planar_T(x, y, yaw) @ mount.base_T_optical()
 
 
 def back_project(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,

@@ -22,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 
 from esc.camera import CameraIntrinsics
-from esc.mapping.projection import back_project, map_T_camera
+from esc.mapping.projection import back_project
 from esc.perception.detection import Detection
 
 
@@ -177,11 +177,10 @@ def fuse_detections(semantic: SemanticMap, detections: Sequence[Detection], room
 
 def fuse_frame(semantic: SemanticMap, objects: Sequence[Detection], rooms: Sequence[Detection],
                depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
-               pose: tuple[float, float, float], camera_height_m: float,
-               camera_pitch_deg: float, max_depth_m: float) -> None:
+               map_t_camera: npt.NDArray[np.float64], max_depth_m: float) -> None:
     """Fuse one frame's object and room detections (perception's order) with the depth frame
-    and robot pose ``(x, y, yaw)`` in ``map`` of the same stamp. mapping_node and the
-    in-process evaluator both call this, so they cannot drift apart."""
-    t = map_T_camera(pose[0], pose[1], pose[2], camera_height_m, math.radians(camera_pitch_deg))
-    fuse_detections(semantic, objects, False, depth_m, k, t, max_depth_m)
-    fuse_detections(semantic, rooms, True, depth_m, k, t, max_depth_m)
+    and the camera pose in ``map`` (``map_T_camera``, from TF or
+    :func:`esc.mapping.mapper.camera_pose`) of the same stamp. mapping_node and the in-process
+    evaluator both call this, so they cannot drift apart."""
+    fuse_detections(semantic, objects, False, depth_m, k, map_t_camera, max_depth_m)
+    fuse_detections(semantic, rooms, True, depth_m, k, map_t_camera, max_depth_m)

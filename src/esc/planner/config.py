@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from esc.config import param
+from esc.frames import check_frame_id
+from esc.planner.psl import SOLVERS
 
 METHODS = ("esc", "esc-object", "esc-room", "gow", "random-frontier")
 
@@ -16,7 +18,7 @@ class PlannerConfig:
     goal: str = param("", "Object to find from the start, published latched on /esc/goal for "
                       "the other nodes; empty: wait for a goal on /esc/goal or find_object.")
     method: str = param("esc", "Frontier selection method.", choices=METHODS)
-    solver: str = param("onehot", "PSL solver.", choices=("onehot", "admm", "psl"))
+    solver: str = param("onehot", "PSL solver (docs/extending.md adds one).", choices=SOLVERS)
     hinge: str = param("linear", "Hinge of the potentials: linear (p=1) or squared (p=2).",
                        choices=("linear", "squared"))
     object_weight: float = param(1.0, "Weight of the two object rules (paper: 1.0).", min=0.0,
@@ -70,3 +72,12 @@ class PlannerConfig:
     max_jump_m: float = param(1.0, "A pose jump larger than this between two odometry "
                               "messages restarts the search state (mapping clears its maps "
                               "at the same threshold).", unit="m", min=0.1, max=100.0)
+    pose_source: str = param("auto", "Where the robot pose in map_frame comes from. tf: the "
+                             "odometry pose moved into map_frame by tf2 (map_frame -> the "
+                             "odometry's frame); odom: the odometry pose as it is; auto: tf, "
+                             "or odom while no TF has arrived at all (said on /esc/status).",
+                             choices=("auto", "tf", "odom"))
+    map_frame: str = param("map", "Fixed frame of the maps and of /esc/frontier (REP-105 map).")
+
+    def __post_init__(self) -> None:
+        check_frame_id(self.map_frame, "map_frame")

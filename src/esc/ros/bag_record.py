@@ -24,7 +24,7 @@ from esc.bag.io import to_bag_qos
 from esc.launch import StopRequested
 from esc.ros.msgtypes import UnknownTypeError, message_class
 from esc.ros.qos import profile
-from esc.topics import TOPICS, Durability, QosSpec, Reliability, topic
+from esc.topics import TOPICS, Durability, QosSpec, Reliability, topic, type_installed
 
 # Reader history: deep enough that a burst of images is not overwritten before it is written.
 READER_DEPTH = 200
@@ -53,7 +53,9 @@ class Recorder(Node):
         super().__init__("esc_bag_recorder", **kwargs)  # type: ignore[arg-type]
         self.writer = writer
         self.record_all = record_all
-        self.wanted = list(topics) if topics is not None else [t.name for t in TOPICS]
+        # Every graph topic whose type is installed here (no /tf without tf2_msgs).
+        self.wanted = list(topics) if topics is not None else [
+            t.name for t in TOPICS if type_installed(t.type)]
         self._subs: dict[str, object] = {}
         self.pending: list[str] = []
         for name in self.wanted:

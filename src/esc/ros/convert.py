@@ -18,6 +18,7 @@ from nav_msgs.msg import MapMetaData, OccupancyGrid, Odometry
 from sensor_msgs.msg import CameraInfo, Image
 
 from esc.camera import CameraIntrinsics
+from esc.frames import FrameError, Matrix, matrix_quaternion, quaternion_matrix
 from esc.perception.detection import Detection
 
 # Largest image we accept (elements), 4K RGB: protects the nodes from absurd messages.
@@ -169,6 +170,39 @@ def odometry_to_pose2d(msg: Odometry) -> tuple[float, float, float]:
     return float(p.x), float(p.y), quaternion_to_yaw(q)
 
 
+def transform_to_matrix(msg: Any) -> Matrix:
+    """The 4x4 ``parent_T_child`` of a ``geometry_msgs/TransformStamped``.
+
+    :raises ConversionError: for a non-finite translation or a non-unit rotation.
+    """
+    v, q = msg.transform.translation, msg.transform.rotation
+    if not all(math.isfinite(a) and abs(a) < 1e9 for a in (v.x, v.y, v.z)):
+        raise ConversionError("translation is not finite")
+    try:
+        r = quaternion_matrix(q.x, q.y, q.z, q.w)
+    except FrameError as exc:
+        raise ConversionError(str(exc)) from None
+    t = np.eye(4)
+    t[:3, :3] = r
+    t[:3, 3] = (v.x, v.y, v.z)
+    return t
+
+
+def matrix_to_transform(t: Matrix, parent: str, child: str, stamp: Time) -> Any:
+    """A ``geometry_msgs/TransformStamped`` ``parent -> child`` from a 4x4 ``parent_T_child``."""
+    from geometry_msgs.msg import TransformStamped
+
+    msg = TransformStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = parent
+    msg.child_frame_id = child
+    tr = msg.transform.translation
+    tr.x, tr.y, tr.z = (float(v) for v in t[:3, 3])
+    q = msg.transform.rotation
+    q.x, q.y, q.z, q.w = matrix_quaternion(t[:3, :3])
+    return msg
+
+
 def grid_to_msg(grid: npt.NDArray[np.int8], resolution_m: float, origin_xy: tuple[float, float],
                 stamp: Time, frame_id: str = "map") -> OccupancyGrid:
     """An ``OccupancyGrid`` from a (rows = y, cols = x) int8 array (0 free, 100 occ, -1 unknown).
@@ -204,30 +238,44 @@ def msg_to_grid(msg: OccupancyGrid) -> npt.NDArray[np.int8]:
     return data.reshape(h, w)
 
 
-def detections_msg(detections: list[Detection], header: object, phrases: list[str],
-                   backend: str, model: str) -> Any:
-    """An ``esc_interfaces/Detection2DArray`` of core detections (one hypothesis each).
+def detections_msg(detections: list[Detection], header: object) -> Any:
+    """A ``Detection2DArray`` of core detections (one hypothesis each, class id = the phrase):
+    vision_msgs' type when installed, else esc_interfaces' copy of it
+    (:data:`esc.topics.DETECTIONS_TYPE`).
 
     The simulator's instance ids stay out of the message: only the sim detector knows them.
     """
-    from esc_interfaces.msg import Detection2D, Detection2DArray, ObjectHypothesisWithPose
+    from esc.ros.msgtypes import detection_classes
 
-    out = Detection2DArray()
+    detection2d_array, detection2d, hypothesis_with_pose = detection_classes()
+    out = detection2d_array()
     out.header = header
-    out.phrases = list(phrases)
-    out.backend, out.model = backend, model
     for d in detections:
-        m = Detection2D()
+        m = detection2d()
         m.header = header
         cx, cy, w, h = (float(v) for v in d.box)  # rclpy needs floats for float64 fields
         m.bbox.center.position.x, m.bbox.center.position.y = cx, cy
         m.bbox.size_x, m.bbox.size_y = w, h
-        hyp = ObjectHypothesisWithPose()
+        hyp = hypothesis_with_pose()
         hyp.hypothesis.class_id = d.label
         hyp.hypothesis.score = float(d.score)
         m.results = [hyp]
         out.detections.append(m)
     return out
+
+
+def detection_info_msg(stamp: Time, frame_id: str, goal: str, object_phrases: list[str],
+                       room_phrases: list[str], backend: str, model: str,
+                       threshold: float) -> Any:
+    """The ``esc_interfaces/DetectionInfo`` that says what the detections mean."""
+    from esc_interfaces.msg import DetectionInfo
+
+    msg = DetectionInfo()
+    msg.header.stamp, msg.header.frame_id = stamp, frame_id
+    msg.goal = goal
+    msg.object_phrases, msg.room_phrases = list(object_phrases), list(room_phrases)
+    msg.backend, msg.model, msg.threshold = backend, model, float(threshold)
+    return msg
 
 
 def instance_table(msg: Any) -> tuple[dict[int, str], dict[int, str], dict[int, str]]:

@@ -34,3 +34,13 @@ def type_name_of(msg_class: Any) -> str:
     """``pkg/msg/Name`` of a generated message class."""
     module = msg_class.__module__.split(".")
     return f"{module[0]}/{module[1]}/{msg_class.__name__}"
+
+
+def detection_classes() -> tuple[Any, Any, Any]:
+    """``Detection2DArray``, ``Detection2D`` and ``ObjectHypothesisWithPose`` of the type the
+    graph uses for detections (:data:`esc.topics.DETECTIONS_TYPE`: vision_msgs when installed)."""
+    from esc.topics import DETECTIONS_TYPE
+
+    pkg = DETECTIONS_TYPE.split("/")[0]
+    return (message_class(DETECTIONS_TYPE), message_class(f"{pkg}/msg/Detection2D"),
+            message_class(f"{pkg}/msg/ObjectHypothesisWithPose"))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import faulthandler
+import re
 import signal
 import sys
 import time
@@ -11,6 +13,7 @@ import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
+CLEANUP_DUMP_S = 3.0  # s: a clean-up longer than this prints the threads' stacks
 SIGNAL_SETTLE_S = 0.3  # s: how long a stray RuntimeError waits for a signal's shutdown
 
 
@@ -23,6 +26,8 @@ def run(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     :param args: command line (``sys.argv`` when None), ``--ros-args`` included.
     :return: process exit status.
     """
+    # `kill -USR1 <pid>` prints every thread's Python stack to stderr (a node that hangs).
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     rclpy.init(args=list(args) if args is not None else sys.argv)
     node: Node | None = None
     status = 0
@@ -44,7 +49,7 @@ def run(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
                 # still publishing (RCLError: context invalid): a normal stop.
                 pass
             else:  # configuration errors: one clear line
-                name = node.get_name() if node is not None else "esc node"
+                name = node.get_name() if node is not None else _node_name(node_factory)
                 print(f"[{name}] fatal: {exc}", file=sys.stderr)
                 status = 1
     except KeyboardInterrupt:  # the signal's KeyboardInterrupt, raised while handling the above
@@ -53,10 +58,22 @@ def run(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         # Under `ros2 launch`, Ctrl-C reaches a node twice (from the terminal and from the
         # launcher): a second SIGINT while cleaning up must not raise from destroy_node.
         signal.signal(signal.SIGINT, signal.SIG_IGN)
-        if node is not None:
-            node.destroy_node()
-        _shutdown()
+        # A clean-up that hangs (seen rarely under load: a node that ignored SIGINT and SIGTERM
+        # until launch killed it) prints every thread's stack once, to say where.
+        faulthandler.dump_traceback_later(CLEANUP_DUMP_S, exit=False)
+        try:
+            if node is not None:
+                node.destroy_node()
+            _shutdown()
+        finally:
+            faulthandler.cancel_dump_traceback_later()
     return status
+
+
+def _node_name(factory: Callable[[], Node]) -> str:
+    """``mapping_node`` for ``MappingNode``: the name a node whose constructor failed had."""
+    cls = getattr(factory, "__name__", "")
+    return re.sub(r"(?<!^)(?=[A-Z])", "_", cls).lower() or "esc node"
 
 
 def _shutdown() -> None:

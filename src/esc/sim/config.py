@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 from esc.camera import CameraIntrinsics
 from esc.config import param
+from esc.frames import CameraMount
 
 
 @dataclass(frozen=True)
@@ -18,8 +19,12 @@ class SimConfig:
 
     house_seed: int = param(0, "Seed of the simulated house.", min=0, max=2**31 - 1)
     robot_radius_m: float = param(0.18, "Robot cylinder radius.", unit="m", min=0.05, max=1.0)
-    camera_height_m: float = param(0.88, "Camera height above the floor.", unit="m",
-                                   min=0.1, max=2.4)
+    camera_height_m: float = param(0.88, "Camera height above the floor (published on "
+                                   "/tf_static).", unit="m", min=0.1, max=2.4)
+    camera_forward_m: float = param(0.0, "Camera offset along the robot's forward axis "
+                                    "(published on /tf_static).", unit="m", min=-1.0, max=1.0)
+    camera_pitch_deg: float = param(0.0, "Downward tilt of the camera (published on "
+                                    "/tf_static).", unit="deg", min=-45.0, max=45.0)
     image_width: int = param(640, "Image width.", unit="px", min=16, max=4096)
     image_height: int = param(480, "Image height.", unit="px", min=16, max=2160)
     hfov_deg: float = param(79.0, "Horizontal field of view.", unit="deg", min=10.0, max=170.0)
@@ -52,6 +57,8 @@ class SimConfig:
     lockstep_repeat_s: float = param(2.0, "Lockstep: re-publish the current observation after "
                                      "this long without an answer (lost frames).", unit="s",
                                      min=0.1, max=60.0)
+    publish_tf: bool = param(True, "Publish odom -> base_link on /tf and map -> odom and the "
+                             "camera mount on /tf_static (needs tf2_msgs).")
     episode_split: str = param("", "Split of the episode to start with (empty: none).")
     episode_id: str = param("", "Episode to start with, from episode_split.")
     max_steps: int = param(500, "Steps after which an episode ends unsuccessfully.", min=1,
@@ -60,3 +67,7 @@ class SimConfig:
     def intrinsics(self) -> CameraIntrinsics:
         """Camera intrinsics from the configured size and horizontal field of view."""
         return CameraIntrinsics.from_hfov(self.image_width, self.image_height, self.hfov_deg)
+
+    def mount(self) -> CameraMount:
+        """Where the camera sits on the robot (``base_link``)."""
+        return CameraMount(self.camera_height_m, self.camera_forward_m, self.camera_pitch_deg)

@@ -19,6 +19,7 @@ import numpy as np
 import numpy.typing as npt
 import pybullet as pb
 
+from esc.frames import planar_T
 from esc.sim.config import SimConfig
 from esc.sim.house import WALL_HEIGHT_M, House, Part, generate_house
 from esc.sim.navgrid import NavGrid
@@ -221,10 +222,12 @@ class World:
             nothing; see :attr:`instances`).
         """
         c, k = self.config, self.intrinsics
-        x, y, yaw = self.pose
-        eye = (x, y, c.camera_height_m)
-        target = (x + math.cos(yaw), y + math.sin(yaw), c.camera_height_m)
-        view = pb.computeViewMatrix(eye, target, (0, 0, 1), physicsClientId=self.client)
+        # The optical frame in the world: the robot's planar pose and the camera mount.
+        t = planar_T(*self.pose) @ c.mount().base_T_optical()
+        eye = t[:3, 3]
+        forward, down = t[:3, 2], t[:3, 1]  # optical z (viewing direction) and y (down)
+        view = pb.computeViewMatrix(eye.tolist(), (eye + forward).tolist(), (-down).tolist(),
+                                    physicsClientId=self.client)
         near, far = c.depth_min_m, c.depth_max_m
         proj = pb.computeProjectionMatrixFOV(k.vfov_deg, k.width / k.height, near, far,
                                              physicsClientId=self.client)
