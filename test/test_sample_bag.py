@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from helpers import ROOT
+from helpers import ROOT, decode_with_stored_definitions
 from mcap.reader import make_reader
 
-from esc.bag import bag_info
+from esc.bag import BagReader, bag_info
 from esc.bag.types import typestore
 
 BAG = ROOT / "bags" / "sample"
@@ -21,16 +21,44 @@ def test_sample_bag_reads_with_the_mcap_library() -> None:
         schemas = {s.name for s in reader.get_summary().schemas.values()}
         for _schema, channel, _message in reader.iter_messages():
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
-    assert "esc_interfaces/msg/Detection2DArray" in schemas
+    assert {"vision_msgs/msg/Detection2DArray", "tf2_msgs/msg/TFMessage",
+            "esc_interfaces/msg/DetectionInfo"} <= schemas
     for name in ("/camera/color/image_raw", "/camera/depth/image_raw", "/odom", "/clock",
-                 "/esc/map", "/esc/detections/objects"):
+                 "/esc/map", "/esc/detections/objects", "/tf"):
         assert counts.get(name, 0) > 10, name
     assert counts["/esc/goal"] == 1 and counts["/esc/prior"] == 2
+    assert counts["/tf_static"] == 1 and counts["/esc/detections/info"] >= 1
+    assert counts.get("/esc/frontier", 0) >= 1  # the planner chose frontiers
+
+
+def test_sample_bag_decodes_from_its_own_definitions() -> None:
+    """Every message decodes with rosbags from the definitions stored in the bag alone."""
+    decoded = decode_with_stored_definitions(BAG)
+    assert sum(decoded.values()) == sum(t.count for t in bag_info(BAG).topics) > 500
+
+
+def test_sample_bag_tf_gives_the_camera_pose_of_each_frame() -> None:
+    """The recorded TF tree, composed by hand, puts the camera 0.88 m up on the robot."""
+    from esc.ros import convert
+
+    store = typestore()
+    with BagReader(BAG) as r:
+        static = [store.deserialize_cdr(m.data, m.msgtype) for m in r.messages(["/tf_static"])]
+        dynamic = [store.deserialize_cdr(m.data, m.msgtype) for m in r.messages(["/tf"])]
+    edges = {(t.header.frame_id, t.child_frame_id): convert.transform_to_matrix(t)
+             for t in static[0].transforms}
+    assert set(edges) == {("map", "odom"), ("base_link", "camera_link"),
+                          ("camera_link", "camera_color_optical_frame")}
+    [odom_base] = dynamic[-1].transforms
+    assert (odom_base.header.frame_id, odom_base.child_frame_id) == ("odom", "base_link")
+    cam = (edges[("map", "odom")] @ convert.transform_to_matrix(odom_base)
+           @ edges[("base_link", "camera_link")]
+           @ edges[("camera_link", "camera_color_optical_frame")])
+    assert abs(cam[2, 3] - 0.88) < 1e-9
+    assert abs(cam[2, 2]) < 1e-9  # the optical axis is level
 
 
 def test_sample_bag_images_decode() -> None:
-    from esc.bag import BagReader
-
     store = typestore()
     with BagReader(BAG) as r:
         msg = next(r.messages(["/camera/color/image_raw"]))

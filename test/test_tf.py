@@ -10,6 +10,17 @@ import numpy as np
 import pytest
 from helpers import spin_until, spinning
 
+from esc.camera import CameraIntrinsics
+from esc.frames import (
+    BASE_FRAME,
+    CAMERA_LINK,
+    LINK_R_OPTICAL,
+    MAP_FRAME,
+    ODOM_FRAME,
+    OPTICAL_FRAME,
+    CameraMount,
+    planar_T,
+)
 from esc.ros.tf import HAVE_TF2
 
 pytestmark = pytest.mark.skipif(not HAVE_TF2, reason="tf2_ros is not installed (no ROS 2 "
@@ -22,17 +33,6 @@ if HAVE_TF2:
     from sensor_msgs.msg import CameraInfo, Image
     from tf2_msgs.msg import TFMessage
 
-    from esc.camera import CameraIntrinsics
-    from esc.frames import (
-        BASE_FRAME,
-        CAMERA_LINK,
-        LINK_R_OPTICAL,
-        MAP_FRAME,
-        ODOM_FRAME,
-        OPTICAL_FRAME,
-        CameraMount,
-        planar_T,
-    )
     from esc.ros import convert
     from esc.ros.qos import pub_qos, sub_qos
     from esc.ros.tf import TfInput

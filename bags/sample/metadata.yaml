@@ -3,20 +3,20 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 15021715703
+    nanoseconds: 14744593664
   files:
   - duration:
-      nanoseconds: 15021715703
-    message_count: 1312
+      nanoseconds: 14744593664
+    message_count: 1421
     path: sample.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797400744831792443
-  message_count: 1312
+      nanoseconds_since_epoch: 1797444014100349905
+  message_count: 1421
   relative_file_paths:
   - sample.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797400744831792443
+    nanoseconds_since_epoch: 1797444014100349905
   storage_identifier: mcap
   topics_with_message_count:
   - message_count: 102
@@ -65,7 +65,7 @@ rosbag2_bagfile_information:
       type: sensor_msgs/msg/Image
       type_description_hash: 
         RIHS01_d31d41a9a4c4bc8eae9be757b0beed306564f7526c88ea6a4588fb9582527d47
-  - message_count: 103
+  - message_count: 102
     topic_metadata:
       name: /camera/camera_info
       offered_qos_profiles:
@@ -88,7 +88,7 @@ rosbag2_bagfile_information:
       type: sensor_msgs/msg/CameraInfo
       type_description_hash: 
         RIHS01_b3dfd68ff46c9d56c80fd3bd4ed22c7a4ddce8c8348f2f59c299e73118e7e275
-  - message_count: 103
+  - message_count: 102
     topic_metadata:
       name: /odom
       offered_qos_profiles:
@@ -111,7 +111,7 @@ rosbag2_bagfile_information:
       type: nav_msgs/msg/Odometry
       type_description_hash: 
         RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
-  - message_count: 96
+  - message_count: 95
     topic_metadata:
       name: /clock
       offered_qos_profiles:
@@ -134,7 +134,7 @@ rosbag2_bagfile_information:
       type: rosgraph_msgs/msg/Clock
       type_description_hash: 
         RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
-  - message_count: 95
+  - message_count: 94
     topic_metadata:
       name: /cmd_vel
       offered_qos_profiles:
@@ -180,6 +180,52 @@ rosbag2_bagfile_information:
       type: std_msgs/msg/String
       type_description_hash: 
         RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
+  - message_count: 102
+    topic_metadata:
+      name: /tf
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 4294967295
+          sec: 2147483647
+        depth: 100
+        durability: volatile
+        history: keep_last
+        lifespan:
+          nsec: 4294967295
+          sec: 2147483647
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 4294967295
+          sec: 2147483647
+        reliability: reliable
+      serialization_format: cdr
+      type: tf2_msgs/msg/TFMessage
+      type_description_hash: 
+        RIHS01_e369d0f05a23ae52508854b66f6aa0437f3449d652e8cbf22d5abe85d020f087
+  - message_count: 1
+    topic_metadata:
+      name: /tf_static
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 4294967295
+          sec: 2147483647
+        depth: 1
+        durability: transient_local
+        history: keep_last
+        lifespan:
+          nsec: 4294967295
+          sec: 2147483647
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 4294967295
+          sec: 2147483647
+        reliability: reliable
+      serialization_format: cdr
+      type: tf2_msgs/msg/TFMessage
+      type_description_hash: 
+        RIHS01_e369d0f05a23ae52508854b66f6aa0437f3449d652e8cbf22d5abe85d020f087
   - message_count: 95
     topic_metadata:
       name: /esc/detections/objects
@@ -200,9 +246,9 @@ rosbag2_bagfile_information:
           sec: 2147483647
         reliability: reliable
       serialization_format: cdr
-      type: esc_interfaces/msg/Detection2DArray
+      type: vision_msgs/msg/Detection2DArray
       type_description_hash: 
-        RIHS01_6baf69a28eb05115a4154332b21dd9a0e6f6e1ae50da136681afbdac5b887579
+        RIHS01_214274120007f4a683866481336b70310268cfa107aebe9d594a6acf75bda968
   - message_count: 95
     topic_metadata:
       name: /esc/detections/rooms
@@ -223,9 +269,32 @@ rosbag2_bagfile_information:
           sec: 2147483647
         reliability: reliable
       serialization_format: cdr
-      type: esc_interfaces/msg/Detection2DArray
+      type: vision_msgs/msg/Detection2DArray
       type_description_hash: 
-        RIHS01_6baf69a28eb05115a4154332b21dd9a0e6f6e1ae50da136681afbdac5b887579
+        RIHS01_214274120007f4a683866481336b70310268cfa107aebe9d594a6acf75bda968
+  - message_count: 1
+    topic_metadata:
+      name: /esc/detections/info
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 4294967295
+          sec: 2147483647
+        depth: 1
+        durability: transient_local
+        history: keep_last
+        lifespan:
+          nsec: 4294967295
+          sec: 2147483647
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 4294967295
+          sec: 2147483647
+        reliability: reliable
+      serialization_format: cdr
+      type: esc_interfaces/msg/DetectionInfo
+      type_description_hash: 
+        RIHS01_1bd2ba82d78fb342cf319fdf3d8252447e80cc9762a1bc76501ed0db727b3311
   - message_count: 95
     topic_metadata:
       name: /esc/map
@@ -295,7 +364,7 @@ rosbag2_bagfile_information:
       type: esc_interfaces/msg/PriorTable
       type_description_hash: 
         RIHS01_d5fc91844f37763b2fcc55a99ac42cf18ec9ccff319e0b645fcf1ff48f3cc977
-  - message_count: 101
+  - message_count: 95
     topic_metadata:
       name: /esc/frontiers
       offered_qos_profiles:
@@ -318,9 +387,55 @@ rosbag2_bagfile_information:
       type: esc_interfaces/msg/FrontierArray
       type_description_hash: 
         RIHS01_7b0105e430ffb37a98c1e53736fee0afef56919c29ba9ab0516d9d6f5600c4c5
-  - message_count: 101
+  - message_count: 95
     topic_metadata:
       name: /esc/frontiers/markers
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 4294967295
+          sec: 2147483647
+        depth: 1
+        durability: transient_local
+        history: keep_last
+        lifespan:
+          nsec: 4294967295
+          sec: 2147483647
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 4294967295
+          sec: 2147483647
+        reliability: reliable
+      serialization_format: cdr
+      type: visualization_msgs/msg/MarkerArray
+      type_description_hash: 
+        RIHS01_86cb8800b6fb05b5eff1abd7a56f62a5641d3ae9a1c29e78e67e704f1d067dcf
+  - message_count: 6
+    topic_metadata:
+      name: /esc/frontiers/scored
+      offered_qos_profiles:
+      - avoid_ros_namespace_conventions: false
+        deadline:
+          nsec: 4294967295
+          sec: 2147483647
+        depth: 1
+        durability: transient_local
+        history: keep_last
+        lifespan:
+          nsec: 4294967295
+          sec: 2147483647
+        liveliness: automatic
+        liveliness_lease_duration:
+          nsec: 4294967295
+          sec: 2147483647
+        reliability: reliable
+      serialization_format: cdr
+      type: esc_interfaces/msg/FrontierArray
+      type_description_hash: 
+        RIHS01_7b0105e430ffb37a98c1e53736fee0afef56919c29ba9ab0516d9d6f5600c4c5
+  - message_count: 6
+    topic_metadata:
+      name: /esc/frontiers/scored/markers
       offered_qos_profiles:
       - avoid_ros_namespace_conventions: false
         deadline:
@@ -433,7 +548,7 @@ rosbag2_bagfile_information:
       type: esc_interfaces/msg/EpisodeMetrics
       type_description_hash: 
         RIHS01_fc9b9dddfe33eb7335e3825965d6692fe9206785580bcac82c0a05dda1f3a955
-  - message_count: 17
+  - message_count: 26
     topic_metadata:
       name: /esc/status
       offered_qos_profiles:
@@ -455,5 +570,5 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: esc_interfaces/msg/Status
       type_description_hash: 
-        RIHS01_f300430cda23087dc4b6d840bbb09f3eb0537c07480e7f2b740f9ef6ee2891b5
+        RIHS01_458a4b892f7d7d1f2d4989f4d6284c14b2bb34fe2188e15f22b4997bdcb08400
   version: 9

@@ -79,7 +79,10 @@ def type_installed(type_name: str) -> bool:
     tf2_msgs and vision_msgs have no PyPI wheel: they come from a ROS 2 install or from the
     vendor build of ``scripts/setup.sh``.
     """
-    return importlib.util.find_spec(type_name.split("/")[0]) is not None
+    try:
+        return importlib.util.find_spec(type_name.split("/")[0]) is not None
+    except ImportError:
+        return False
 
 
 # Detections use vision_msgs' standard type when it is installed; without it, our copy of

@@ -13,7 +13,8 @@ import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
-CLEANUP_DUMP_S = 3.0  # s: a clean-up longer than this prints the threads' stacks
+CLEANUP_DUMP_S = 4.0  # s: a clean-up longer than this prints the threads' stacks (launch
+# escalates to SIGTERM after 5 s)
 SIGNAL_SETTLE_S = 0.3  # s: how long a stray RuntimeError waits for a signal's shutdown
 
 
@@ -61,12 +62,11 @@ def run(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         # A clean-up that hangs (seen rarely under load: a node that ignored SIGINT and SIGTERM
         # until launch killed it) prints every thread's stack once, to say where.
         faulthandler.dump_traceback_later(CLEANUP_DUMP_S, exit=False)
-        try:
-            if node is not None:
-                node.destroy_node()
-            _shutdown()
-        finally:
-            faulthandler.cancel_dump_traceback_later()
+        if node is not None:
+            node.destroy_node()
+        _shutdown()
+        # Re-armed, not cancelled: the interpreter's exit that follows is covered too.
+        faulthandler.dump_traceback_later(CLEANUP_DUMP_S, exit=False)
     return status
 
 
