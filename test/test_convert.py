@@ -84,6 +84,22 @@ def test_bad_odometry() -> None:
         convert.odometry_to_pose2d(msg)
 
 
+@pytest.mark.parametrize(("field", "value"), [("x", 1e308), ("w", 1e308), ("z", -1e200),
+                                              ("w", 3.0)])
+def test_huge_odometry_quaternion_is_refused_not_an_overflow(field: str, value: float) -> None:
+    """A quaternion component of 1e308 squared overflowed and killed planner and mapping."""
+    msg = Odometry()
+    setattr(msg.pose.pose.orientation, field, value)
+    with pytest.raises(convert.ConversionError, match="unit quaternion"):
+        convert.odometry_to_pose2d(msg)
+
+
+def test_huge_odometry_position_is_refused() -> None:
+    msg = convert.odometry_msg(1e300, 0.0, 0.0, 0.0, 0.0, STAMP)
+    with pytest.raises(convert.ConversionError, match="beyond"):
+        convert.odometry_to_pose2d(msg)
+
+
 def test_grid_roundtrip() -> None:
     grid = np.array([[-1, 0, 100], [0, 0, -1]], np.int8)
     msg = convert.grid_to_msg(grid, 0.05, (-1.0, 2.0), STAMP)

@@ -9,6 +9,7 @@ is slow. Times are seconds of a monotonic clock.
 
 from __future__ import annotations
 
+import re
 from collections import deque
 from dataclasses import dataclass, field
 
@@ -78,3 +79,44 @@ class NodeStats:
         p50, p95 = ((float(np.percentile(lat, 50)), float(np.percentile(lat, 95)))
                     if lat.size else (float("nan"), float("nan")))
         return StatsSnapshot(rate, p50, p95, self.processed, self.drops.counts(), stale)
+
+
+class LineLimiter:
+    """At most one status line per *kind* every ``period_s``, so a flood of bad input cannot
+    flood the log and the status topic (or fill a disk with a recording of them).
+
+    A line's kind is its text with numbers blanked, so "dropped a depth frame: image size
+    0x0 …" and "… 64000x1 …" are one kind. A line let through after others of its kind were
+    held back says how many.
+
+    >>> lim = LineLimiter(5.0)
+    >>> lim.allow("bad image 3x4", 0.0), lim.allow("bad image 5x6", 1.0)
+    ('bad image 3x4', None)
+    >>> lim.allow("bad image 7x8", 6.0)
+    'bad image 7x8 (1 more like it in the last 6 s)'
+    """
+
+    def __init__(self, period_s: float = 5.0, kinds_kept: int = 256) -> None:
+        self.period_s = period_s
+        self.kinds_kept = kinds_kept
+        self._kinds: dict[str, tuple[float, int]] = {}  # kind -> (last let through, held)
+
+    @staticmethod
+    def kind(line: str) -> str:
+        """The line with numbers blanked and cut to 80 characters."""
+        return re.sub(r"[-+]?\d[\d.e+-]*", "#", line)[:80]
+
+    def allow(self, line: str, now_s: float) -> str | None:
+        """The line to emit now (maybe with a count of held-back ones), or None to hold it."""
+        key = self.kind(line)
+        last = self._kinds.get(key)
+        if last is not None and now_s - last[0] < self.period_s:
+            self._kinds[key] = (last[0], last[1] + 1)
+            return None
+        if len(self._kinds) >= self.kinds_kept and key not in self._kinds:
+            oldest = min(self._kinds, key=lambda k: self._kinds[k][0])
+            del self._kinds[oldest]
+        self._kinds[key] = (now_s, 0)
+        if last is not None and last[1]:
+            return f"{line} ({last[1]} more like it in the last {now_s - last[0]:.0f} s)"
+        return line

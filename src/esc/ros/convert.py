@@ -23,6 +23,8 @@ from esc.perception.detection import Detection
 
 # Largest image we accept (elements), 4K RGB: protects the nodes from absurd messages.
 MAX_IMAGE_PIXELS = 4096 * 2160
+# Largest coordinate we accept in a pose (m): anything farther is a broken message.
+MAX_COORD_M = 1e6
 
 
 class ConversionError(ValueError):
@@ -164,6 +166,10 @@ def odometry_to_pose2d(msg: Odometry) -> tuple[float, float, float]:
     vals = (p.x, p.y, p.z, q.x, q.y, q.z, q.w)
     if not all(math.isfinite(v) for v in vals):
         raise ConversionError("odometry pose is not finite")
+    if not all(abs(v) <= MAX_COORD_M for v in (p.x, p.y, p.z)):
+        raise ConversionError(f"odometry position beyond {MAX_COORD_M:g} m")
+    if not all(abs(v) <= 2.0 for v in (q.x, q.y, q.z, q.w)):  # squares must not overflow
+        raise ConversionError("odometry quaternion is not a unit quaternion")
     norm = math.sqrt(q.x**2 + q.y**2 + q.z**2 + q.w**2)
     if abs(norm - 1.0) > 1e-3:
         raise ConversionError(f"odometry quaternion norm {norm:.4f} is not 1")

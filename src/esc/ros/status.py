@@ -9,24 +9,28 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from esc.ros.qos import pub_qos
-from esc.stats import NodeStats, StatsSnapshot
+from esc.stats import LineLimiter, NodeStats, StatsSnapshot
 from esc_interfaces.msg import Status
 
 STATS_PERIOD_S = 5.0  # wall time between two statistics lines of a node
+LINE_PERIOD_S = 5.0  # wall time: one WARN/ERROR line of a kind per period
 
 
 class StatusReporter:
     """Publishes :class:`esc_interfaces.msg.Status` and mirrors it to the node's log.
 
-    Repeated identical lines are logged once (the topic still gets every one), so a node that
-    reports the same error every frame does not flood the console. :attr:`stats` collects the
-    node's rate, latency and drops; :meth:`start_stats` publishes them periodically.
+    WARN and ERROR lines are rate-limited per kind (:class:`esc.stats.LineLimiter`: one line
+    per kind every 5 s, then a count of the ones held back), so a flood of bad input cannot
+    flood the log, the topic or a recording; repeated identical lines are logged once.
+    :attr:`stats` collects the node's rate, latency and drops; :meth:`start_stats` publishes
+    them periodically.
     """
 
     def __init__(self, node: Node) -> None:
         self._node = node
         self._pub = node.create_publisher(Status, "/esc/status", pub_qos("/esc/status"))
         self._last: tuple[int, str, str] | None = None
+        self._limiter = LineLimiter(LINE_PERIOD_S)
         self.phase = "starting"
         self.stats = NodeStats()
         self._stale: Callable[[], tuple[str, ...]] = tuple
@@ -78,6 +82,12 @@ class StatusReporter:
         """
         if phase is not None:
             self.phase = phase
+        if level != Status.OK:
+            allowed = self._limiter.allow(message, time.monotonic())
+            if allowed is None:
+                self.stats.drop("status_lines_held")
+                return
+            message = allowed
         self._pub.publish(self._message(level, message))
         key = (level, self.phase, message)
         if key != self._last:
