@@ -48,3 +48,15 @@ def _prior_cache_in_tmp(tmp_path_factory: pytest.TempPathFactory) -> Iterator[No
         os.environ.pop("ESC_CACHE_DIR", None)
     else:
         os.environ["ESC_CACHE_DIR"] = old
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Mark what a test needs from its fixtures, so ``-m "not graph"`` (no node processes) and
+    ``-m "not ros"`` select meaningfully: ``ros_context`` → ``ros`` (rclpy in this process);
+    ``ros_env`` → ``ros`` and ``graph`` (child processes on their own ROS domain)."""
+    for item in items:
+        names = set(getattr(item, "fixturenames", ()))
+        if "ros_context" in names or "ros_env" in names:
+            item.add_marker(pytest.mark.ros)
+        if "ros_env" in names:
+            item.add_marker(pytest.mark.graph)

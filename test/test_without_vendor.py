@@ -10,6 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from helpers import ROOT
 
 HIDE = '''
@@ -76,6 +77,7 @@ ctx.try_shutdown()
 '''
 
 
+@pytest.mark.graph
 def test_graph_runs_without_tf2_and_vision_msgs(tmp_path: Path, domain_id: int) -> None:
     (tmp_path / "sitecustomize.py").write_text(HIDE)
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id),

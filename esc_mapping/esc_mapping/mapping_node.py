@@ -32,7 +32,6 @@ from typing import Any
 from geometry_msgs.msg import Point
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import String
 from visualization_msgs.msg import Marker, MarkerArray
@@ -47,6 +46,7 @@ from esc.mapping.semantic import SemanticMap as SemanticGrid
 from esc.mapping.semantic import fuse_frame
 from esc.planner.view import room_percent
 from esc.ros import convert
+from esc.ros.guard import GuardedNode
 from esc.ros.msgtypes import detection_classes
 from esc.ros.node import run
 from esc.ros.params import declare_config
@@ -74,7 +74,7 @@ NO_POSE = {
 }
 
 
-class MappingNode(Node):
+class MappingNode(GuardedNode):
     """Maps of the explored house."""
 
     def __init__(self, **kwargs: Any) -> None:

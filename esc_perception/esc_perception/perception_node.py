@@ -22,7 +22,6 @@ import time
 from typing import Any
 
 import numpy as np
-from rclpy.node import Node
 from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
@@ -38,6 +37,7 @@ from esc.perception.detection import (
 )
 from esc.perception.prompts import with_goal
 from esc.ros import convert
+from esc.ros.guard import GuardedNode
 from esc.ros.msgtypes import detection_classes
 from esc.ros.node import run
 from esc.ros.params import declare_config
@@ -50,7 +50,7 @@ FRAMES_KEPT = 4  # colour/depth/semantic frames kept per stream while their part
 CAMERA_STALE_S = 2.0  # the colour stream is reported stale after this long without a frame
 
 
-class PerceptionNode(Node):
+class PerceptionNode(GuardedNode):
     """Prompt-based grounding of objects and rooms."""
 
     def __init__(self, **kwargs: Any) -> None:

@@ -57,6 +57,7 @@ from esc.planner.goalpose import GoalPoseDriver, NavStep
 from esc.planner.policy import NO_FRONTIER_REASON, Action, Agent, FrontierChoice, make_agent
 from esc.planner.view import far_goal_bearing
 from esc.ros import convert
+from esc.ros.guard import GuardedNode
 from esc.ros.msgtypes import detection_classes
 from esc.ros.node import run
 from esc.ros.params import declare_config
@@ -74,7 +75,7 @@ MAPS = ("map", "semantic", "frontiers")
 NO_FRONTIER_MAPS = 3  # live: maps that must agree on it before the search ends
 
 
-class PlannerNode(Node):
+class PlannerNode(GuardedNode):
     """The navigation policy."""
 
     def __init__(self, **kwargs: Any) -> None:
@@ -412,11 +413,12 @@ class PlannerNode(Node):
             else:
                 assert self.agent is not None
                 self._apply(self.agent.step(pose, view, bearing), stamp)
-        except Exception as exc:
+        except Exception as exc:  # a bug in the policy: end the search, saying why
             self.status.stats.drop("policy_failed")
-            self.status.error(f"policy failed ({type(exc).__name__}: {exc}): holding still")
-            self._hold()
-            return False
+            reason = f"policy failed: {type(exc).__name__}: {str(exc)[:200]}"
+            self.status.error(f"{reason}; the search ends")
+            self._finish(Action(stop=True, reason=reason))
+            return True
         return True
 
     def _hold(self) -> None:

@@ -14,13 +14,13 @@ from __future__ import annotations
 
 from typing import Any
 
-from rclpy.node import Node
 from std_msgs.msg import String
 
 from esc.perception.prompts import with_goal
 from esc.reasoning.backend import PriorError
 from esc.reasoning.config import ReasoningConfig
 from esc.reasoning.service import PriorResult, PriorService, check_goal, non_english
+from esc.ros.guard import GuardedNode
 from esc.ros.node import run
 from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
@@ -36,7 +36,7 @@ def top_entries(result: PriorResult, n: int = TOP_LOGGED) -> str:
     return ", ".join(f"{c} {s:.2f}" for c, s in pairs[:n])
 
 
-class ReasoningNode(Node):
+class ReasoningNode(GuardedNode):
     """Scores how likely the goal is near each object and in each room."""
 
     def __init__(self, **kwargs: Any) -> None:

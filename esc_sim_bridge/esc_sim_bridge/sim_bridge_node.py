@@ -25,7 +25,6 @@ from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock as RclClock
 from rclpy.clock import ClockType
-from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image
 from std_srvs.srv import Trigger
@@ -40,6 +39,7 @@ from esc.frames import (
     planar_T,
 )
 from esc.ros import convert
+from esc.ros.guard import GuardedNode
 from esc.ros.node import run
 from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
@@ -58,7 +58,7 @@ ABSURD_ANGULAR_RPS = 100.0
 CAMERA_FRAME = OPTICAL_FRAME
 
 
-class SimBridgeNode(Node):
+class SimBridgeNode(GuardedNode):
     """The simulated robot and the benchmark's referee."""
 
     def __init__(self, **kwargs: Any) -> None:

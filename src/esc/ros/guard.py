@@ -1,0 +1,60 @@
+"""A node whose callbacks never take its process down.
+
+rclpy lets an exception raised in a subscription, timer or service callback escape from
+``spin``: one malformed message that a conversion did not foresee (an ``OverflowError`` from a
+quaternion of 1e308, found by fuzzing) ends the node, and the launcher then stops the graph.
+:class:`GuardedNode` wraps every callback the node registers: an exception is counted
+(``callback_error`` in the node's drops), reported as one rate-limited ERROR line on
+``/esc/status`` naming the callback, and the message is dropped; the node goes on.
+``KeyboardInterrupt`` and ``SystemExit`` are not caught.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from rclpy.node import Node
+
+
+class GuardedNode(Node):
+    """``rclpy.node.Node`` with guarded subscription, timer and service callbacks."""
+
+    def _guard(self, fn: Callable[..., Any], where: str, service: bool = False
+               ) -> Callable[..., Any]:
+        def guarded(*args: Any) -> Any:
+            try:
+                return fn(*args)
+            except Exception as exc:  # the point: nothing a callback raises ends the node
+                line = (f"{where} raised {type(exc).__name__}: {str(exc)[:200]}; dropped, the "
+                        "node goes on")
+                status = getattr(self, "status", None)
+                if status is not None:
+                    status.stats.drop("callback_error")
+                    status.error(line)
+                else:
+                    self.get_logger().error(line)
+                return args[1] if service and len(args) > 1 else None  # the empty response
+
+        return guarded
+
+    def create_subscription(self, msg_type: Any, topic: str, callback: Callable[..., Any],
+                            *args: Any, **kwargs: Any) -> Any:
+        """As rclpy's, with ``callback`` guarded."""
+        return super().create_subscription(msg_type, topic,
+                                           self._guard(callback, f"the {topic} callback"),
+                                           *args, **kwargs)
+
+    def create_timer(self, timer_period_sec: float, callback: Any, *args: Any,
+                     **kwargs: Any) -> Any:
+        """As rclpy's, with ``callback`` guarded."""
+        name = getattr(callback, "__name__", "a")
+        return super().create_timer(timer_period_sec, self._guard(callback, f"timer {name}"),
+                                    *args, **kwargs)
+
+    def create_service(self, srv_type: Any, srv_name: str, callback: Callable[..., Any],
+                       *args: Any, **kwargs: Any) -> Any:
+        """As rclpy's, with ``callback`` guarded (an exception answers the empty response)."""
+        return super().create_service(srv_type, srv_name,
+                                      self._guard(callback, f"service {srv_name}", True),
+                                      *args, **kwargs)
