@@ -160,3 +160,34 @@ def test_override_file_wins_over_the_node_section(tmp_path: Path) -> None:
     line = next(text for text in lines if "[ready]" in text)
     assert "house seed 5" in line and "lockstep" in line, output
     assert proc.returncode == 0, output
+
+
+def test_respawn_restarts_a_killed_child_with_a_back_off(tmp_path: Path) -> None:
+    """A respawning child killed with SIGKILL comes back after 1 s, then 2 s; the graph is
+    not stopped, and every start of it runs the same command."""
+    out = io.StringIO()
+    sup = Supervisor(out)
+    starts = tmp_path / "starts"
+    child = sup.start("node", _py(f"import time; open({str(starts)!r}, 'a').write('x'); "
+                                  "time.sleep(60)"), respawn=True)
+
+    def wait_starts(n: int, timeout: float) -> float:
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < timeout:
+            sup.respawn_dead()
+            if starts.exists() and len(starts.read_text()) >= n:
+                return time.monotonic() - t0
+            time.sleep(0.05)
+        raise AssertionError(f"{n} starts not reached: {out.getvalue()}")
+
+    wait_starts(1, 10.0)
+    for n, delay in ((2, 1.0), (3, 2.0)):
+        os.kill(child.proc.pid, signal.SIGKILL)
+        took = wait_starts(n, 15.0)
+        assert delay - 0.1 < took < delay + 5.0, (n, took)
+    assert sup.first_exited() is None  # a respawning child never stops the graph
+    assert child.restarts == 2 and child.exits == [-9, -9]
+    log = out.getvalue()
+    assert "[launch] node exited with status -9; restarting it in 1 s (restart 1)" in log
+    assert "restarting it in 2 s (restart 2)" in log
+    assert sup.stop(grace_s=2)["node"] != 0

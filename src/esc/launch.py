@@ -105,15 +105,43 @@ def child_preexec() -> None:
     os.setpgrp()  # own process group: the terminal's Ctrl-C reaches the launcher only
 
 
+NOT_RESPAWNED = ("sim_bridge_node",)  # the world of an episode: its death ends the episode
+RESPAWN_FIRST_S = 1.0  # s: delay before the first restart of a dead child
+RESPAWN_MAX_S = 30.0  # s: the back-off doubles up to this
+RESPAWN_STABLE_S = 60.0  # s: a child that lived this long restarts again after the first delay
+
+
+def respawn_delay(restarts: int, lived_s: float) -> float:
+    """Seconds to wait before restarting a child that has been restarted ``restarts`` times
+    and lived ``lived_s`` this time: 1, 2, 4, … 30 s, back to 1 s after a stable run (as
+    launch_ros's ``respawn`` with a back-off instead of its fixed ``respawn_delay``).
+
+    >>> [respawn_delay(n, 5.0) for n in range(7)]
+    [1.0, 2.0, 4.0, 8.0, 16.0, 30.0, 30.0]
+    >>> respawn_delay(6, 120.0)
+    1.0
+    """
+    if lived_s >= RESPAWN_STABLE_S:
+        return RESPAWN_FIRST_S
+    return min(RESPAWN_MAX_S, RESPAWN_FIRST_S * 2.0 ** restarts)
+
+
 @dataclass
 class Child:
-    """A started process."""
+    """A started process (the current one of its name, when it is respawned)."""
 
     name: str
     proc: subprocess.Popen[bytes]
     pump: threading.Thread | None = None
     ready_marker: str | None = None
     ready: threading.Event = field(default_factory=threading.Event)
+    argv: list[str] = field(default_factory=list)
+    env: dict[str, str] | None = None
+    respawn: bool = False
+    restarts: int = 0
+    started_at: float = field(default_factory=time.monotonic)
+    restart_at: float | None = None  # when a dead, respawning child starts again
+    exits: list[int] = field(default_factory=list)  # exit statuses of its earlier processes
 
 
 class Supervisor:
@@ -128,26 +156,64 @@ class Supervisor:
         self._lock = threading.Lock()
 
     def start(self, name: str, argv: Sequence[str], env: dict[str, str] | None = None,
-              ready_marker: str | None = None) -> Child:
+              ready_marker: str | None = None, respawn: bool = False) -> Child:
         """Start ``argv`` as a child named ``name``.
 
         :param ready_marker: text of the output line that says the child is ready; its
             ``ready`` event is set when the line appears (at once when None).
+        :param respawn: restart it when it dies (:meth:`respawn_dead`, with a back-off).
         """
-        proc = subprocess.Popen(
-            list(argv), env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT, preexec_fn=child_preexec)
-        child = Child(name, proc, ready_marker=ready_marker)
+        child = Child(name, self._popen(argv, env), ready_marker=ready_marker,
+                      argv=list(argv), env=env, respawn=respawn)
         if ready_marker is None:
             child.ready.set()
-        child.pump = threading.Thread(target=self._pump, args=(child,), daemon=True)
-        child.pump.start()
+        self._start_pump(child)
         self.children.append(child)
         return child
 
-    def _pump(self, child: Child) -> None:
-        assert child.proc.stdout is not None
-        for raw in iter(child.proc.stdout.readline, b""):
+    @staticmethod
+    def _popen(argv: Sequence[str], env: dict[str, str] | None) -> subprocess.Popen[bytes]:
+        return subprocess.Popen(
+            list(argv), env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT, preexec_fn=child_preexec)
+
+    def _start_pump(self, child: Child) -> None:
+        child.pump = threading.Thread(target=self._pump, args=(child, child.proc), daemon=True)
+        child.pump.start()
+
+    def _say(self, line: str) -> None:
+        with self._lock:
+            print(f"[launch] {line}", file=self.out, flush=True)
+
+    def respawn_dead(self, now: float | None = None) -> list[str]:
+        """Restart respawning children that died, each after its back-off.
+
+        :return: names of the children restarted now.
+        """
+        now = time.monotonic() if now is None else now
+        started = []
+        for c in self.children:
+            if not c.respawn or c.proc.poll() is None:
+                continue
+            if c.restart_at is None:
+                delay = respawn_delay(c.restarts, now - c.started_at)
+                if delay == RESPAWN_FIRST_S:
+                    c.restarts = 0  # it had run stably: the back-off starts over
+                c.restart_at = now + delay
+                self._say(f"{c.name} exited with status {c.proc.returncode}; restarting it "
+                          f"in {delay:g} s (restart {c.restarts + 1})")
+            if now >= c.restart_at:
+                c.exits.append(int(c.proc.returncode))
+                c.proc = self._popen(c.argv, c.env)
+                c.restarts += 1
+                c.started_at, c.restart_at = now, None
+                self._start_pump(c)
+                started.append(c.name)
+        return started
+
+    def _pump(self, child: Child, proc: subprocess.Popen[bytes]) -> None:
+        assert proc.stdout is not None
+        for raw in iter(proc.stdout.readline, b""):
             line = raw.decode(errors="replace").rstrip()
             if child.ready_marker is not None and child.ready_marker in line:
                 child.ready.set()
@@ -156,8 +222,9 @@ class Supervisor:
                     print(f"[{child.name}] {line}", file=self.out, flush=True)
 
     def first_exited(self) -> Child | None:
-        """A child that has exited, if any."""
-        return next((c for c in self.children if c.proc.poll() is not None), None)
+        """A child that has exited and is not respawned, if any."""
+        return next((c for c in self.children
+                     if not c.respawn and c.proc.poll() is not None), None)
 
     def stop(self, grace_s: float = 5.0) -> dict[str, int]:
         """SIGINT every child, then SIGTERM, then SIGKILL its process group.
@@ -248,6 +315,7 @@ def supervise(sup: Supervisor, stop: StopRequested, duration_s: float | None,
         child = sup.first_exited()
         if child is not None:
             return "child_exited", child
+        sup.respawn_dead()
         if on_tick is not None:
             on_tick()
         time.sleep(0.1)

@@ -125,8 +125,9 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
             if not rec.ready.wait(timeout=30.0):
                 sup.stop()
                 raise UserError("the recorder did not start within 30 s")
-        for name, argv in argvs:
-            sup.start(name, argv, env)
+        respawn = bool(getattr(args, "respawn", False))
+        for name, argv in argvs:  # the simulator is the world: never restarted mid-episode
+            sup.start(name, argv, env, respawn=respawn and name not in launch.NOT_RESPAWNED)
         print(f"esc launch: started {len(argvs)} nodes"
               f"{' and a recorder' if args.record else ''} (Ctrl-C to stop)", flush=True)
         from esc.ros.goal import GoalPublisher
@@ -158,10 +159,14 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
         summary["stopped_by"] = reason
         if child is not None:
             summary["crashed"] = child.name
+            why = ("the episode ends: the simulator is not restarted"
+                   if child.name in launch.NOT_RESPAWNED and episode is not None
+                   else "stopping the graph")
             print(f"esc launch: {child.name} exited with status {child.proc.returncode}; "
-                  "stopping the graph", file=sys.stderr, flush=True)
+                  f"{why}", file=sys.stderr, flush=True)
         codes = sup.stop()
         summary["nodes"] = codes
+        summary["restarts"] = {c.name: c.restarts for c in sup.children if c.restarts}
         summary["status"] = {
             n: {"level": int(s.level), "phase": s.phase, "message": s.message}
             for n, s in goal_pub.last_status.items()

@@ -20,6 +20,7 @@ A bad value is refused with one line before anything starts.
 
 from __future__ import annotations
 
+import math
 import sys
 import tempfile
 from pathlib import Path
@@ -30,7 +31,7 @@ from launch.actions import DeclareLaunchArgument, ExecuteProcess, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from esc.launch import GRAPH, graph_overrides, write_overrides
+from esc.launch import GRAPH, NOT_RESPAWNED, graph_overrides, write_overrides
 
 SIM = "sim_bridge_node"
 ROBOT = tuple(spec.name for spec in GRAPH if spec.name != SIM)
@@ -48,6 +49,8 @@ ARGUMENTS = (
     ("nodes", "all", f"Nodes to start: all, robot ({', '.join(ROBOT)}), or a comma-separated "
      "list."),
     ("record", "", "Record every graph topic to this new bag folder (empty: no recording)."),
+    ("respawn", "false", "true: restart a node that dies (launch_ros respawn)."),
+    ("respawn_delay", "1.0", "Seconds before a dead node restarts (0 to 60)."),
 )
 
 
@@ -115,6 +118,19 @@ def _setup(context: object) -> list[object]:
     scratch = Path(tempfile.mkdtemp(prefix="esc-ros2-launch-"))
     actions: list[object] = []
     record = arg("record")
+    try:
+        respawn = _bool("respawn", arg("respawn"))
+        delay_text = arg("respawn_delay")
+        try:
+            delay = float(delay_text)
+        except ValueError:
+            delay = math.nan
+        if not 0.0 <= delay <= 60.0:
+            raise LaunchArgumentError(f"respawn_delay:={delay_text!r}: expected seconds in "
+                                      "[0, 60]")
+    except LaunchArgumentError as exc:
+        print(f"[esc.launch.py] error: {exc}", file=sys.stderr)
+        return [Shutdown(reason=str(exc))]
     if record:
         actions.append(ExecuteProcess(
             cmd=[sys.executable, "-m", "esc.cli", "bag", "record", record], output="screen",
@@ -128,7 +144,9 @@ def _setup(context: object) -> list[object]:
         if overrides:
             files.append(str(write_overrides(spec, overrides, scratch)))
         actions.append(Node(package=spec.package, executable=spec.executable, name=spec.name,
-                            parameters=files, output="screen"))
+                            parameters=files, output="screen",
+                            respawn=respawn and spec.name not in NOT_RESPAWNED,
+                            respawn_delay=delay))
     return actions
 
 
