@@ -176,6 +176,25 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--log", help="write the nodes' output here (default: a temporary file)")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="bench:cmd_bench_latency")
+    sp = bsub2.add_parser("faults", help="kill each node with SIGKILL mid-episode under esc "
+                          "launch --respawn, in lockstep and realtime: does the episode "
+                          "complete, how long does recovery take")
+    sp.add_argument("--episode", default="smoke/901-1", metavar="SPLIT/ID",
+                    help="episode to run (default: %(default)s)")
+    sp.add_argument("--nodes", help="comma-separated nodes to kill, in order (default: "
+                    "perception, reasoning, planner, mapping, then the simulator; 'none' for a "
+                    "run without a fault)")
+    sp.add_argument("--modes", default="lockstep,realtime",
+                    help="lockstep, realtime or both (default: %(default)s)")
+    sp.add_argument("--width", type=int, default=160)
+    sp.add_argument("--height", type=int, default=120)
+    sp.add_argument("--timeout", type=float, default=300.0,
+                    help="seconds after which a run is stopped (default: %(default)s)")
+    sp.add_argument("--domain-id", type=int, default=150, help="ROS domain of the first run "
+                    "(each run takes the next; default: %(default)s)")
+    sp.add_argument("--log-dir", help="write each run's output here")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func="faults:cmd_bench_faults")
     sp = bsub2.add_parser("render", help="RGB + depth + semantic frames per second")
     sp.add_argument("--frames", type=int, default=50)
     sp.add_argument("--seed", type=int, default=0, help="house seed (default: %(default)s)")
