@@ -155,8 +155,11 @@ class SimBridgeNode(GuardedNode):
 
     def _on_frontier(self, msg: PoseStamped) -> None:
         p = msg.pose.position
-        if math.isfinite(p.x) and math.isfinite(p.y):
+        if all(math.isfinite(v) and abs(v) <= convert.MAX_COORD_M for v in (p.x, p.y)):
             self._frontier = (p.x, p.y)
+        else:
+            self.status.warn("ignored a /esc/frontier that is not finite or beyond "
+                             f"{convert.MAX_COORD_M:g} m")
 
     # -- episodes --------------------------------------------------------------------------
     def _rebuild(self, seed: int) -> None:

@@ -195,6 +195,22 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--log-dir", help="write each run's output here")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="faults:cmd_bench_faults")
+    sp = bsub2.add_parser("fuzz", help="malformed messages on every subscribed topic of a live "
+                          "graph: per node alive, errors logged, recovered")
+    sp.add_argument("--episode", default="smoke/901-1", metavar="SPLIT/ID",
+                    help="episode the graph runs (default: %(default)s)")
+    sp.add_argument("--messages", type=int, default=10_000,
+                    help="malformed messages in all (default: %(default)s)")
+    sp.add_argument("--seed", type=int, default=0, help="fuzzing seed (default: %(default)s)")
+    sp.add_argument("--width", type=int, default=160)
+    sp.add_argument("--height", type=int, default=120)
+    sp.add_argument("--timeout", type=float, default=600.0,
+                    help="seconds after which the run is stopped (default: %(default)s)")
+    sp.add_argument("--domain-id", type=int, default=170, help="ROS domain (default: "
+                    "%(default)s)")
+    sp.add_argument("--log", help="write the graph's output here")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func="fuzz:cmd_bench_fuzz")
     sp = bsub2.add_parser("render", help="RGB + depth + semantic frames per second")
     sp.add_argument("--frames", type=int, default=50)
     sp.add_argument("--seed", type=int, default=0, help="house seed (default: %(default)s)")

@@ -11,7 +11,9 @@ quaternion of 1e308, found by fuzzing) ends the node, and the launcher then stop
 
 from __future__ import annotations
 
+import traceback
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from rclpy.node import Node
@@ -26,8 +28,10 @@ class GuardedNode(Node):
             try:
                 return fn(*args)
             except Exception as exc:  # the point: nothing a callback raises ends the node
-                line = (f"{where} raised {type(exc).__name__}: {str(exc)[:200]}; dropped, the "
-                        "node goes on")
+                frames = traceback.extract_tb(exc.__traceback__)
+                at = f" at {Path(frames[-1].filename).name}:{frames[-1].lineno}" if frames else ""
+                line = (f"{where} raised {type(exc).__name__}{at}: {str(exc)[:200]}; dropped, "
+                        "the node goes on")
                 status = getattr(self, "status", None)
                 if status is not None:
                     status.stats.drop("callback_error")

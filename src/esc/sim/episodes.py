@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass
 from importlib import resources
@@ -100,6 +101,10 @@ def generate_split(name: str, progress: Callable[[int, int], None] | None = None
 
 
 def _split_path(name: str) -> Path:
+    """The file of split ``name``; a name that is not a plain word is an EpisodeError."""
+    if not re.fullmatch(r"[A-Za-z0-9_-]{1,40}", name):
+        raise EpisodeError(f"split name {name[:50]!r} is not a word of letters, digits, _ "
+                           "and - (at most 40)")
     return Path(str(resources.files("esc.sim").joinpath(f"data/episodes/{name}.json")))
 
 
