@@ -262,10 +262,14 @@ class MappingNode(GuardedNode):
             return
         self._depths.put(stamp_ns, (depth, msg.header.stamp, time.monotonic(),
                                     self.config.camera_frame or msg.header.frame_id))
-        if self._pending is not None and self._pending < stamp_ns:
-            self.status.stats.drop("stale")  # the older frame was never mapped
-        if self._pending is None or self._pending < stamp_ns:
-            self._pending = stamp_ns
+        if self.config.lockstep:  # every frame, in order: the oldest one not mapped yet
+            if self._pending is None or stamp_ns < self._pending:
+                self._pending = stamp_ns
+        else:
+            if self._pending is not None and self._pending < stamp_ns:
+                self.status.stats.drop("stale")  # the older frame was never mapped
+            if self._pending is None or self._pending < stamp_ns:
+                self._pending = stamp_ns
         if self.config.lockstep:
             self._integrate_pending()
         # Live: not here. Frames that queued while the node was busy are all taken in first
@@ -333,7 +337,8 @@ class MappingNode(GuardedNode):
         return (pose, camera_pose(c, pose)), "ok", ""
 
     def _integrate_pending(self) -> None:
-        """Map the newest depth frame once its pose is known."""
+        """Map the pending depth frame once its pose is known (live: the newest; lockstep:
+        the oldest not mapped yet, then the next)."""
         if self._pending is None or self.intrinsics is None:
             return
         if self.config.lockstep and self._waiting is not None:
@@ -341,17 +346,17 @@ class MappingNode(GuardedNode):
         stamp_ns = self._pending
         frame = self._depths.get(stamp_ns)
         if frame is None:
-            self._pending = None
+            self._pending = self._next_pending(stamp_ns)
             return
         depth, stamp, arrived, camera_frame = frame
         found, why, detail = self._locate(stamp_ns, camera_frame, arrived)
         if found is None:
             if why == "wait" and not detail.startswith("late:"):
                 return  # its transform or odometry is on its way
-            self._pending = None
+            self._pending = self._next_pending(stamp_ns)
             self._say_no_pose(why, detail.removeprefix("late:"), camera_frame)
             return
-        self._pending = None
+        self._pending = self._next_pending(stamp_ns)
         pose, map_t_camera = found
         self._clear_after_jump(stamp_ns)
         try:
@@ -369,6 +374,13 @@ class MappingNode(GuardedNode):
         else:
             self._dirty = (stamp, pose, arrived)
         self._fuse_ready()
+
+    def _next_pending(self, done_ns: int) -> int | None:
+        """Lockstep: the oldest received frame after ``done_ns`` (None live: only the newest
+        frame is ever mapped, and a newer one replaces it when it comes)."""
+        if not self.config.lockstep:
+            return None
+        return min((s for s in self._depths.stamps() if s > done_ns), default=None)
 
     def _say_no_pose(self, why: str, detail: str, camera_frame: str) -> None:
         """Count a depth frame dropped for want of a pose; say why once per kind."""

@@ -113,6 +113,7 @@ class PlannerNode(GuardedNode):
         self._no_frontier_maps: set[int] = set()
         self._result: Future | None = None
         self._source_said = ""
+        self._bad_maps = False  # the last step found the maps inconsistent
         self.tf: TfInput | None = None
         if c.pose_source != "odom":
             if HAVE_TF2:
@@ -342,15 +343,21 @@ class PlannerNode(GuardedNode):
                                 *self._fx_cx)
 
     def _try_act(self) -> None:
-        """Lockstep: answer the newest observation whose odometry and maps are all here."""
-        if not self.config.lockstep or not self.goal.running:
-            return
-        stamp = self._join.newest_complete(after=self._answered)
-        if stamp is None:
-            return
-        parts = self._join.peek(stamp)
-        pose: Pose2D = parts["odom"]  # type: ignore[assignment]
-        if self._step(pose, parts, stamp, self._bearing(stamp)):
+        """Lockstep: answer every observation whose odometry and maps are all here, oldest
+        first (with the simulator's lockstep there is one at a time; a replayed bag may
+        deliver the next before this one is answered, and every one must be answered)."""
+        while self.config.lockstep and self.goal.running:
+            stamp = self._join.oldest_complete(after=self._answered)
+            if stamp is None:
+                return
+            parts = self._join.peek(stamp)
+            pose: Pose2D = parts["odom"]  # type: ignore[assignment]
+            answered = self._step(pose, parts, stamp, self._bearing(stamp))
+            # Not answered: waiting (priors), or inconsistent maps on the newest observation
+            # (a new try when inputs change); inconsistent maps with a newer one waiting: skip.
+            if not answered and (not self._bad_maps
+                                 or self._join.newest_complete(after=stamp) is None):
+                return
             self._answered = stamp
             self._join.take(stamp)
 
@@ -397,11 +404,13 @@ class PlannerNode(GuardedNode):
     def _step(self, pose: Pose2D, parts: dict[str, Any], stamp: int,
               bearing: float | None) -> bool:
         """One policy step on these maps; False when nothing was decided."""
+        self._bad_maps = False
         if not self._ensure_agent(pose):
             return False
         try:
             view = convert.planner_view(parts["map"], parts["semantic"], parts["frontiers"])
         except convert.ConversionError as exc:  # not answered: a re-sent frame gets a new try
+            self._bad_maps = True
             self.status.stats.drop("bad_maps")
             self.status.error(f"inconsistent maps at this step ({exc}): holding still")
             self._hold()

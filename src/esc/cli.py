@@ -51,6 +51,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp = sub.add_parser("launch", help="start the whole graph as separate node processes")
     graph_args(sp)
     sp.add_argument("--record", metavar="DIR", help="also record every graph topic to DIR")
+    sp.add_argument("--nodes", default="all",
+                    help="nodes to start: all, robot (every node but the simulator), or a "
+                    "comma-separated list (default: %(default)s)")
     sp.add_argument("--respawn", action="store_true",
                     help="restart a node that dies (after 1, 2, 4 ... 30 s; launch_ros's "
                     "respawn) instead of stopping the graph")

@@ -51,6 +51,26 @@ GRAPH: tuple[NodeSpec, ...] = (
 # Nodes with a lockstep parameter of their own (perception needs none: it grounds each frame
 # once either way).
 LOCKSTEP_NODES = ("mapping_node", "planner_node")
+SIM_NODE = "sim_bridge_node"
+ROBOT = tuple(spec.name for spec in GRAPH if spec.name != SIM_NODE)  # a robot: no simulator
+
+
+def select_nodes(text: str) -> list[str]:
+    """The node names of ``all``, ``robot`` (every node but the simulator) or a
+    comma-separated list, in graph order.
+
+    :raises ValueError: for an unknown name or an empty list, naming the known ones.
+    """
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if names == ["all"]:
+        return [spec.name for spec in GRAPH]
+    if names == ["robot"]:
+        return list(ROBOT)
+    unknown = [n for n in names if n not in {spec.name for spec in GRAPH}]
+    if unknown or not names:
+        raise ValueError(f"unknown {', '.join(unknown) or '(none)'}; expected all, robot or "
+                         f"some of {', '.join(spec.name for spec in GRAPH)}")
+    return [spec.name for spec in GRAPH if spec.name in names]
 
 
 def graph_overrides(spec: NodeSpec, *, seed: int | None = None, lockstep: bool = False,

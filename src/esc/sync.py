@@ -183,6 +183,16 @@ class StampJoin:
             common = {s for s in common if s > after}
         return max(common, default=None)
 
+    def oldest_complete(self, after: int | None = None) -> int | None:
+        """The oldest stamp every stream holds (newer than ``after`` when given), or None:
+        what a consumer that answers every sample in order (lockstep, a replayed bag) takes."""
+        common = set(self._bufs[self.streams[0]].stamps())
+        for s in self.streams[1:]:
+            common &= set(self._bufs[s].stamps())
+        if after is not None:
+            common = {s for s in common if s > after}
+        return min(common, default=None)
+
     def take(self, stamp: int) -> dict[str, object]:
         """The values of ``stamp`` by stream; every value up to ``stamp`` is removed, and the
         complete samples skipped on the way are counted as ``stale``.

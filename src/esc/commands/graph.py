@@ -99,7 +99,13 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
     sets = parse_sets(getattr(args, "set", []) or [], [spec.name for spec in launch.GRAPH])
     ep = (None if episode is None else
           (args.episode.partition("/")[0], episode.episode_id, episode.house_seed))
+    try:
+        chosen = launch.select_nodes(getattr(args, "nodes", None) or "all")
+    except ValueError as exc:
+        raise UserError(f"--nodes: {exc}") from None
     for spec in launch.GRAPH:
+        if spec.name not in chosen:
+            continue
         overrides = launch.graph_overrides(spec, seed=args.seed, lockstep=args.lockstep,
                                            episode=ep)
         overrides.update(sets.get(spec.name, {}))

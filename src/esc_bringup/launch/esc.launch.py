@@ -31,10 +31,9 @@ from launch.actions import DeclareLaunchArgument, ExecuteProcess, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from esc.launch import GRAPH, NOT_RESPAWNED, graph_overrides, write_overrides
+from esc.launch import GRAPH, NOT_RESPAWNED, ROBOT, graph_overrides, select_nodes, write_overrides
 
 SIM = "sim_bridge_node"
-ROBOT = tuple(spec.name for spec in GRAPH if spec.name != SIM)
 
 ARGUMENTS = (
     ("goal", "", "Object to find, latched on /esc/goal (empty: none; send one later)."),
@@ -67,17 +66,10 @@ def _bool(name: str, text: str) -> bool:
 
 
 def _nodes(text: str) -> list[str]:
-    names = [n.strip() for n in text.split(",") if n.strip()]
-    if names == ["all"]:
-        return [spec.name for spec in GRAPH]
-    if names == ["robot"]:
-        return list(ROBOT)
-    unknown = [n for n in names if n not in {spec.name for spec in GRAPH}]
-    if unknown or not names:
-        raise LaunchArgumentError(f"nodes:={text!r}: unknown {', '.join(unknown) or '(none)'}"
-                                  f"; expected all, robot or some of "
-                                  f"{', '.join(spec.name for spec in GRAPH)}")
-    return names
+    try:
+        return select_nodes(text)
+    except ValueError as exc:
+        raise LaunchArgumentError(f"nodes:={text!r}: {exc}") from None
 
 
 def _episode(text: str) -> tuple[tuple[str, str, int] | None, str]:
