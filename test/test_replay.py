@@ -1,0 +1,84 @@
+"""A lockstep run recorded to a bag, replayed with ``esc bag play`` into fresh perception,
+mapping, reasoning and planner nodes (no simulator), gives the same frontier choices and the
+same commands: a bag from a robot is a debugging tool."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+from helpers import ROOT, small_params
+
+from esc.bag import BagReader
+from esc.bag.types import typestore
+
+pytestmark = [pytest.mark.ros, pytest.mark.graph]
+
+# What a robot's drivers and the simulator give the graph; everything else the nodes make.
+INPUTS = ("/camera/color/image_raw", "/camera/depth/image_raw", "/camera/camera_info", "/odom",
+          "/tf", "/tf_static", "/sim/semantic/instances", "/sim/semantic/instance_table",
+          "/esc/goal")
+
+
+def _esc(*args: str, env: dict[str, str]) -> list[str]:
+    return [sys.executable, "-m", "esc.cli", *args]
+
+
+def _decisions(bag: Path) -> tuple[list[tuple[float, float]], list[tuple[float, float]]]:
+    """The /esc/frontier positions and the /cmd_vel (linear.x, angular.z) of a bag, in order."""
+    store = typestore()
+    fronts: list[tuple[float, float]] = []
+    cmds: list[tuple[float, float]] = []
+    with BagReader(bag) as r:
+        for m in r.messages(["/esc/frontier", "/cmd_vel"]):
+            msg: Any = store.deserialize_cdr(m.data, m.msgtype)
+            if m.topic == "/esc/frontier":
+                fronts.append((round(msg.pose.position.x, 6), round(msg.pose.position.y, 6)))
+            else:
+                cmds.append((round(msg.linear.x, 6), round(msg.angular.z, 6)))
+    return fronts, cmds
+
+
+def test_replayed_bag_gives_the_same_frontiers_and_commands(
+        tmp_path: Path, ros_env: dict[str, str]) -> None:
+    params = small_params(tmp_path)
+    bag1, bag2 = tmp_path / "run", tmp_path / "replay"
+    run = subprocess.run(_esc("launch", "--episode", "smoke/901-1", "--lockstep", "--params",
+                              str(params), "--record", str(bag1), "--duration", "240",
+                              env=ros_env), env=ros_env, text=True, capture_output=True,
+                         timeout=300, cwd=ROOT, check=False)
+    assert run.returncode == 0 and "episode 901-1 over" in run.stdout, run.stdout[-3000:]
+    fronts1, cmds1 = _decisions(bag1)
+    assert len(fronts1) >= 2 and len(cmds1) >= 20, (fronts1, len(cmds1))
+
+    graph = subprocess.Popen(_esc("launch", "--nodes", "robot", "--lockstep", "--params",
+                                  str(params), "--record", str(bag2), env=ros_env),
+                             env=ros_env, text=True, stdout=subprocess.PIPE,
+                             stderr=subprocess.STDOUT, start_new_session=True, cwd=ROOT)
+    try:
+        assert graph.stdout is not None
+        ready: set[str] = set()
+        deadline = time.monotonic() + 120
+        markers = {"[perception_node]": "loaded", "[reasoning_node]": "waiting for a goal",
+                   "[planner_node]": "waiting for a goal", "[mapping_node]": "mapping ("}
+        while len(ready) < len(markers) and time.monotonic() < deadline:
+            line = graph.stdout.readline()
+            ready |= {k for k, v in markers.items() if line.startswith(k) and v in line}
+        assert len(ready) == len(markers), ready
+        play = subprocess.run(_esc("bag", "play", str(bag1), "--topics", *INPUTS, "--rate",
+                                   "0.5", "--delay", "2", env=ros_env), env=ros_env, text=True,
+                              capture_output=True, timeout=600, cwd=ROOT, check=False)
+        assert play.returncode == 0, play.stdout[-2000:] + play.stderr[-2000:]
+        time.sleep(3.0)  # the answer to the last frame
+    finally:
+        os.killpg(graph.pid, signal.SIGINT)
+        out, _ = graph.communicate(timeout=60)
+    fronts2, cmds2 = _decisions(bag2)
+    assert fronts2 == fronts1, (fronts1, fronts2)
+    assert cmds2 == cmds1, (len(cmds1), len(cmds2), out[-2000:])
