@@ -200,7 +200,15 @@ def test_sim_bridge_publishes_and_refuses_bad_twist(ros_context: Any) -> None:
         fut = client.call_async(ResetEpisode.Request(house_seed=0, start_x=wall[0],
                                                      start_y=wall[1]))
         assert spin_until(ex, fut.done, 5.0)
-        assert not fut.result().success and "collides" in fut.result().message
+        assert not fut.result().success and "navigable floor" in fut.result().message
+        # Found by esc bench fuzz: a start 1e308 m away in another house was accepted, which
+        # cancelled the running episode. Refused now, and a refused reset changes nothing.
+        for req in (ResetEpisode.Request(house_seed=7, start_x=1e308, start_y=0.0),
+                    ResetEpisode.Request(house_seed=7, start_x=500.0, start_y=0.0)):
+            fut = client.call_async(req)
+            assert spin_until(ex, fut.done, 10.0)
+            assert not fut.result().success, fut.result().message
+            assert node.world.house.seed == 0
 
 
 def _call(ex: Any, client: Any, req: Any) -> Any:

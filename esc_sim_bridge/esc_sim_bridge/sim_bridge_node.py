@@ -48,6 +48,7 @@ from esc.sim.config import SimConfig
 from esc.sim.episodes import Episode, EpisodeError, check_episode, load_split
 from esc.sim.house import generate_house
 from esc.sim.metrics import EpisodeMeter, StepInfo, goal_pixel_fraction
+from esc.sim.navgrid import NavGrid
 from esc.sim.world import World
 from esc_interfaces.msg import EpisodeMetrics, InstanceTable
 from esc_interfaces.srv import ResetEpisode
@@ -195,6 +196,12 @@ class SimBridgeNode(GuardedNode):
                 ok, message = False, "start pose is not finite"
             elif req.house_seed < 0:
                 ok, message = False, f"house seed must be >= 0, got {req.house_seed}"
+            elif not all(abs(v) <= convert.MAX_COORD_M for v in vals):
+                ok, message = False, f"start pose beyond {convert.MAX_COORD_M:g} m"
+            elif not self._navigable(int(req.house_seed), req.start_x, req.start_y):
+                # Checked before anything changes: a refused reset leaves the episode running.
+                ok, message = False, ("start pose is not on the house's navigable floor "
+                                      "(outside it, or too close to a wall or furniture)")
             else:
                 self._rebuild(int(req.house_seed))
                 if self.world.collides(req.start_x, req.start_y):
@@ -215,6 +222,13 @@ class SimBridgeNode(GuardedNode):
         else:
             self.status.error(f"reset refused: {message}")
         return resp
+
+    def _navigable(self, seed: int, x: float, y: float) -> bool:
+        """Whether the robot may stand at ``(x, y)`` in the house of ``seed``."""
+        if seed == self.world.house.seed:
+            return self.world.nav.is_navigable(x, y)
+        nav = NavGrid.from_house(generate_house(seed), robot_radius=self.config.robot_radius_m)
+        return nav.is_navigable(x, y)
 
     def _on_stop(self, _req: Trigger.Request, resp: Trigger.Response) -> Trigger.Response:
         if self._meter is None or self._meter.done:
