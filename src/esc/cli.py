@@ -214,6 +214,23 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--log", help="write the graph's output here")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="fuzz:cmd_bench_fuzz")
+    sp = bsub2.add_parser("soak", help="the whole graph live and recorded for minutes: "
+                          "messages lost per topic, the recorder's peak memory, each node's "
+                          "memory growth")
+    sp.add_argument("--minutes", type=float, default=10.0, help="(default: %(default)s)")
+    sp.add_argument("--goal", default="toilet", help="goal (default: %(default)s)")
+    sp.add_argument("--width", type=int, default=640)
+    sp.add_argument("--height", type=int, default=480)
+    sp.add_argument("--rate-hz", type=float, default=10.0,
+                    help="camera and simulator rate (default: %(default)s)")
+    sp.add_argument("--warmup", type=float, default=60.0,
+                    help="seconds before the first memory sample (default: %(default)s)")
+    sp.add_argument("--bag", help="keep the recording here (default: a temporary folder)")
+    sp.add_argument("--domain-id", type=int, default=180, help="ROS domain (default: "
+                    "%(default)s)")
+    sp.add_argument("--log", help="write the graph's output here")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func="soak:cmd_bench_soak")
     sp = bsub2.add_parser("render", help="RGB + depth + semantic frames per second")
     sp.add_argument("--frames", type=int, default=50)
     sp.add_argument("--seed", type=int, default=0, help="house seed (default: %(default)s)")

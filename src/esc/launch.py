@@ -246,21 +246,26 @@ class Supervisor:
         return next((c for c in self.children
                      if not c.respawn and c.proc.poll() is not None), None)
 
-    def stop(self, grace_s: float = 5.0) -> dict[str, int]:
+    def stop(self, grace_s: float = 5.0, last: Sequence[str] = ()) -> dict[str, int]:
         """SIGINT every child, then SIGTERM, then SIGKILL its process group.
 
+        :param last: children stopped only once the others have (a recorder: it takes what
+            the nodes publish while they stop).
         :return: exit status per child name (negative: killed by that signal).
         """
-        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
-            alive = [c for c in self.children if c.proc.poll() is None]
-            if not alive:
-                break
-            for c in alive:
-                with contextlib.suppress(ProcessLookupError):
-                    os.killpg(c.proc.pid, sig)
-            deadline = time.monotonic() + grace_s
-            while time.monotonic() < deadline and any(c.proc.poll() is None for c in alive):
-                time.sleep(0.05)
+        for group in ([c for c in self.children if c.name not in last],
+                      [c for c in self.children if c.name in last]):
+            for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGKILL):
+                alive = [c for c in group if c.proc.poll() is None]
+                if not alive:
+                    break
+                for c in alive:
+                    with contextlib.suppress(ProcessLookupError):
+                        os.killpg(c.proc.pid, sig)
+                deadline = time.monotonic() + grace_s
+                while time.monotonic() < deadline and any(c.proc.poll() is None
+                                                          for c in alive):
+                    time.sleep(0.05)
         for c in self.children:
             c.proc.wait()
             # Anything the child left in its group goes too.

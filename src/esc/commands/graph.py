@@ -170,7 +170,7 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
                    else "stopping the graph")
             print(f"esc launch: {child.name} exited with status {child.proc.returncode}; "
                   f"{why}", file=sys.stderr, flush=True)
-        codes = sup.stop()
+        codes = sup.stop(last=("recorder",))
         summary["nodes"] = codes
         summary["restarts"] = {c.name: c.restarts for c in sup.children if c.restarts}
         summary["status"] = {

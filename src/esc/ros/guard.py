@@ -20,7 +20,38 @@ from rclpy.node import Node
 
 
 class GuardedNode(Node):
-    """``rclpy.node.Node`` with guarded subscription, timer and service callbacks."""
+    """``rclpy.node.Node`` with guarded subscription, timer and service callbacks.
+
+    It also counts what it publishes per topic (:attr:`published`) and logs the counts when
+    it is destroyed (``published: /topic=n, ...``): the publishers' side of a recording's
+    message budget (``esc bench soak``).
+    """
+
+    published: dict[str, int]
+
+    def create_publisher(self, msg_type: Any, topic: str, *args: Any, **kwargs: Any) -> Any:
+        """As rclpy's; the publisher counts its messages in :attr:`published`."""
+        pub = super().create_publisher(msg_type, topic, *args, **kwargs)
+        if not hasattr(self, "published"):
+            self.published = {}
+        name = pub.topic_name
+        self.published.setdefault(name, 0)
+        publish = pub.publish
+
+        def counted(msg: Any) -> None:
+            publish(msg)
+            self.published[name] += 1
+
+        pub.publish = counted  # type: ignore[method-assign]
+        return pub
+
+    def destroy_node(self) -> None:
+        """Log the publication counts, then destroy the node."""
+        counts = getattr(self, "published", {})
+        if counts:
+            self.get_logger().info("published: " + ", ".join(
+                f"{t}={n}" for t, n in sorted(counts.items())))
+        super().destroy_node()
 
     def _guard(self, fn: Callable[..., Any], where: str, service: bool = False
                ) -> Callable[..., Any]:
