@@ -129,8 +129,10 @@ def cmd_bench_soak(args: argparse.Namespace) -> int:
             in_bag = {t.name: t.count for t in bag_info(bag).topics}
         except Exception as exc:  # a bag that was not closed: say so, report what we have
             raise UserError(f"the soak bag could not be read: {exc}") from None
-    # Topics the nodes publish (the goal also comes from the launcher: not counted here).
-    lost = {t: published[t] - in_bag.get(t, 0) for t in sorted(published) if published[t]}
+    # Graph topics the nodes publish (the goal also comes from the launcher: not counted
+    # here; rclpy's /parameter_events and /rosout are not graph topics and not recorded).
+    lost = {t: published[t] - in_bag.get(t, 0) for t in sorted(published)
+            if published[t] and t not in ("/parameter_events", "/rosout")}
     growth = {n: round(100.0 * (last[n] - first[n]) / first[n], 1)
               for n in sorted(first) if n in last and first[n] > 0}
     print(f"{'topic':<32} {'published':>9} {'in bag':>8} {'lost':>6}")
