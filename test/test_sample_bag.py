@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from helpers import ROOT, decode_with_stored_definitions
 from mcap.reader import make_reader
 
@@ -67,3 +69,13 @@ def test_sample_bag_images_decode() -> None:
     assert len(img.data) == img.step * img.height
     info = bag_info(BAG)
     assert info.compression == "zstd" and info.duration_s > 10
+
+
+def test_demo_picture_from_the_sample_bag(tmp_path: Path) -> None:
+    """``esc demo``'s report reads a bag with vision_msgs detections and TF (it once failed on
+    the vision_msgs type) and draws its picture."""
+    from esc.demo import report
+
+    result = report(BAG, tmp_path, {"goal": "toilet", "nodes": {}, "status": {}})
+    assert (tmp_path / "demo.png").stat().st_size > 10_000
+    assert result["steps"] > 50 and result["topic_counts"]["/esc/detections/objects"] > 10

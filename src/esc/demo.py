@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from esc.bag import BagReader
-from esc.bag.types import typestore
+from esc.bag.types import ensure_type, typestore
 
 Image = npt.NDArray[np.uint8]
 Colour = tuple[int, int, int]  # RGB (the picture is built in RGB and written as BGR)
@@ -608,7 +608,10 @@ def report(bag: Path, out: Path, summary: dict[str, Any]) -> dict[str, Any]:
     with BagReader(bag) as reader:
         info = reader.info()
         run.start_ns = info.start_ns
-        for m in reader.messages([t for t in TOPICS if t in reader.topics]):
+        wanted = [t for t in TOPICS if t in reader.topics]
+        for t in wanted:  # vision_msgs and any other installed package's types
+            ensure_type(store, reader.topics[t])
+        for m in reader.messages(wanted):
             msg: Any = store.deserialize_cdr(m.data, m.msgtype)
             _add(run, m.topic, msg, (m.timestamp_ns - run.start_ns) / 1e9, stamps)
     poses = run.poses
