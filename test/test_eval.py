@@ -70,8 +70,7 @@ def test_find_object_feedback_and_cancel(graph: Any) -> None:
     assert graph._wait(graph._reset.call_async(req), 60.0, "reset").success
     feedback: list[Any] = []
     goal = FindObject.Goal(object_name=ep.goal)
-    handle = graph._wait(graph._find.send_goal_async(
-        goal, feedback_callback=lambda m: feedback.append(m.feedback)), 30.0, "send")
+    handle = graph.send_goal(goal, feedback_callback=lambda m: feedback.append(m.feedback))
     assert handle.accepted
     end = time.monotonic() + 60.0
     while not any(f.steps > 15 for f in feedback) and time.monotonic() < end:

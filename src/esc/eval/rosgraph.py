@@ -36,6 +36,8 @@ from esc.sim.episodes import Episode
 from esc.sim.house import generate_house
 
 EPISODE_TIMEOUT_S = 1800.0
+SEND_ATTEMPTS = 3  # find_object goal requests before giving up
+SEND_TIMEOUT_S = 10.0  # s: wait for the answer to one
 DRAIN_S = 1.0
 
 
@@ -151,6 +153,25 @@ class RosGraphRunner:
         if not self._find.wait_for_server(timeout_sec=60.0):
             raise RosGraphError("planner_node's find_object action did not come up")
 
+    def send_goal(self, goal: Any, feedback_callback: Any = None) -> Any:
+        """Send a ``find_object`` goal and return its handle.
+
+        Right after the planner (re)starts, its answer to the goal request can be lost: the
+        server may not have matched this client's response reader yet (rmw logs "failed to
+        send response (timeout)"; seen once in CI). The goal is then sent again: the planner
+        attaches a goal for the running search to it.
+        """
+        for attempt in range(SEND_ATTEMPTS):
+            future = self._find.send_goal_async(goal, feedback_callback=feedback_callback)
+            try:
+                return self._wait(future, SEND_TIMEOUT_S, "find_object")
+            except RosGraphError:
+                if attempt == SEND_ATTEMPTS - 1:
+                    raise
+                print(f"esc eval: no answer to the find_object goal within "
+                      f"{SEND_TIMEOUT_S:g} s; sending it again", file=self._log, flush=True)
+        raise AssertionError("unreachable")
+
     def close(self) -> None:
         """Stop the graph and this runner's node."""
         self.ctx.try_shutdown()
@@ -220,7 +241,7 @@ class RosGraphRunner:
             self._choices.clear()
         goal = self._FindObject.Goal()
         goal.object_name = ep.goal
-        handle = self._wait(self._find.send_goal_async(goal), 30.0, "find_object")
+        handle = self.send_goal(goal)
         if not handle.accepted:
             raise RosGraphError(f"find_object refused the goal {ep.goal!r}")
         result_future = handle.get_result_async()
