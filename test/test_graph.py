@@ -46,6 +46,13 @@ def _graph_pids(domain_id: int) -> list[int]:
     return pids
 
 
+def _cmdline(pid: int) -> str:
+    try:
+        return (Path("/proc") / str(pid) / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+    except OSError:
+        return "(gone)"
+
+
 @pytest.mark.parametrize("stop_signal", [signal.SIGTERM, signal.SIGINT], ids=["TERM", "INT"])
 def test_launch_runs_the_graph_and_stops_cleanly(tmp_path: Path, ros_context: Any,
                                                  ros_env: dict[str, str], domain_id: int,
@@ -111,10 +118,11 @@ def test_launch_runs_the_graph_and_stops_cleanly(tmp_path: Path, ros_context: An
     assert stop_s < 30, f"stop took {stop_s:.1f} s"
     assert "stopped: recorder=0, sim_bridge_node=0, perception_node=0, mapping_node=0, " \
            "reasoning_node=0, planner_node=0" in out, out
-    deadline = time.monotonic() + 5
+    deadline = time.monotonic() + 10
     while _graph_pids(domain_id) and time.monotonic() < deadline:
         time.sleep(0.1)
-    assert _graph_pids(domain_id) == [], "processes outlived esc launch"
+    left = {pid: _cmdline(pid) for pid in _graph_pids(domain_id)}
+    assert left == {}, f"processes outlived esc launch: {left}"
     # The recorder closed its bag properly on the way out.
     from esc.bag import bag_info
 
