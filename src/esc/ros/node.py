@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import faulthandler
 import re
 import signal
@@ -56,15 +57,17 @@ def run(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     except KeyboardInterrupt:  # the signal's KeyboardInterrupt, raised while handling the above
         pass
     finally:
-        # Under `ros2 launch`, Ctrl-C reaches a node twice (from the terminal and from the
-        # launcher): a second SIGINT while cleaning up must not raise from destroy_node.
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        _quiet_signals()
         # A clean-up that hangs (seen rarely under load: a node that ignored SIGINT and SIGTERM
         # until launch killed it) prints every thread's stack once, to say where.
         faulthandler.dump_traceback_later(CLEANUP_DUMP_S, exit=False)
         if node is not None:
             node.destroy_node()
         _shutdown()
+        # Tear the middleware down while the process is whole: the DDS participant's threads
+        # are joined here, not cut off by the interpreter's exit, which could leave a
+        # shared-memory port of this process locked for the peers still shutting down.
+        _destroy_context()
         # Re-armed, not cancelled: the interpreter's exit that follows is covered too.
         faulthandler.dump_traceback_later(CLEANUP_DUMP_S, exit=False)
     return status
@@ -74,6 +77,33 @@ def _node_name(factory: Callable[[], Node]) -> str:
     """``mapping_node`` for ``MappingNode``: the name a node whose constructor failed had."""
     cls = getattr(factory, "__name__", "")
     return re.sub(r"(?<!^)(?=[A-Z])", "_", cls).lower() or "esc node"
+
+
+def _quiet_signals() -> None:
+    """Signals during clean-up: rclpy's handlers (and their deferred-handler thread) are
+    removed so nothing races the node's destruction; a second SIGINT (under `ros2 launch`
+    Ctrl-C reaches a node twice, from the terminal and from the launcher) is ignored; SIGTERM,
+    which a launcher sends when the clean-up takes too long, ends the process at once."""
+    # A SIGINT that lands while the handlers change hands (uninstalling restores Python's
+    # handler for a moment) raises KeyboardInterrupt here: that is the second Ctrl-C, and the
+    # switch is simply done again.
+    for _ in range(5):
+        try:
+            with contextlib.suppress(Exception):  # nothing installed (init failed)
+                rclpy.signals.uninstall_signal_handlers()
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            return
+        except KeyboardInterrupt:
+            continue
+
+
+def _destroy_context() -> None:
+    """Destroy rclpy's default context (``rcl_context_fini``: the participant is deleted)."""
+    from rclpy.utilities import get_default_context
+
+    with contextlib.suppress(Exception):  # already gone: the interpreter's exit does the rest
+        get_default_context().destroy()
 
 
 def _shutdown() -> None:
