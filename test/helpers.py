@@ -37,6 +37,47 @@ def esc_cli(*args: str, env: dict[str, str] | None = None, timeout: float = 120.
                           capture_output=True, timeout=timeout, check=False, **kwargs)  # type: ignore[call-overload]
 
 
+class Lines:
+    """The output of a process, read line by line on a thread, so a test can wait for a line
+    while the process runs (and still get all of it after)."""
+
+    def __init__(self, proc: subprocess.Popen[str]) -> None:
+        import threading
+
+        self.proc = proc
+        self.lines: list[str] = []
+        self._lock = threading.Lock()
+        self._thread = threading.Thread(target=self._read, daemon=True)
+        self._thread.start()
+
+    def _read(self) -> None:
+        assert self.proc.stdout is not None
+        for line in self.proc.stdout:
+            with self._lock:
+                self.lines.append(line)
+
+    def wait_for(self, predicate: Callable[[str], bool], timeout_s: float) -> bool:
+        """Whether the output has a line with ``predicate`` within ``timeout_s``."""
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            if any(predicate(ln) for ln in self.text().splitlines()):
+                return True
+            if self.proc.poll() is not None and not self._thread.is_alive():
+                break
+            time.sleep(0.02)
+        return any(predicate(ln) for ln in self.text().splitlines())
+
+    def text(self) -> str:
+        with self._lock:
+            return "".join(self.lines)
+
+    def finish(self, timeout_s: float = 30.0) -> str:
+        """Wait for the process to end; all of its output."""
+        self.proc.wait(timeout=timeout_s)
+        self._thread.join(timeout=5.0)
+        return self.text()
+
+
 @contextlib.contextmanager
 def spinning(context: object, *nodes: object) -> Iterator[object]:
     """An executor spinning ``nodes`` in ``context``; shuts down and destroys them after."""

@@ -10,7 +10,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from helpers import spin_until
+import pytest
+from helpers import Lines, spin_until
+from rclpy.duration import Duration
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message, serialize_message
@@ -21,20 +23,29 @@ from esc.ros import convert
 from esc.ros.qos import pub_qos
 from esc_interfaces.msg import PriorTable
 
+pytestmark = pytest.mark.ros  # ROS message types or rclpy at module level
+
 TOPICS = ["/camera/color/image_raw", "/odom", "/esc/goal", "/esc/prior", "/esc/map"]
 N_IMAGES = 30  # 3 s of 640x480 rgb8 at 10 Hz
 
 
-def _recorder(bag: Path, env: dict[str, str]) -> subprocess.Popen[str]:
-    return subprocess.Popen([sys.executable, "-m", "esc.cli", "bag", "record", str(bag),
-                             "--topics", *TOPICS], env=env, text=True,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+def _recorder(bag: Path, env: dict[str, str]) -> Lines:
+    """``esc bag record`` of TOPICS, once its subscriptions are matched with ours."""
+    return Lines(subprocess.Popen([sys.executable, "-m", "esc.cli", "bag", "record", str(bag),
+                                   "--topics", *TOPICS], env=env, text=True,
+                                  stdout=subprocess.PIPE, stderr=subprocess.STDOUT))
 
 
-def _stop(proc: subprocess.Popen[str]) -> str:
-    proc.send_signal(signal.SIGINT)
-    out, _ = proc.communicate(timeout=30)
-    assert proc.returncode == 0, out
+def _all_matched(rec: Lines, timeout_s: float) -> bool:
+    """The recorder says each topic has its publisher (its side of the match)."""
+    return all(rec.wait_for(lambda ln, t=t: f"publisher matched on {t}" in ln, timeout_s)
+               for t in TOPICS)
+
+
+def _stop(rec: Lines) -> str:
+    rec.proc.send_signal(signal.SIGINT)
+    out = rec.finish()
+    assert rec.proc.returncode == 0, out
     return out
 
 
@@ -74,9 +85,11 @@ def test_every_message_is_recorded_byte_for_byte_and_replays(
         sent[name].append(msg)
 
     try:
+        # Both sides of every match: ours (the publishers see the recorder) and the
+        # recorder's (it names each topic once its publisher matched).
         assert spin_until(ex, lambda: all(p.get_subscription_count() > 0 for p in pubs.values()),
                           30.0), "recorder did not subscribe"
-        time.sleep(0.5)  # let the matched readers finish their handshake
+        assert _all_matched(rec, 30.0), rec.text()
         publish("/esc/goal", String(data="toilet"))
         for kind in ("object", "room"):
             publish("/esc/prior", PriorTable(goal="toilet", kind=kind, labels=["a", "b"],
@@ -93,7 +106,10 @@ def test_every_message_is_recorded_byte_for_byte_and_replays(
                 grid[:i + 1] = 0
                 publish("/esc/map", convert.grid_to_msg(grid, 0.05, (0, 0), stamp))
             spin_until(ex, lambda: False, max(0.0, t0 + 0.1 * (i + 1) - time.monotonic()))
-        time.sleep(1.0)
+        # Every message is acknowledged by the recorder's reliable readers before it stops
+        # (and on SIGINT it writes everything that has arrived).
+        for name, pub in pubs.items():
+            assert pub.wait_for_all_acked(Duration(seconds=10)), name
     finally:
         out = _stop(rec)
         ex.shutdown()
@@ -110,13 +126,14 @@ def test_every_message_is_recorded_byte_for_byte_and_replays(
     assert len(first["/camera/color/image_raw"]) == N_IMAGES
 
     # Round trip: play the bag into a second recorder.
+    # The player starts once each of its topics has the recorder as subscriber and ends once
+    # the recorder acknowledged every message.
     rec2 = _recorder(bag2, ros_env)
-    time.sleep(2.0)
     play = subprocess.run([sys.executable, "-m", "esc.cli", "bag", "play", str(bag1),
-                           "--delay", "3"], env=ros_env, text=True, capture_output=True,
-                          timeout=120, check=False)
+                           "--wait-for-subscribers", "--delay", "60"], env=ros_env, text=True,
+                          capture_output=True, timeout=120, check=False)
     assert play.returncode == 0, play.stderr
-    time.sleep(1.0)
+    assert "no subscriber" not in play.stdout and "acknowledged" not in play.stdout, play.stdout
     out2 = _stop(rec2)
     second = _read(bag2)
     for name in TOPICS:  # the replayed bytes are recorded again unchanged

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from helpers import ROOT, small_params
+from helpers import ROOT, small_params, spin_until, spinning
 
 from esc.bag import BagReader
 from esc.bag.types import typestore
@@ -46,7 +46,12 @@ def _decisions(bag: Path) -> tuple[list[tuple[float, float]], list[tuple[float, 
 
 
 def test_replayed_bag_gives_the_same_frontiers_and_commands(
-        tmp_path: Path, ros_env: dict[str, str]) -> None:
+        tmp_path: Path, ros_env: dict[str, str], ros_context: Any) -> None:
+    from geometry_msgs.msg import Twist
+    from rclpy.node import Node
+
+    from esc.ros.qos import sub_qos
+
     params = small_params(tmp_path)
     bag1, bag2 = tmp_path / "run", tmp_path / "replay"
     run = subprocess.run(_esc("launch", "--episode", "smoke/901-1", "--lockstep", "--params",
@@ -71,11 +76,20 @@ def test_replayed_bag_gives_the_same_frontiers_and_commands(
             line = graph.stdout.readline()
             ready |= {k for k, v in markers.items() if line.startswith(k) and v in line}
         assert len(ready) == len(markers), ready
-        play = subprocess.run(_esc("bag", "play", str(bag1), "--topics", *INPUTS, "--rate",
-                                   "0.5", "--delay", "2", env=ros_env), env=ros_env, text=True,
-                              capture_output=True, timeout=600, cwd=ROOT, check=False)
-        assert play.returncode == 0, play.stdout[-2000:] + play.stderr[-2000:]
-        time.sleep(3.0)  # the answer to the last frame
+        probe = Node("replay_probe", context=ros_context)
+        commands: list[Any] = []
+        probe.create_subscription(Twist, "/cmd_vel", commands.append, sub_qos("/cmd_vel"))
+        with spinning(ros_context, probe) as ex:
+            # The player starts once every input has its subscriber, and ends once each
+            # reliable one acknowledged every message.
+            play = subprocess.run(_esc("bag", "play", str(bag1), "--topics", *INPUTS, "--rate",
+                                       "0.5", "--wait-for-subscribers", "--delay", "60",
+                                       env=ros_env), env=ros_env, text=True,
+                                  capture_output=True, timeout=600, cwd=ROOT, check=False)
+            assert play.returncode == 0, play.stdout[-2000:] + play.stderr[-2000:]
+            # The answer to the last frame: as many commands as the run gave (a replay that
+            # gives fewer fails below, after this wait's time-out).
+            spin_until(ex, lambda: len(commands) >= len(cmds1), 60.0)
     finally:
         os.killpg(graph.pid, signal.SIGINT)
         out, _ = graph.communicate(timeout=60)

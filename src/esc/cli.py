@@ -91,6 +91,12 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--no-clock", action="store_true", help="do not publish /clock")
     sp.add_argument("--delay", type=float, default=1.0, metavar="S",
                     help="wait S seconds for subscribers before the first message")
+    sp.add_argument("--wait-for-subscribers", action="store_true",
+                    help="start as soon as every played topic has a subscriber; --delay is "
+                         "then the longest wait")
+    sp.add_argument("--wait-for-all-acked", type=float, default=5.0, metavar="S",
+                    help="at the end, wait up to S seconds until every reliable subscriber has "
+                         "acknowledged every message (default: %(default)s)")
     sp.set_defaults(func="bag:cmd_bag_play")
     sp = bsub.add_parser("info", help="topics, types, counts, duration and size of a bag")
     sp.add_argument("bag", help="bag folder")

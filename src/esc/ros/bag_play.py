@@ -12,6 +12,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -40,11 +41,16 @@ def _profile(offered: list[Qos]) -> QoSProfile:
 
 def play(path: Path, topics: Sequence[str] | None = None, rate: float = 1.0,
          loop: bool = False, clock: bool = True, delay_s: float = 1.0,
+         wait_for_subscribers: bool = False, ack_timeout_s: float = 5.0,
          log: Callable[[str], None] = print) -> dict[str, int]:
     """Replay a bag until its end (or forever with ``loop``) or SIGINT/SIGTERM.
 
     :param rate: time scale, 2.0 plays twice as fast.
-    :param delay_s: wait after creating the publishers, so subscribers can match.
+    :param delay_s: wait after creating the publishers, so subscribers can match, s.
+    :param wait_for_subscribers: start as soon as every played topic has a matched subscriber
+        (``delay_s`` is then the longest wait; the topics still without one are named).
+    :param ack_timeout_s: at the end, how long to wait for every reliable subscriber to
+        acknowledge every message (rosbag2's ``--wait-for-all-acked``), s.
     :return: messages published per topic.
     :raises BagError: not a readable bag, an unknown topic selection or message type.
     """
@@ -74,7 +80,14 @@ def play(path: Path, topics: Sequence[str] | None = None, rate: float = 1.0,
         clock_pub = node.create_publisher(Clock, "/clock", pub_qos("/clock")) if clock else None
         end_delay = time.monotonic() + delay_s
         while time.monotonic() < end_delay and not stop:
-            time.sleep(0.05)
+            if wait_for_subscribers and all(p.get_subscription_count() > 0
+                                            for p in pubs.values()):
+                break
+            time.sleep(0.02)
+        if wait_for_subscribers:
+            alone = [t for t, p in pubs.items() if p.get_subscription_count() == 0]
+            if alone:
+                log(f"no subscriber after {delay_s:g} s on {', '.join(alone)}; playing anyway")
         while True:
             t0_bag: int | None = None
             t0_wall = time.monotonic()
@@ -93,10 +106,12 @@ def play(path: Path, topics: Sequence[str] | None = None, rate: float = 1.0,
             if not loop or stop:
                 break
             log("looping")
-        # Let reliable readers fetch the last messages before the publishers go away.
-        end = time.monotonic() + 0.5
-        while time.monotonic() < end and not stop:
-            rclpy.spin_once(node, timeout_sec=0.05)
+        # Every reliable reader has every message before the publishers go away.
+        deadline = time.monotonic() + ack_timeout_s
+        for name, pub in pubs.items():
+            left = max(0.0, deadline - time.monotonic())
+            if not pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))):
+                log(f"{name}: not every subscriber acknowledged within {ack_timeout_s:g} s")
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -12,8 +12,10 @@ import shutil
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
 import rclpy
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -57,6 +59,7 @@ class Recorder(Node):
         self.wanted = list(topics) if topics is not None else [
             t.name for t in TOPICS if type_installed(t.type)]
         self._subs: dict[str, object] = {}
+        self.matched: set[str] = set()
         self.pending: list[str] = []
         for name in self.wanted:
             try:
@@ -77,7 +80,16 @@ class Recorder(Node):
         def on_msg(data: bytes, _name: str = name) -> None:
             self.writer.write(_name, time.time_ns(), data)
 
-        self._subs[name] = self.create_subscription(cls, name, on_msg, qos, raw=True)
+        def on_matched(info: Any, _name: str = name) -> None:
+            # One line per topic, when its first publisher matches (rosbag2 says
+            # "Subscribed to topic"): a user sees what is connected, a test waits for it.
+            if info.current_count > 0 and _name not in self.matched:
+                self.matched.add(_name)
+                self.get_logger().info(f"publisher matched on {_name}")
+
+        self._subs[name] = self.create_subscription(
+            cls, name, on_msg, qos, raw=True,
+            event_callbacks=SubscriptionEventCallbacks(matched=on_matched))
 
     def _discover(self) -> None:
         found = dict(self.get_topic_names_and_types())
@@ -156,6 +168,7 @@ def record(path: Path, topics: Sequence[str] | None, record_all: bool, compressi
         raise
     finally:
         if node is not None:
+            _drain(executor, writer)
             executor.remove_node(node)
             node.destroy_node()
         executor.shutdown()
@@ -163,3 +176,19 @@ def record(path: Path, topics: Sequence[str] | None, record_all: bool, compressi
         writer.close()
         stop.__exit__()
     return dict(writer.counts)
+
+
+def _drain(executor: SingleThreadedExecutor, writer: BagWriter, idle_s: float = 0.2,
+           limit_s: float = 3.0) -> None:
+    """On stop, write what has already arrived: take messages until none came for ``idle_s``
+    (at most ``limit_s``), so a stop right after the last publish loses nothing."""
+    end = time.monotonic() + limit_s
+    last_total, last_change = sum(writer.counts.values()), time.monotonic()
+    while time.monotonic() < end and time.monotonic() - last_change < idle_s:
+        try:
+            executor.spin_once(timeout_sec=0.02)
+        except (KeyboardInterrupt, ExternalShutdownException):
+            return
+        total = sum(writer.counts.values())
+        if total != last_total:
+            last_total, last_change = total, time.monotonic()
