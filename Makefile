@@ -22,8 +22,11 @@ lint: setup  ## ruff and mypy on the core
 	@$(ENV) ruff check src esc_sim_bridge esc_perception esc_mapping esc_reasoning esc_planner test scripts
 	@$(ENV) mypy
 
-pytest: setup  ## the test suite only
-	@$(ENV) python -m pytest
+# Two passes: the core tests with ROS hidden from Python (test/no_ros: they need none of it),
+# then the tests marked ros. Together they are every test (`python -m pytest` runs them in one).
+pytest: setup  ## the test suite only: core tests without ROS, then the ROS tests
+	@$(ENV) PYTHONPATH="$$PWD/test/no_ros:$$PYTHONPATH" python -m pytest -p esc_no_ros -m "not ros"
+	@$(ENV) python -m pytest -m ros
 
 test: lint pytest  ## everything CI runs: set-up, lint, the full test suite
 

@@ -8,6 +8,9 @@ from collections.abc import Iterator
 import pytest
 from helpers import next_domain_id
 
+# The ROS blocker of the core pass (see test/no_ros): never collected, never imported here.
+collect_ignore = ["no_ros"]
+
 
 @pytest.fixture
 def domain_id() -> int:

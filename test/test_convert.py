@@ -11,6 +11,8 @@ from nav_msgs.msg import Odometry
 from esc.camera import CameraIntrinsics
 from esc.ros import convert
 
+pytestmark = pytest.mark.ros  # ROS message types or rclpy at module level
+
 STAMP = convert.ns_to_time(1_500_000_000)
 
 

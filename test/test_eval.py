@@ -80,13 +80,17 @@ def test_find_object_feedback_and_cancel(graph: Any) -> None:
     graph._wait(handle.cancel_goal_async(), 30.0, "cancel")
     result = graph._wait(handle.get_result_async(), 30.0, "result")
     assert result.result.reason == "cancelled" and not result.result.success
-    with graph._lock:
-        n = len(graph._odom)
-    time.sleep(1.0)
-    with graph._lock:
-        assert len(graph._odom) <= n + 1  # the robot stopped: no more steps
+    # The robot stopped: ending the episode now, the simulator's own step count is the
+    # planner's at the cancelled result and at most its stop (a zero Twist, which the lockstep
+    # simulator counts as a step); a planner still driving would have stepped on.
     stop = graph._wait(graph._stop.call_async(graph._Trigger.Request()), 30.0, "stop")
     assert stop.success
+    end = time.monotonic() + 30.0
+    while not graph._metrics and time.monotonic() < end:
+        time.sleep(0.05)
+    assert graph._metrics, "no episode metrics after /sim/stop"
+    steps = graph._metrics[-1].steps
+    assert result.result.steps <= steps <= result.result.steps + 1, (steps, result.result.steps)
 
 
 def test_esc_eval_cli_writes_the_results(tmp_path: Path) -> None:

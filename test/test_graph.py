@@ -29,6 +29,8 @@ from esc_interfaces.msg import (
     SemanticMap,
 )
 
+pytestmark = pytest.mark.ros  # ROS message types or rclpy at module level
+
 
 def _graph_pids(domain_id: int) -> list[int]:
     """Processes whose environment names this test's domain (the graph and its children)."""
@@ -99,17 +101,16 @@ def test_launch_runs_the_graph_and_stops_cleanly(tmp_path: Path, ros_context: An
         assert {t.kind for t in got["/esc/prior"]} == {"object", "room"}
         assert all(t.goal == "sofa" for t in got["/esc/prior"])
         # Stamps flow: detections carry the stamp of a colour frame.
-        frame_stamps = {(m.header.stamp.sec, m.header.stamp.nanosec)
-                        for m in got["/camera/color/image_raw"]}
-        det = got["/esc/detections/objects"][-1]
-        assert det.header.stamp.sec >= 0
-        spin_until(ex, lambda: False, 0.5)
-        assert any((d.header.stamp.sec, d.header.stamp.nanosec) in frame_stamps
-                   for d in got["/esc/detections/objects"])
+        def stamps_flow() -> bool:
+            frames = {(m.header.stamp.sec, m.header.stamp.nanosec)
+                      for m in got["/camera/color/image_raw"]}
+            return any((d.header.stamp.sec, d.header.stamp.nanosec) in frames
+                       for d in got["/esc/detections/objects"])
+
+        assert spin_until(ex, stamps_flow, 30.0), "no detection has a colour frame's stamp"
     finally:
         ex.shutdown()
         probe.destroy_node()
-        time.sleep(0.5)
         t0 = time.monotonic()
         launcher.send_signal(stop_signal)  # SIGINT is what Ctrl-C sends
         out, _ = launcher.communicate(timeout=60)

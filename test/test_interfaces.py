@@ -18,6 +18,8 @@ from esc_interfaces.msg import (
 )
 from esc_interfaces.srv import ResetEpisode
 
+pytestmark = pytest.mark.ros  # ROS message types or rclpy at module level
+
 
 def test_detection_follows_vision_msgs() -> None:
     d = Detection2D()

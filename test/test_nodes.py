@@ -35,6 +35,8 @@ from esc.topics import topic
 from esc_interfaces.msg import DetectionInfo, PriorTable, SemanticMap, Status
 from esc_interfaces.srv import ResetEpisode
 
+pytestmark = pytest.mark.ros  # ROS message types or rclpy at module level
+
 Detection2DArray, Detection2D, ObjectHypothesisWithPose = detection_classes()
 TF_TOPICS = ["/tf", "/tf_static"] if HAVE_TF2 else []
 
@@ -261,17 +263,19 @@ def _lockstep_trace(ctx: Any, commands: list[tuple[float, float]]) -> list[tuple
     pub = probe.node.create_publisher(Twist, "/cmd_vel", pub_qos("/cmd_vel"))
     with spinning(ctx, node, probe.node) as ex:
         assert spin_until(ex, lambda: pub.get_subscription_count() > 0, 5.0)
-        spin_until(ex, lambda: False, 0.3)
+
+        def stepped() -> int:  # the simulator's steps so far: its /odom stamps, 0.1 s a step
+            return max((convert.time_to_ns(o.header.stamp) for o in probe.got["/odom"]),
+                       default=0) // 100_000_000
+
         for k, (v, w) in enumerate(commands):
             cmd = Twist()
             cmd.linear.x, cmd.angular.z = v, w
             pub.publish(cmd)
-            assert spin_until(ex, lambda k=k: node._step >= k + 1, 10.0)  # one step per answer
-        spin_until(ex, lambda: False, 0.3)
+            assert spin_until(ex, lambda k=k: stepped() >= k + 1, 10.0)  # one step per answer
         poses = [tuple(round(v, 9) for v in convert.odometry_to_pose2d(o))
                  for o in probe.got["/odom"]]
         stamps = sorted({convert.time_to_ns(o.header.stamp) for o in probe.got["/odom"]})
-    assert node._step == len(commands)
     assert stamps[-1] == len(commands) * 100_000_000  # /clock advanced once per step
     return sorted(set(poses), key=poses.index)
 
@@ -405,7 +409,6 @@ def test_reasoning_keeps_the_last_good_tables_when_the_backend_fails(ros_context
     goal_pub = probe.node.create_publisher(String, "/esc/goal", pub_qos("/esc/goal"))
     with spinning(ros_context, node, probe.node) as ex:
         goal_pub.publish(String(data="toilet"))
-        assert spin_until(ex, lambda: node.goal == "toilet", 5.0)
         assert spin_until(ex, lambda: any("rooms bathroom 0.90" in s.message
                                           for s in probe.got["/esc/status"]), 5.0)
         goal_pub.publish(String(data="bed"))  # not in the table: the backend fails
@@ -419,7 +422,7 @@ def test_reasoning_keeps_the_last_good_tables_when_the_backend_fails(ros_context
         assert spin_until(ex, lambda: len(late.got["/esc/prior"]) == 2, 5.0)
         assert {t.goal for t in late.got["/esc/prior"]} == {"toilet"}  # the last good tables
         assert {t.backend for t in late.got["/esc/prior"]} == {"table"}
-        assert node.goal == "toilet" and node.context.ok()
+        assert node.context.ok()
         late.node.destroy_node()
 
 
@@ -512,6 +515,11 @@ def _planner_inputs(pubs: dict[str, Any], stamp_ns: int, room_cells: int = 400) 
     pubs["/esc/frontiers"].publish(FrontierArray(header=grid.header))
 
 
+def _said(probe: Any, text: str) -> bool:
+    """Whether a node said ``text`` on /esc/status (what it tells its users)."""
+    return any(text in m.message for m in probe.got["/esc/status"])
+
+
 def _planner_pubs(node: Node) -> dict[str, Any]:
     from esc_interfaces.msg import FrontierArray
 
@@ -527,16 +535,17 @@ def test_planner_looks_around_then_stops_with_nothing_to_explore(ros_context: An
     pubs = _planner_pubs(probe.node)
     with spinning(ros_context, node, probe.node) as ex:
         pubs["/esc/goal"].publish(String(data="bed"))
-        assert spin_until(ex, lambda: node.goal.goal == "bed", 5.0)
+        assert spin_until(ex, lambda: _said(probe, "goal 'bed': looking around"), 5.0)
         for i in range(14):
             _planner_inputs(pubs, (i + 1) * 100_000_000)
-            spin_until(ex, lambda i=i: len(probe.got["/cmd_vel"]) > i or node.goal.ended, 3.0)
+            spin_until(ex, lambda i=i: len(probe.got["/cmd_vel"]) > i or _said(probe, "STOP:"),
+                       3.0)
         turns = [c.angular.z * 0.1 for c in probe.got["/cmd_vel"]]
         assert sum(turns) == pytest.approx(2 * math.pi, abs=1e-6)  # one full turn
         assert max(turns) <= math.radians(30) + 1e-9
-        assert node.goal.ended  # a fully known map has no frontier: STOP
-        assert spin_until(ex, lambda: any("no reachable frontier" in s.message
-                                          for s in probe.got["/esc/status"]), 5.0)
+        # A fully known map has no frontier: STOP.
+        assert spin_until(ex, lambda: _said(probe, "STOP: no reachable frontier"), 5.0), \
+            [m.message for m in probe.got["/esc/status"]]
 
 
 def test_mapping_fuses_detections_into_the_semantic_map(ros_context: Any) -> None:
@@ -605,7 +614,7 @@ def test_planner_holds_still_on_inconsistent_maps_and_recovers(ros_context: Any)
     pubs = _planner_pubs(probe.node)
     with spinning(ros_context, node, probe.node) as ex:
         pubs["/esc/goal"].publish(String(data="toilet"))
-        assert spin_until(ex, lambda: node.goal.goal == "toilet", 5.0)
+        assert spin_until(ex, lambda: _said(probe, "goal 'toilet': looking around"), 5.0)
         _planner_inputs(pubs, 100_000_000, room_cells=7)  # 7 room cells for a 400-cell map
         assert spin_until(ex, lambda: any(s.level == Status.ERROR and "inconsistent" in s.message
                                           for s in probe.got["/esc/status"]), 5.0)

@@ -23,6 +23,8 @@ from esc.frames import (
 )
 from esc.ros.tf import HAVE_TF2
 
+pytestmark = pytest.mark.ros  # ROS message types or rclpy at module level
+
 pytestmark = pytest.mark.skipif(not HAVE_TF2, reason="tf2_ros is not installed (no ROS 2 "
                                 "install and no ../shared/vendor build)")
 
@@ -159,6 +161,15 @@ class _Feed:
         self.status: list[Any] = []
         self.node.create_subscription(Status, "/esc/status", self.status.append,
                                       sub_qos("/esc/status"))
+        self.maps: list[int] = []  # stamps of the /esc/map messages, ns
+        self.node.create_subscription(
+            OccupancyGrid, "/esc/map",
+            lambda m: self.maps.append(m.header.stamp.sec * S + m.header.stamp.nanosec),
+            sub_qos("/esc/map"))
+
+    def mapped(self) -> int:
+        """Stamp of the newest frame mapping published maps for (-1: none yet), ns."""
+        return max(self.maps, default=-1)
 
     def prime(self, ex: Any, node: Any) -> None:
         """camera_info first, as a driver's latched or periodic one would be there."""
@@ -194,18 +205,18 @@ def test_mapping_on_tf_late_missing_and_jumping(ros_context: Any) -> None:
         # On time: TF first, then the frame.
         feed.pubs["/tf"].publish(_base(0.0, 0.0, 0.0, 1 * S))
         feed.frame(1 * S)
-        assert spin_until(ex, lambda: node._mapped == 1 * S, 5.0)
+        assert spin_until(ex, lambda: feed.mapped() == 1 * S, 5.0)
         assert _said(ex, feed.status, "camera pose from TF")
         # Late (within tf_timeout_s): the frame waits for its transform, then is mapped.
         feed.frame(2 * S)
         spin_until(ex, lambda: False, 0.1)
-        assert node._mapped == 1 * S
+        assert feed.mapped() == 1 * S
         feed.pubs["/tf"].publish(_base(0.0, 0.0, 0.0, 2 * S))
-        assert spin_until(ex, lambda: node._mapped == 2 * S, 5.0)
+        assert spin_until(ex, lambda: feed.mapped() == 2 * S, 5.0)
         # Missing: dropped after tf_timeout_s, with a status line; never mapped.
         feed.frame(3 * S)
         assert spin_until(ex, lambda: drops.counts().get("tf_late", 0) == 1, 5.0)
-        assert node._mapped == 2 * S
+        assert feed.mapped() == 2 * S
         assert _said(ex, feed.status, "did not arrive within tf_timeout_s")
         # A jump: base_link moves 5 m between two transforms. The frame between them is
         # dropped; the frame after it is mapped on cleared maps (like an odometry jump).
@@ -216,7 +227,7 @@ def test_mapping_on_tf_late_missing_and_jumping(ros_context: Any) -> None:
         assert spin_until(ex, lambda: drops.counts().get("tf_jump", 0) == 1, 5.0)
         assert _said(ex, feed.status, "inside a jump")
         feed.frame(4 * S + S // 5)  # TF is back: mapping resumes
-        assert spin_until(ex, lambda: node._mapped == 4 * S + S // 5, 5.0)
+        assert spin_until(ex, lambda: feed.mapped() == 4 * S + S // 5, 5.0)
         assert _said(ex, feed.status, "jumped 5.00 m")
         assert node.mapper.last_pose is not None and node.mapper.last_pose[0] == \
             pytest.approx(5.0)
@@ -228,7 +239,7 @@ def test_mapping_without_any_tf_falls_back_to_odometry_and_says_so(ros_context: 
     with spinning(ros_context, node, feed.node) as ex:
         feed.prime(ex, node)
         feed.frame(1 * S, x=0.5)
-        assert spin_until(ex, lambda: node._mapped == 1 * S, 5.0)
+        assert spin_until(ex, lambda: feed.mapped() == 1 * S, 5.0)
         assert _said(ex, feed.status, "no TF on /tf or /tf_static within 0.3 s")
         assert node.mapper.last_pose == pytest.approx((0.5, 0.0, 0.0))
 
@@ -241,7 +252,7 @@ def test_mapping_with_pose_source_tf_waits_for_tf_and_never_guesses(ros_context:
         feed.prime(ex, node)
         feed.frame(1 * S)
         assert spin_until(ex, lambda: drops.counts().get("tf_late", 0) == 1, 5.0)
-        assert node._mapped == -1
+        assert feed.mapped() == -1
 
 
 def test_mapping_reports_unconnected_frames_with_the_known_ones(ros_context: Any) -> None:

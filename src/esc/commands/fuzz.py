@@ -27,7 +27,6 @@ from typing import Any
 import yaml
 
 from esc.commands.faults import KILL_AFTER, ORDER, _node_pid, _pump, _Stream
-from esc.ros.fuzz import send_fuzz
 
 
 def cmd_bench_fuzz(args: argparse.Namespace) -> int:
@@ -85,6 +84,8 @@ def fuzz_graph(episode_id: str, goal: str, params: Path, domain_id: int, n_messa
         pids = {n: _node_pid(proc.pid, n) for n in ORDER}
         print(f"fuzzing {n_messages} messages ...", flush=True)
         with open(os.devnull, "w") as devnull:
+            from esc.ros.fuzz import send_fuzz  # rclpy: only when the command runs
+
             got = send_fuzz(domain_id, n_messages, seed, goal, devnull)
         alive = {n: pid is not None and _alive(pid) for n, pid in pids.items()}
         proc.wait(timeout=timeout_s + 60)
