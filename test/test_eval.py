@@ -47,6 +47,8 @@ def test_inproc_rerun_gives_the_same_episode(inproc: Any) -> None:
     assert a["steps"] > 12 and a["goal_detected"]
 
 
+@pytest.mark.ros
+@pytest.mark.graph
 def test_ros_graph_takes_the_same_decisions_as_inproc(inproc: Any, graph: Any) -> None:
     ep = EPISODES[SHORT]
     want = inproc.run(ep, "esc", "smoke")
@@ -60,6 +62,8 @@ def test_ros_graph_takes_the_same_decisions_as_inproc(inproc: Any, graph: Any) -
     assert again["trajectory"] == got["trajectory"]
 
 
+@pytest.mark.ros
+@pytest.mark.graph
 def test_find_object_feedback_and_cancel(graph: Any) -> None:
     from esc_interfaces.action import FindObject
 

@@ -17,8 +17,6 @@ from esc.ros.fuzz import FUZZED, malformed, targeted
 from esc.ros.msgtypes import message_class
 from esc.topics import topic, type_installed
 
-pytestmark = pytest.mark.ros  # ROS message types or rclpy at module level
-
 pytestmark = pytest.mark.ros
 
 

@@ -16,8 +16,6 @@ from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
 from esc_interfaces.msg import Status
 
-pytestmark = pytest.mark.ros  # ROS message types or rclpy at module level
-
 pytestmark = pytest.mark.ros
 
 

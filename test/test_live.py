@@ -25,8 +25,6 @@ from esc.ros import convert
 from esc.ros.qos import pub_qos, sub_qos
 from esc_interfaces.msg import Frontier, FrontierArray, SemanticMap, Status
 
-pytestmark = pytest.mark.ros  # ROS message types or rclpy at module level
-
 pytestmark = pytest.mark.ros
 
 

@@ -20,8 +20,6 @@ from rclpy.node import Node
 from esc.bag import BagReader, bag_info
 from esc.bag.types import typestore
 
-pytestmark = pytest.mark.ros  # ROS message types or rclpy at module level
-
 pytestmark = [pytest.mark.ros, pytest.mark.graph]
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
 from helpers import ROOT, decode_with_stored_definitions
 from mcap.reader import make_reader
 
@@ -39,6 +40,7 @@ def test_sample_bag_decodes_from_its_own_definitions() -> None:
     assert sum(decoded.values()) == sum(t.count for t in bag_info(BAG).topics) > 500
 
 
+@pytest.mark.ros
 def test_sample_bag_tf_gives_the_camera_pose_of_each_frame() -> None:
     """The recorded TF tree, composed by hand, puts the camera 0.88 m up on the robot."""
     from esc.ros import convert

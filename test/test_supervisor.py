@@ -12,6 +12,7 @@ import threading
 import time
 from pathlib import Path
 
+import pytest
 from helpers import next_domain_id
 
 from esc.launch import StopRequested, Supervisor, supervise
@@ -124,6 +125,8 @@ def test_supervise_duration() -> None:
     sup.stop(grace_s=2)
 
 
+@pytest.mark.ros
+@pytest.mark.graph
 def test_override_file_wins_over_the_node_section(tmp_path: Path) -> None:
     """What `esc launch --seed/--lockstep` relies on, through a real node executable."""
     import yaml

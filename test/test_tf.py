@@ -23,10 +23,9 @@ from esc.frames import (
 )
 from esc.ros.tf import HAVE_TF2
 
-pytestmark = pytest.mark.ros  # ROS message types or rclpy at module level
-
-pytestmark = pytest.mark.skipif(not HAVE_TF2, reason="tf2_ros is not installed (no ROS 2 "
-                                "install and no ../shared/vendor build)")
+pytestmark = [pytest.mark.ros,
+              pytest.mark.skipif(not HAVE_TF2, reason="tf2_ros is not installed (no ROS 2 "
+                                 "install and no ../shared/vendor build)")]
 
 if HAVE_TF2:
     from nav_msgs.msg import OccupancyGrid, Odometry

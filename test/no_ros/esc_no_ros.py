@@ -11,7 +11,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-MARKED = re.compile(r"^pytestmark = pytest\.mark\.ros\b", re.M)
+MARKED = re.compile(r"^pytestmark = \[?pytest\.mark\.ros\b", re.M)
 
 
 def pytest_ignore_collect(collection_path: Path) -> bool | None:

@@ -35,12 +35,17 @@ def cmd_bag_info(args: argparse.Namespace) -> int:
 def cmd_bag_record(args: argparse.Namespace) -> int:
     from esc.ros.bag_record import record
 
+    lost: dict[str, int] = {}
     counts = record(Path(args.bag), args.topics or None, args.all, args.compression,
-                    args.discovery_timeout, args.duration)
+                    args.discovery_timeout, args.duration, lost=lost)
     total = sum(counts.values())
     print(f"wrote {total} messages on {len(counts)} topics to {args.bag}")
     for name, n in sorted(counts.items()):
-        print(f"  {name}: {n}")
+        print(f"  {name}: {n}" + (f" ({lost[name]} lost before recording)"
+                                  if lost.get(name) else ""))
+    if any(lost.values()):
+        print(f"lost {sum(lost.values())} messages before recording (the middleware's count): "
+              "the recorder did not keep up")
     return 0
 
 

@@ -60,6 +60,7 @@ class Recorder(Node):
             t.name for t in TOPICS if type_installed(t.type)]
         self._subs: dict[str, object] = {}
         self.matched: set[str] = set()
+        self.lost: dict[str, int] = {}  # messages the middleware reported lost, per topic
         self.pending: list[str] = []
         for name in self.wanted:
             try:
@@ -87,9 +88,19 @@ class Recorder(Node):
                 self.matched.add(_name)
                 self.get_logger().info(f"publisher matched on {_name}")
 
+        def on_lost(info: Any, _name: str = name) -> None:
+            # The middleware says messages were lost before this reader took them (a reader
+            # history overrun, or a best-effort gap): counted and said, never silent.
+            first = _name not in self.lost
+            self.lost[_name] = self.lost.get(_name, 0) + int(info.total_count_change)
+            if first:
+                self.get_logger().warning(f"{_name}: messages lost before recording; the "
+                                          "total is printed at the end")
+
         self._subs[name] = self.create_subscription(
             cls, name, on_msg, qos, raw=True,
-            event_callbacks=SubscriptionEventCallbacks(matched=on_matched))
+            event_callbacks=SubscriptionEventCallbacks(matched=on_matched,
+                                                       message_lost=on_lost))
 
     def _discover(self) -> None:
         found = dict(self.get_topic_names_and_types())
@@ -125,9 +136,12 @@ class Recorder(Node):
 
 def record(path: Path, topics: Sequence[str] | None, record_all: bool, compression: str,
            discovery_timeout_s: float, duration_s: float | None,
-           log: Callable[[str], None] = print) -> dict[str, int]:
+           log: Callable[[str], None] = print,
+           lost: dict[str, int] | None = None) -> dict[str, int]:
     """Record until SIGINT/SIGTERM (or ``duration_s``), then close the bag properly.
 
+    :param lost: filled with the messages the middleware reported lost, per topic (the
+        ``message_lost`` event: a reader overrun), when given.
     :return: messages written per topic.
     :raises BagError: unknown type, unknown topic (none appeared within the timeout), or a bag
         folder that cannot be created.
@@ -169,6 +183,8 @@ def record(path: Path, topics: Sequence[str] | None, record_all: bool, compressi
     finally:
         if node is not None:
             _drain(executor, writer)
+            if lost is not None:
+                lost.update(node.lost)
             executor.remove_node(node)
             node.destroy_node()
         executor.shutdown()
