@@ -64,10 +64,6 @@ def run(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         if node is not None:
             node.destroy_node()
         _shutdown()
-        # Tear the middleware down while the process is whole: the DDS participant's threads
-        # are joined here, not cut off by the interpreter's exit, which could leave a
-        # shared-memory port of this process locked for the peers still shutting down.
-        _destroy_context()
         # Re-armed, not cancelled: the interpreter's exit that follows is covered too.
         faulthandler.dump_traceback_later(CLEANUP_DUMP_S, exit=False)
     return status
@@ -96,14 +92,6 @@ def _quiet_signals() -> None:
             return
         except KeyboardInterrupt:
             continue
-
-
-def _destroy_context() -> None:
-    """Destroy rclpy's default context (``rcl_context_fini``: the participant is deleted)."""
-    from rclpy.utilities import get_default_context
-
-    with contextlib.suppress(Exception):  # already gone: the interpreter's exit does the rest
-        get_default_context().destroy()
 
 
 def _shutdown() -> None:
