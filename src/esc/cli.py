@@ -140,7 +140,14 @@ def build_parser() -> argparse.ArgumentParser:
                     help="with --graph ros: the simulator steps at 10 Hz on its own and the "
                     "nodes keep up or drop frames, as on a robot (default: lockstep, "
                     "reproducible)")
-    sp.add_argument("--workers", type=int, default=1, help="parallel worker processes")
+    sp.add_argument("--workers", type=int, default=1, help="parallel worker processes "
+                    "(with --backend ray: actors; a local Ray gets this many CPUs)")
+    sp.add_argument("--backend", choices=("local", "ray"), default="local",
+                    help="local: this machine's processes; ray: a Ray cluster "
+                    "(--ray-address) or a local Ray (default: %(default)s)")
+    sp.add_argument("--ray-address", metavar="ADDR",
+                    help="with --backend ray: 'auto' (the cluster this machine joined with "
+                    "ray start) or ray://HOST:10001; default: RAY_ADDRESS, else a local Ray")
     sp.add_argument("--size", default="320x240", help="camera image size (default: "
                     "%(default)s; the sim's own default is 640x480)")
     sp.add_argument("--out", default="results/eval", help="results folder (default: "
@@ -244,6 +251,23 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="bench:cmd_bench_render")
 
+    sp = bsub2.add_parser("decision", help="the whole frontier decision (frontiers, path "
+                          "distances, groundings, solve) on recorded decisions, against the "
+                          "reference implementation: time and changed choices")
+    sp.add_argument("--decisions", default="results/bench/decisions.pkl", metavar="FILE",
+                    help="recorded decisions; recorded first when the file does not exist "
+                         "(default: %(default)s)")
+    sp.add_argument("--split", default="val", help="split to record from (default: "
+                    "%(default)s)")
+    sp.add_argument("--episodes", type=int, default=40,
+                    help="episodes to record from (default: %(default)s)")
+    sp.add_argument("--every", type=int, default=5,
+                    help="take every n-th episode, to spread over the houses (default: "
+                         "%(default)s)")
+    sp.add_argument("--repeat", type=int, default=3,
+                    help="timing runs per decision (default: %(default)s)")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func="bench:cmd_bench_decision")
     sp = bsub2.add_parser("mapping", help="map update and frontier times; free-space IoU, object "
                           "error and room accuracy of a scripted sweep with perfect detection")
     sp.add_argument("--repeat", type=int, default=30, help="timing runs (default: %(default)s)")

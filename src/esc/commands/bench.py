@@ -57,6 +57,80 @@ def cmd_bench_transport(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bench_decision(args: argparse.Namespace) -> int:
+    """Time the whole frontier decision on recorded decisions: the current code against the
+    reference (the first implementation, kept callable), and count changed choices."""
+    import statistics
+    from functools import partial
+    from pathlib import Path
+
+    from esc.commands import UserError
+    from esc.mapping.config import MappingConfig
+    from esc.mapping.frontiers import extract_frontiers, extract_frontiers_reference
+    from esc.planner.decisions import (
+        decide,
+        load_cases,
+        record_decisions,
+        same_choice,
+        save_cases,
+    )
+
+    if args.repeat < 1 or args.episodes < 1 or args.every < 1:
+        raise UserError("--repeat, --episodes and --every must be at least 1")
+    path = Path(args.decisions)
+    if path.exists():
+        try:
+            cases = load_cases(path)
+        except (ValueError, OSError, KeyError, TypeError) as exc:
+            raise UserError(f"--decisions {path}: {exc}; delete it to record again") from None
+        print(f"{len(cases)} recorded decisions from {path}", flush=True)
+    else:
+        print(f"recording decisions: {args.episodes} episodes of {args.split} (every "
+              f"{args.every}-th), method esc -> {path}", flush=True)
+        cases = record_decisions(args.split, args.episodes, args.every)
+        save_cases(cases, path)
+    if not cases:
+        raise UserError("no decisions recorded (every episode ended without one)")
+    stride = MappingConfig().distance_stride
+    paths: dict[str, Any] = {
+        "reference": extract_frontiers_reference,
+        "exact": partial(extract_frontiers, distance_stride=1),
+        "current": partial(extract_frontiers, distance_stride=stride),
+    }
+    times: dict[str, list[float]] = {k: [] for k in paths}
+    choices: dict[str, list[Any]] = {k: [] for k in paths}
+    for n, case in enumerate(cases):
+        for name, fn in paths.items():  # interleaved: machine noise hits every path alike
+            runs = [decide(case, fn) for _ in range(args.repeat)]
+            choices[name].append(runs[0][0])
+            times[name].append(statistics.median(dt for _, dt in runs))
+        if (n + 1) % 20 == 0 or n + 1 == len(cases):
+            print(f"  {n + 1}/{len(cases)} decisions", flush=True)
+    med = {k: 1000 * statistics.median(v) for k, v in times.items()}
+    changed = {k: sum(not same_choice(a, b) for a, b in zip(choices["reference"], v,
+                                                            strict=True))
+               for k, v in choices.items()}
+    grid = cases[0].grid.shape
+    print(f"whole decision (frontiers, path distances, groundings, solve) on {len(cases)} "
+          f"recorded decisions, {grid[1]} x {grid[0]} cells at "
+          f"{cases[0].resolution_m * 100:.0f} cm, median of {args.repeat} runs each:")
+    for name, label in (("reference", "reference (first implementation)"),
+                        ("exact", "known window, exact distances"),
+                        ("current", f"known window, distances at stride {stride} (default)")):
+        print(f"  {label:<46} {med[name]:8.2f} ms  x{med['reference'] / med[name]:6.1f}  "
+              f"changed choices {changed[name]}/{len(cases)}")
+    res = {"cases": len(cases), "distance_stride": stride,
+           "reference_ms_median": round(med["reference"], 3),
+           "exact_ms_median": round(med["exact"], 3),
+           "exact_changed_choices": changed["exact"],
+           "decision_ms_median": round(med["current"], 3),
+           "decision_ratio_to_reference": round(med["current"] / med["reference"], 4),
+           "changed_choices": changed["current"]}
+    if args.json:
+        emit_json(res)
+    return 0
+
+
 def cmd_bench_mapping(args: argparse.Namespace) -> int:
     import time
 

@@ -95,17 +95,39 @@ def cmd_eval(args: argparse.Namespace) -> int:
     jobs = [(ep, m, args.split) for ep in sorted(episodes, key=lambda e: e.house_seed)
             for m in methods]
     out = Path(args.out)
-    print(f"esc eval: {len(episodes)} episodes of {args.split} x {len(methods)} methods "
-          f"({', '.join(methods)}), graph {args.graph}, {w}x{h}, prior {args.prior}, "
-          f"{args.workers} worker(s) -> {out}", flush=True)
-    t0 = time.monotonic()
+    from esc.eval.store import RecordStore, StoreError
+
+    try:
+        store = RecordStore(out, {"split": args.split, "graph": args.graph,
+                                  "settings": dataclasses.asdict(settings)})
+    except StoreError as exc:
+        raise UserError(str(exc)) from None
     records: list[dict[str, Any]] = []
     errors: list[dict[str, Any]] = []
+    pending = []
+    for job in jobs:
+        done = store.get(job[1], job[0].episode_id)
+        if done is None:
+            pending.append(job)
+        else:
+            records.append(done)
+    backend = args.backend
+    where = f"{args.workers} worker(s)" if backend == "local" else \
+        f"Ray ({args.ray_address or 'local, ' + str(args.workers) + ' CPUs'})"
+    print(f"esc eval: {len(episodes)} episodes of {args.split} x {len(methods)} methods "
+          f"({', '.join(methods)}), graph {args.graph}, {w}x{h}, prior {args.prior}, "
+          f"{where} -> {out}", flush=True)
+    if records:
+        print(f"resuming: {len(records)} of {len(jobs)} already recorded in {out}", flush=True)
+    t0 = time.monotonic()
+    resumed = len(records)
 
     def progress(rec: dict[str, Any]) -> None:
+        if "error" not in rec:
+            store.put(rec)
         n = len(records) + len(errors)
         elapsed = time.monotonic() - t0
-        eta = elapsed / n * (len(jobs) - n)
+        eta = elapsed / max(n - resumed, 1) * (len(jobs) - n)
         if "error" in rec:
             line = f"ERROR {rec['error']}"
         else:
@@ -114,24 +136,42 @@ def cmd_eval(args: argparse.Namespace) -> int:
         print(f"[{n:4d}/{len(jobs)}] {rec['method']:<15} {rec['episode_id']:<14} "
               f"{rec.get('goal', ''):<16} {line}  eta {eta / 60:.1f} min", flush=True)
 
-    if args.workers == 1:
-        global _RUNNER
-        _init_worker(settings, args.graph)
-        try:
-            for job in jobs:
-                rec = _run_job(job)
-                (errors if "error" in rec else records).append(rec)
-                progress(rec)
-        finally:  # stop the graph and its rclpy context before the interpreter exits
-            _RUNNER.close()
-            _RUNNER = None
-    else:
-        ctx = mp.get_context("spawn")
-        with ctx.Pool(args.workers, initializer=_init_worker,
-                      initargs=(settings, args.graph)) as pool:
-            for rec in pool.imap_unordered(_run_job, jobs):
-                (errors if "error" in rec else records).append(rec)
-                progress(rec)
+    def take(rec: dict[str, Any]) -> None:
+        (errors if "error" in rec else records).append(rec)
+        progress(rec)
+
+    try:
+        if not pending:
+            pass
+        elif backend == "ray":
+            try:
+                from esc.eval.raypool import ray_records
+
+                for rec in ray_records(pending, settings, args.graph, args.workers,
+                                       args.ray_address):
+                    take(rec)
+            except ImportError as exc:
+                raise UserError(f"--backend ray: Ray is not installed ({exc}); "
+                                "pip install ray") from None
+        elif args.workers == 1:
+            global _RUNNER
+            _init_worker(settings, args.graph)
+            try:
+                for job in pending:
+                    take(_run_job(job))
+            finally:  # stop the graph and its rclpy context before the interpreter exits
+                _RUNNER.close()
+                _RUNNER = None
+        else:
+            ctx = mp.get_context("spawn")
+            with ctx.Pool(args.workers, initializer=_init_worker,
+                          initargs=(settings, args.graph)) as pool:
+                for rec in pool.imap_unordered(_run_job, pending):
+                    take(rec)
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: {len(records)} of {len(jobs)} episode runs recorded in {out}; "
+              "the same command resumes", file=sys.stderr, flush=True)
+        return 130
     if not records:
         raise UserError(f"every episode failed; first error: {errors[0]['error']}")
     order = {(ep.episode_id, m): i for i, (ep, m, _) in enumerate(jobs)}

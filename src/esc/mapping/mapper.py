@@ -90,7 +90,8 @@ class Mapper:
         """Frontier clusters with path distances from ``robot_xy``."""
         c = self.config
         return extract_frontiers(self.grid(), c.resolution_m, (c.origin_x_m, c.origin_y_m),
-                                 robot_xy, c.robot_radius_m, c.min_frontier_cells)
+                                 robot_xy, c.robot_radius_m, c.min_frontier_cells,
+                                 c.distance_stride)
 
 
 def camera_pose(c: MappingConfig, pose: tuple[float, float, float]

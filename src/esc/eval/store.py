@@ -1,0 +1,82 @@
+"""The records of an evaluation on disk, written one by one as episodes finish.
+
+``esc eval --out DIR`` keeps each finished record as ``DIR/episodes/<method>/<episode>.json``
+(the layout :func:`esc.eval.report.write_results` reads and writes) the moment it arrives, so
+an interrupted run (Ctrl-C, a lost machine) resumes where it stopped: the same command skips the
+episodes already recorded. ``DIR/run.json`` holds what makes records comparable (split, image
+size, graph, prior, ...); a folder of another configuration is refused rather than mixed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from esc.eval.report import _json_default, _safe_name
+
+FORMAT = 1
+
+
+class StoreError(ValueError):
+    """The results folder cannot be used for this run."""
+
+
+class RecordStore:
+    """Records of one configuration in ``folder``.
+
+    :param folder: the results folder.
+    :param config: what the records depend on besides (method, episode); JSON-able.
+    :raises StoreError: ``folder`` holds records of another configuration.
+    """
+
+    def __init__(self, folder: str | Path, config: Mapping[str, Any]) -> None:
+        self.folder = Path(folder)
+        # As it reads back from run.json (tuples become lists), so the two compare.
+        self.config = json.loads(json.dumps({"format": FORMAT, **dict(config)},
+                                            default=_json_default, sort_keys=True))
+        meta = self.folder / "run.json"
+        if meta.exists():
+            try:
+                old = json.loads(meta.read_text())
+            except (OSError, json.JSONDecodeError) as exc:
+                raise StoreError(f"{meta}: unreadable ({exc})") from None
+            if old != self.config:
+                diff = sorted(k for k in set(old) | set(self.config)
+                              if old.get(k) != self.config.get(k))
+                raise StoreError(
+                    f"{self.folder} holds records of another configuration (differs in "
+                    f"{', '.join(diff)}); choose another --out, or delete it to start over")
+        else:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            _atomic_write(meta, json.dumps(self.config, indent=1, sort_keys=True) + "\n")
+
+    def path(self, method: str, episode_id: str) -> Path:
+        """Where the record of ``(method, episode_id)`` lives."""
+        return self.folder / "episodes" / _safe_name(method) / f"{_safe_name(episode_id)}.json"
+
+    def get(self, method: str, episode_id: str) -> dict[str, Any] | None:
+        """The stored record, or None (none yet, or a file cut short by a crash)."""
+        p = self.path(method, episode_id)
+        try:
+            rec = json.loads(p.read_text())
+        except (OSError, json.JSONDecodeError):
+            return None
+        if not isinstance(rec, dict) or rec.get("method") != method or \
+                rec.get("episode_id") != episode_id:
+            return None
+        return rec
+
+    def put(self, record: Mapping[str, Any]) -> None:
+        """Store a finished record (written whole or not at all)."""
+        p = self.path(str(record["method"]), str(record["episode_id"]))
+        p.parent.mkdir(parents=True, exist_ok=True)
+        _atomic_write(p, json.dumps(dict(record), indent=1, default=_json_default) + "\n")
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)

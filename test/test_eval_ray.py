@@ -1,0 +1,101 @@
+"""``esc eval --backend ray`` on a local Ray of 2 CPUs: the same records as ``--workers 2``;
+a worker killed mid-run has its episode re-run; after Ctrl-C the same command resumes."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+from helpers import ROOT, esc_cli
+
+pytest.importorskip("ray")
+psutil = pytest.importorskip("psutil")
+
+ARGS = ["eval", "--split", "smoke", "--methods", "gow", "--graph", "inproc", "--size",
+        "160x120", "--no-pictures"]
+VARYING = {"wall_s"}  # the one field that is not a result
+# Ray runs each actor with OMP_NUM_THREADS=1: the goal's fused position may differ in the last
+# digits (1e-11 m seen) from a pool worker's, whose reductions run on more threads.
+CLOSE = {"goal_target_xy"}
+
+
+def _records(out: Path) -> dict[str, dict[str, Any]]:
+    return {p.stem: {k: v for k, v in json.loads(p.read_text()).items() if k not in VARYING}
+            for p in sorted((out / "episodes" / "gow").glob("*.json"))}
+
+
+def _wait(pred: Any, timeout_s: float) -> bool:
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if pred():
+            return True
+        time.sleep(0.2)
+    return False
+
+
+def _ray_workers(root: int) -> list[Any]:
+    procs = psutil.Process(root).children(recursive=True)
+    out = []
+    for p in procs:
+        try:
+            if "EpisodeWorker" in " ".join(p.cmdline()):
+                out.append(p)
+        except psutil.Error:
+            continue
+    return out
+
+
+def test_ray_backend_gives_the_pool_records_survives_a_lost_worker_and_resumes(
+        tmp_path: Path) -> None:
+    pool_out, ray_out = tmp_path / "pool", tmp_path / "ray"
+    r = esc_cli(*ARGS, "--workers", "2", "--out", str(pool_out), timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    want = _records(pool_out)
+    assert len(want) == 4
+
+    env = dict(os.environ, RAY_ADDRESS="")  # a local Ray, whatever the environment says
+    proc = subprocess.Popen([sys.executable, "-m", "esc.cli", *ARGS, "--backend", "ray",
+                             "--workers", "2", "--out", str(ray_out)], env=env, cwd=ROOT,
+                            text=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            start_new_session=True)
+    try:
+        # A worker lost mid-run: Ray restarts the actor and runs its episode again.
+        assert _wait(lambda: len(_ray_workers(proc.pid)) == 2, 180.0), "no Ray workers"
+        victim = _ray_workers(proc.pid)[0]
+        time.sleep(1.0)  # let it start an episode (a kill while idle proves less)
+        victim.kill()
+        # Ctrl-C once something is recorded and something is not.
+        assert _wait(lambda: len(_records(ray_out)) >= 1 or proc.poll() is not None, 300.0)
+        if proc.poll() is None and len(_records(ray_out)) < 4:
+            os.killpg(proc.pid, signal.SIGINT)
+        out, _ = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()
+    partial = _records(ray_out)
+    if proc.returncode == 130:
+        assert "interrupted:" in out and "the same command resumes" in out, out[-3000:]
+        assert 1 <= len(partial) < 4, out[-3000:]
+    else:  # everything finished before the Ctrl-C landed (a fast machine)
+        assert proc.returncode == 0, out[-3000:]
+    again = esc_cli(*ARGS, "--backend", "ray", "--workers", "2", "--out", str(ray_out),
+                    env=env, timeout=600)
+    assert again.returncode == 0, again.stdout[-2000:] + again.stderr[-2000:]
+    assert f"resuming: {len(partial)} of 4 already recorded" in again.stdout, again.stdout
+    got = _records(ray_out)
+    assert set(got) == set(want)
+    for name, rec in got.items():  # the same episodes, step for step, as the local pool
+        assert {k: v for k, v in rec.items() if k not in CLOSE} == \
+            {k: v for k, v in want[name].items() if k not in CLOSE}, name
+        for k in CLOSE:
+            assert (rec[k] is None) == (want[name][k] is None), (name, k)
+            if rec[k] is not None:
+                assert rec[k] == pytest.approx(want[name][k], abs=1e-6), (name, k)
