@@ -60,6 +60,7 @@ def cmd_bench_transport(args: argparse.Namespace) -> int:
 def cmd_bench_decision(args: argparse.Namespace) -> int:
     """Time the whole frontier decision on recorded decisions: the current code against the
     reference (the first implementation, kept callable), and count changed choices."""
+    import contextlib
     import statistics
     from functools import partial
     from pathlib import Path
@@ -71,6 +72,7 @@ def cmd_bench_decision(args: argparse.Namespace) -> int:
         decide,
         load_cases,
         record_decisions,
+        reference_groundings,
         same_choice,
         save_cases,
     )
@@ -92,16 +94,18 @@ def cmd_bench_decision(args: argparse.Namespace) -> int:
     if not cases:
         raise UserError("no decisions recorded (every episode ended without one)")
     stride = MappingConfig().distance_stride
+    coarse = 2 if stride == 1 else stride
     paths: dict[str, Any] = {
         "reference": extract_frontiers_reference,
-        "exact": partial(extract_frontiers, distance_stride=1),
         "current": partial(extract_frontiers, distance_stride=stride),
+        "coarse": partial(extract_frontiers, distance_stride=coarse),
     }
     times: dict[str, list[float]] = {k: [] for k in paths}
     choices: dict[str, list[Any]] = {k: [] for k in paths}
     for n, case in enumerate(cases):
         for name, fn in paths.items():  # interleaved: machine noise hits every path alike
-            runs = [decide(case, fn) for _ in range(args.repeat)]
+            with reference_groundings() if name == "reference" else contextlib.nullcontext():
+                runs = [decide(case, fn) for _ in range(args.repeat)]
             choices[name].append(runs[0][0])
             times[name].append(statistics.median(dt for _, dt in runs))
         if (n + 1) % 20 == 0 or n + 1 == len(cases):
@@ -115,14 +119,15 @@ def cmd_bench_decision(args: argparse.Namespace) -> int:
           f"recorded decisions, {grid[1]} x {grid[0]} cells at "
           f"{cases[0].resolution_m * 100:.0f} cm, median of {args.repeat} runs each:")
     for name, label in (("reference", "reference (first implementation)"),
-                        ("exact", "known window, exact distances"),
-                        ("current", f"known window, distances at stride {stride} (default)")):
+                        ("current", f"current (distance_stride {stride}, the default)"),
+                        ("coarse", f"with distance_stride {coarse}")):
         print(f"  {label:<46} {med[name]:8.2f} ms  x{med['reference'] / med[name]:6.1f}  "
               f"changed choices {changed[name]}/{len(cases)}")
     res = {"cases": len(cases), "distance_stride": stride,
            "reference_ms_median": round(med["reference"], 3),
-           "exact_ms_median": round(med["exact"], 3),
-           "exact_changed_choices": changed["exact"],
+           "coarse_distance_stride": coarse,
+           "coarse_ms_median": round(med["coarse"], 3),
+           "coarse_changed_choices": changed["coarse"],
            "decision_ms_median": round(med["current"], 3),
            "decision_ratio_to_reference": round(med["current"] / med["reference"], 4),
            "changed_choices": changed["current"]}

@@ -38,9 +38,10 @@ class MappingConfig:
                                   "before its first obstacle (fills the blind ring below the "
                                   "camera's view).")
     min_frontier_cells: int = param(5, "Smallest frontier cluster kept.", min=1, max=10000)
-    distance_stride: int = param(2, "Frontier path distances on a grid this many times "
+    distance_stride: int = param(1, "Frontier path distances on a grid this many times "
                                  "coarser than the map (a coarse cell is navigable when any "
-                                 "of its cells is); 1 is exact at full resolution, slower.",
+                                 "of its cells is): faster, but near-equal frontiers may swap "
+                                 "(2: 8% of recorded decisions changed); 1 is exact.",
                                  min=1, max=8)
     pixel_stride: int = param(1, "Use every n-th depth pixel in each direction.", min=1,
                               max=16)

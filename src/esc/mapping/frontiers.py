@@ -11,13 +11,14 @@ robot over free cells at least the robot radius away from occupied ones, by fast
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import cv2
 import numpy as np
 import numpy.typing as npt
 
-from esc.geodesic import geodesic_distance, inflate
+from esc.geodesic import geodesic_distance, geodesic_distance_reference, inflate
 from esc.mapping.grid import FREE, OCCUPIED, UNKNOWN
 
 
@@ -100,7 +101,10 @@ def extract_frontiers(grid: npt.NDArray[np.int8], resolution_m: float,
         w, h = int(stats[k, cv2.CC_STAT_WIDTH]), int(stats[k, cv2.CC_STAT_HEIGHT])
         ii, jj = np.nonzero(lab[y0:y0 + h, x0:x0 + w] == k)
         ii, jj = ii + y0, jj + x0
-        c = int(np.argmin((ii - ii.mean()) ** 2 + (jj - jj.mean()) ** 2))
+        # The cell nearest the cluster mean, in grid coordinates: exact ties (a symmetric
+        # cluster) then break as over the whole grid.
+        ci, cj = ii + i0, jj + j0
+        c = int(np.argmin((ci - ci.mean()) ** 2 + (cj - cj.mean()) ** 2))
         i, j = int(ii[c]), int(jj[c])
         d = float(dist[i, j])
         if not math.isfinite(d):  # inside the inflation band: reach it via its cluster
@@ -162,7 +166,8 @@ def extract_frontiers_reference(grid: npt.NDArray[np.int8], resolution_m: float,
     mask = frontier_mask(grid)
     n, lab, stats, _ = cv2.connectedComponentsWithStats(mask.astype(np.uint8), connectivity=8)
     navigable = (grid == FREE) & ~inflate(grid == OCCUPIED, robot_radius_m, resolution_m)
-    dist = _distance_from(navigable, robot_xy, resolution_m, origin)
+    dist = _distance_from(navigable, robot_xy, resolution_m, origin,
+                          geodesic_distance_reference)
     out: list[Frontier] = []
     for k in range(1, n):
         size = int(stats[k, cv2.CC_STAT_AREA])
@@ -183,7 +188,9 @@ def extract_frontiers_reference(grid: npt.NDArray[np.int8], resolution_m: float,
 
 
 def _distance_from(navigable: npt.NDArray[np.bool_], xy: tuple[float, float],
-                   resolution_m: float, origin: tuple[float, float]) -> npt.NDArray[np.float64]:
+                   resolution_m: float, origin: tuple[float, float],
+                   geodesic: Callable[..., npt.NDArray[np.float64]] = geodesic_distance
+                   ) -> npt.NDArray[np.float64]:
     i = math.floor((xy[1] - origin[1]) / resolution_m)
     j = math.floor((xy[0] - origin[0]) / resolution_m)
     rows, cols = navigable.shape
@@ -202,7 +209,7 @@ def _distance_from(navigable: npt.NDArray[np.bool_], xy: tuple[float, float],
     k = int(np.argmin(np.hypot(cx - xy[0], cy - xy[1])))
     src[pi[k] + i0, pj[k] + j0] = True
     offset = float(np.hypot(cx[k] - xy[0], cy[k] - xy[1]))
-    return geodesic_distance(navigable, src, resolution_m) + offset
+    return geodesic(navigable, src, resolution_m) + offset
 
 
 def _near_distance(dist: npt.NDArray[np.float64], i: int, j: int, radius_m: float,

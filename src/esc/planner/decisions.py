@@ -10,11 +10,12 @@ function, so the same case can be decided by the reference and the current code.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import pickle
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -73,6 +74,20 @@ def decide(case: DecisionCase, extract: Extractor) -> tuple[tuple[float, float] 
     choice = agent._choose(case.pose, view)
     dt = time.perf_counter() - t0
     return (None if choice is None else (choice.x, choice.y)), dt
+
+
+@contextlib.contextmanager
+def reference_groundings() -> Iterator[None]:
+    """Within: the groundings as first written (:func:`esc.planner.groundings.
+    near_rooms_reference`), for the reference timing of ``esc bench decision``."""
+    from esc.planner import groundings
+
+    current = groundings.near_rooms
+    groundings.near_rooms = groundings.near_rooms_reference
+    try:
+        yield
+    finally:
+        groundings.near_rooms = current
 
 
 def same_choice(a: tuple[float, float] | None, b: tuple[float, float] | None,

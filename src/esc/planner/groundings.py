@@ -77,6 +77,42 @@ def near_rooms(frontiers_xy: npt.NDArray[np.float64], rooms: RoomLayer | None,
                labels: Sequence[str], d_r: float) -> npt.NDArray[np.float64]:
     """(F, R) ``IsNearRoom``: max confidence of each room's cells within ``d_r``."""
     out = np.zeros((len(frontiers_xy), len(labels)))
+    if rooms is None or not rooms.labels or len(frontiers_xy) == 0:
+        return out
+    col = {lab: labels.index(lab) for lab in rooms.labels if lab in labels}
+    if not col:
+        return out
+    res, (ox, oy) = rooms.resolution_m, rooms.origin
+    r = max(math.ceil(d_r / res), 0)
+    di, dj = np.mgrid[-r:r + 1, -r:r + 1]
+    disk = (di * res) ** 2 + (dj * res) ** 2 <= d_r ** 2 + 1e-9
+    di, dj = di[disk], dj[disk]
+    rows, cols = rooms.ids.shape
+    # Every frontier's disk at once: (F, D) cells; off-grid cells read as "no room".
+    xy = np.asarray(frontiers_xy, np.float64).reshape(-1, 2)
+    i = np.floor((xy[:, 1] - oy) / res).astype(np.int64)[:, None] + di[None, :]
+    j = np.floor((xy[:, 0] - ox) / res).astype(np.int64)[:, None] + dj[None, :]
+    ok = (i >= 0) & (i < rows) & (j >= 0) & (j < cols)
+    ic, jc = np.where(ok, i, 0), np.where(ok, j, 0)
+    ids = np.where(ok, rooms.ids[ic, jc], 0).astype(np.int64)
+    conf = np.where(ok, rooms.confidence[ic, jc], 0.0).astype(np.float64)
+    for k, lab in enumerate(rooms.labels, start=1):
+        c = col.get(lab)
+        if c is None:
+            continue
+        sel = ids == k
+        hit = sel.any(axis=1)
+        if hit.any():
+            best = np.where(sel, conf, -np.inf).max(axis=1)
+            out[:, c] = np.where(hit, np.maximum(out[:, c], best), out[:, c])
+    return out
+
+
+def near_rooms_reference(frontiers_xy: npt.NDArray[np.float64], rooms: RoomLayer | None,
+               labels: Sequence[str], d_r: float) -> npt.NDArray[np.float64]:
+    """:func:`near_rooms` as first written, one frontier at a time: the reference of
+    ``esc bench decision`` and of the tests."""
+    out = np.zeros((len(frontiers_xy), len(labels)))
     if rooms is None or not rooms.labels:
         return out
     col = {lab: labels.index(lab) for lab in rooms.labels if lab in labels}
@@ -102,6 +138,7 @@ def near_rooms(frontiers_xy: npt.NDArray[np.float64], rooms: RoomLayer | None,
             if sel.any():
                 out[f, c] = max(out[f, c], float(conf[sel].max()))
     return out
+
 
 
 def ground(frontiers_xy: npt.NDArray[np.float64], path_distances_m: Sequence[float],
