@@ -110,3 +110,31 @@ def test_room_groundings_are_the_reference_ones(seed: int) -> None:
     got = near_rooms(xy, rooms, labels, 0.6)
     assert np.array_equal(got, near_rooms_reference(xy, rooms, labels, 0.6))
     assert near_rooms(xy[:0], rooms, labels, 0.6).shape == (0, 4)
+
+
+def test_map_update_gives_the_reference_map() -> None:
+    """The separable projection (no per-point gather) against the (N, 3) reference, on frames
+    of a rendered house: the same occupancy grid; the hit counts differ only where float32
+    rounding moves a point across a cell border."""
+    from esc.mapping.config import MappingConfig
+    from esc.mapping.mapper import Mapper
+    from esc.sim.config import SimConfig
+    from esc.sim.world import World
+
+    world = World(SimConfig(house_seed=5, image_width=160, image_height=120))
+    try:
+        fast, ref = Mapper(MappingConfig()), Mapper(MappingConfig())
+        for _ in range(8):
+            _, depth, _ = world.render()
+            depth[::7, ::5] = np.nan  # holes, as a real sensor has
+            n_fast = fast.update(depth, world.intrinsics, world.pose, check_jump=False).points
+            n_ref = ref.update_reference(depth, world.intrinsics, world.pose)
+            assert n_fast == n_ref
+            world.step(0.25, 0.4)
+    finally:
+        world.close()
+    assert np.array_equal(fast.grid(), ref.grid())
+    known = ref.map.floor_hits + ref.map.obstacle_hits > 0
+    moved = (fast.map.floor_hits != ref.map.floor_hits) | \
+        (fast.map.obstacle_hits != ref.map.obstacle_hits)
+    assert moved.sum() <= 0.01 * known.sum()

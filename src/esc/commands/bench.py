@@ -144,7 +144,7 @@ def cmd_bench_mapping(args: argparse.Namespace) -> int:
     from esc.camera import CameraIntrinsics
     from esc.mapping.config import MappingConfig
     from esc.mapping.evaluate import sweep_house
-    from esc.mapping.frontiers import extract_frontiers
+    from esc.mapping.frontiers import extract_frontiers, extract_frontiers_reference
     from esc.mapping.mapper import Mapper
     from esc.sim.config import SimConfig
     from esc.sim.world import World
@@ -157,15 +157,23 @@ def cmd_bench_mapping(args: argparse.Namespace) -> int:
     k: CameraIntrinsics = world.intrinsics
     pose = world.pose
     world.close()
-    mapper = Mapper(MappingConfig())
-    times = []
-    for _ in range(args.repeat):
+    mapper, reference = Mapper(MappingConfig()), Mapper(MappingConfig())
+    times, ref_times = [], []
+    for _ in range(args.repeat):  # interleaved: machine noise hits both alike
         t0 = time.perf_counter()
         mapper.update(depth, k, pose)
         times.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        reference.update_reference(depth, k, pose)
+        ref_times.append(time.perf_counter() - t0)
     res["update_ms_median"] = round(1000 * float(np.median(times)), 2)
+    res["update_ms_median_reference"] = round(1000 * float(np.median(ref_times)), 2)
+    ratios = {"update": round(res["update_ms_median"] / res["update_ms_median_reference"], 4)}
     print(f"map update, 640x480 depth -> 40 m x 40 m grid at 5 cm: median "
-          f"{res['update_ms_median']} ms ({args.repeat} runs)", flush=True)
+          f"{res['update_ms_median']} ms; reference (first implementation) "
+          f"{res['update_ms_median_reference']} ms: x{1 / ratios['update']:.1f} "
+          f"({args.repeat} runs; same grid: {bool((mapper.grid() == reference.grid()).all())})",
+          flush=True)
     # Frontier extraction + FMM path distances on a 40 m x 40 m map (800 x 800 cells).
     rng = np.random.default_rng(0)
     grid = np.full((800, 800), -1, np.int8)
@@ -173,14 +181,24 @@ def cmd_bench_mapping(args: argparse.Namespace) -> int:
     for _ in range(60):  # furniture and walls
         i, j = rng.integers(200, 590, 2)
         grid[i:i + rng.integers(2, 30), j:j + rng.integers(2, 30)] = 100
-    times = []
+    times, ref_times = [], []
     for _ in range(args.repeat):
         t0 = time.perf_counter()
         fronts = extract_frontiers(grid, 0.05, (-20.0, -20.0), (0.0, 0.0), 0.18, 5)
         times.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        extract_frontiers_reference(grid, 0.05, (-20.0, -20.0), (0.0, 0.0), 0.18, 5)
+        ref_times.append(time.perf_counter() - t0)
     res["frontier_ms_median"] = round(1000 * float(np.median(times)), 2)
-    print(f"frontiers with path distances, 800 x 800 cells ({len(fronts)} clusters): median "
-          f"{res['frontier_ms_median']} ms ({args.repeat} runs)", flush=True)
+    res["frontier_ms_median_reference"] = round(1000 * float(np.median(ref_times)), 2)
+    ratios["frontier"] = round(res["frontier_ms_median"] / res["frontier_ms_median_reference"],
+                               4)
+    res["ratio_to_reference"] = ratios
+    print(f"frontiers with path distances, 800 x 800 cells ({len(fronts)} clusters, 400 x 400 "
+          f"known): median {res['frontier_ms_median']} ms; reference "
+          f"{res['frontier_ms_median_reference']} ms: x{1 / ratios['frontier']:.1f} "
+          f"({args.repeat} runs; esc bench decision times whole decisions on recorded maps)",
+          flush=True)
     # Accuracy: scripted sweep of whole houses (ground truth from the simulator), with the
     # sim detector on perfect settings feeding the semantic map.
     ious, errors, surface, rooms_ok, rooms_n, seen, mapped = [], [], [], 0, 0, 0, 0

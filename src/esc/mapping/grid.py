@@ -85,6 +85,40 @@ class NavigationMap:
                     np.int32)
         return int(inside.sum())
 
+    def integrate_xyz(self, x: npt.NDArray[np.float32], y: npt.NDArray[np.float32],
+                      z: npt.NDArray[np.float32]) -> int:
+        """:meth:`integrate` for coordinates given as three arrays (finite, map frame,
+        metres): the same counts, in 32-bit index arithmetic. Every point of a cell adds to
+        that cell's count in one ``bincount`` over the span of cells touched."""
+        if x.size == 0:
+            return 0
+        rows, cols = self.cells
+        inv = np.float32(1.0 / self.resolution_m)
+        j = np.floor((x - np.float32(self.origin[0])) * inv).astype(np.int32)
+        i = np.floor((y - np.float32(self.origin[1])) * inv).astype(np.int32)
+        # Unsigned: a negative index wraps above the bound, one comparison per axis.
+        inside = (i.view(np.uint32) < rows) & (j.view(np.uint32) < cols)
+        flat = i * np.int32(cols) + j
+        floor = z < np.float32(self.floor_band_m)
+        obstacle = ~floor & (z <= np.float32(self.robot_top_m))
+        for hits, sel in ((self.floor_hits, flat[inside & floor]),
+                          (self.obstacle_hits, flat[inside & obstacle])):
+            if sel.size:
+                lo, hi = int(sel.min()), int(sel.max()) + 1
+                hits.reshape(-1)[lo:hi] += np.bincount(sel - lo, minlength=hi - lo).astype(
+                    np.int32)
+        return int(np.count_nonzero(inside))
+
+    def add_hits(self, floor_cells: npt.NDArray[np.int32],
+                 obstacle_cells: npt.NDArray[np.int32]) -> None:
+        """Count points by flat cell index (``i * cols + j``, on the grid): each cell's
+        points are one addition, a ``bincount`` over the span of cells touched."""
+        for hits, sel in ((self.floor_hits, floor_cells), (self.obstacle_hits, obstacle_cells)):
+            if sel.size:
+                lo, hi = int(sel.min()), int(sel.max()) + 1
+                hits.reshape(-1)[lo:hi] += np.bincount(sel - lo, minlength=hi - lo).astype(
+                    np.int32)
+
     def mark_free_disk(self, x: float, y: float, radius_m: float) -> None:
         """Count one floor hit in every cell within ``radius_m`` of ``(x, y)`` (the robot's
         own footprint: it stands there, so it is floor, though the camera cannot see it)."""

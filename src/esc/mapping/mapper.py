@@ -13,7 +13,12 @@ from esc.camera import CameraIntrinsics
 from esc.mapping.config import MappingConfig
 from esc.mapping.frontiers import Frontier, extract_frontiers
 from esc.mapping.grid import NavigationMap
-from esc.mapping.projection import back_project, map_T_camera, visible_free_rays
+from esc.mapping.projection import (
+    back_project,
+    depth_cells,
+    map_T_camera,
+    visible_free_rays,
+)
 from esc.sim.config import SimConfig
 
 
@@ -73,14 +78,32 @@ class Mapper:
         t = camera_pose(c, pose) if map_t_camera is None else map_t_camera
         if not np.isfinite(t).all():
             raise ValueError("camera pose is not finite")
-        pts = back_project(depth_m, k, t, c.depth_max_m, c.pixel_stride)
-        n = self.map.integrate(pts)
+        floor, obstacle, n = depth_cells(depth_m, k, t, c.depth_max_m, c.floor_band_m,
+                                         c.robot_top_m, c.resolution_m,
+                                         (c.origin_x_m, c.origin_y_m), self.map.cells,
+                                         c.pixel_stride)
+        self.map.add_hits(floor, obstacle)
         if c.carve_free_rays:
-            self.map.integrate(visible_free_rays(depth_m, k, t, c.depth_max_m, c.floor_band_m,
-                                                 c.robot_top_m, c.resolution_m))
+            rays = visible_free_rays(depth_m, k, t, c.depth_max_m, c.floor_band_m,
+                                     c.robot_top_m, c.resolution_m)
+            self.map.integrate_xyz(rays[:, 0], rays[:, 1], rays[:, 2])
         self.map.mark_free_disk(pose[0], pose[1], c.robot_radius_m)  # where the robot stands
         self.last_pose = pose
         return UpdateResult(n, cleared)
+
+    def update_reference(self, depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
+                         pose: tuple[float, float, float]) -> int:
+        """:meth:`update` as first written ((N, 3) points, 64-bit indices; no jump check):
+        the reference of ``esc bench mapping`` and of the tests."""
+        c = self.config
+        t = camera_pose(c, pose)
+        n = self.map.integrate(back_project(depth_m, k, t, c.depth_max_m, c.pixel_stride))
+        if c.carve_free_rays:
+            self.map.integrate(visible_free_rays(depth_m, k, t, c.depth_max_m, c.floor_band_m,
+                                                 c.robot_top_m, c.resolution_m))
+        self.map.mark_free_disk(pose[0], pose[1], c.robot_radius_m)
+        self.last_pose = pose
+        return n
 
     def grid(self) -> npt.NDArray[np.int8]:
         """The current occupancy grid (0 free, 100 occupied, -1 unknown)."""

@@ -68,6 +68,54 @@ def back_project(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
     return out
 
 
+def depth_cells(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
+                map_t_camera: npt.NDArray[np.float64], max_depth_m: float, floor_band_m: float,
+                robot_top_m: float, resolution_m: float, origin: tuple[float, float],
+                cells: tuple[int, int], stride: int = 1
+                ) -> tuple[npt.NDArray[np.int32], npt.NDArray[np.int32], int]:
+    """The grid cells of a depth frame's points, by class, without building the points.
+
+    A pixel's ray in ``map`` is separable, ``R @ [rx(u), ry(v), 1]`` = ``a(u) + b(v)``, so
+    each map coordinate of every pixel is ``depth * (a[u] + b[v]) + t``: three whole-image
+    operations, no gather. Points are classified as :meth:`NavigationMap.integrate` does
+    (floor below ``floor_band_m``; obstacle up to ``robot_top_m``).
+
+    :return: flat cell indices (``i * cols + j``) of the floor points and of the obstacle
+        points that fall on the grid, and how many valid points fell on it.
+    :raises ValueError: when the image does not match the intrinsics.
+    """
+    if depth_m.shape != (k.height, k.width):
+        raise ValueError(f"depth is {depth_m.shape[1]}x{depth_m.shape[0]}, camera_info says "
+                         f"{k.width}x{k.height}")
+    d = depth_m[::stride, ::stride].astype(np.float32, copy=False)
+    rows, cols = cells
+    rx = (np.arange(0, k.width, stride, dtype=np.float32) - np.float32(k.cx)) / np.float32(k.fx)
+    ry = (np.arange(0, k.height, stride, dtype=np.float32) - np.float32(k.cy)) / np.float32(k.fy)
+    r = map_t_camera[:3, :3].astype(np.float32)
+    t = map_t_camera[:3, 3].astype(np.float32)
+    inv = np.float32(1.0 / resolution_m)
+    # Column and row parts of each coordinate, scaled to cells (x, y) or kept in metres (z).
+    ax = (r[0, 0] * rx + r[0, 2]) * inv
+    bx = (r[0, 1] * ry) * inv
+    ay = (r[1, 0] * rx + r[1, 2]) * inv
+    by = (r[1, 1] * ry) * inv
+    az = r[2, 0] * rx + r[2, 2]
+    bz = r[2, 1] * ry
+    j = np.floor(d * (ax[None, :] + bx[:, None])
+                 + np.float32((t[0] - origin[0]) * inv)).astype(np.int32)
+    i = np.floor(d * (ay[None, :] + by[:, None])
+                 + np.float32((t[1] - origin[1]) * inv)).astype(np.int32)
+    z = d * (az[None, :] + bz[:, None]) + t[2]
+    # Valid (finite, > 0, below the range limit: NaN fails every comparison) and on the grid
+    # (unsigned: a negative index wraps above the bound).
+    ok = (d > 0.0) & (d < np.float32(max_depth_m - 1e-3)) & \
+        (i.view(np.uint32) < rows) & (j.view(np.uint32) < cols)
+    flat = i * np.int32(cols) + j
+    floor = z < np.float32(floor_band_m)
+    obstacle = ~floor & (z <= np.float32(robot_top_m))
+    return flat[ok & floor], flat[ok & obstacle], int(np.count_nonzero(ok))
+
+
 def visible_free_rays(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
                       map_t_camera: npt.NDArray[np.float64], max_depth_m: float,
                       floor_band_m: float, robot_top_m: float, resolution_m: float
