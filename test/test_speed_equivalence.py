@@ -138,3 +138,29 @@ def test_map_update_gives_the_reference_map() -> None:
     moved = (fast.map.floor_hits != ref.map.floor_hits) | \
         (fast.map.obstacle_hits != ref.map.obstacle_hits)
     assert moved.sum() <= 0.01 * known.sum()
+
+
+@pytest.mark.parametrize("size", [(160, 120), (400, 300)])  # TinyRenderer; EGL when it loads
+def test_render_gives_the_reference_images(size: tuple[int, int]) -> None:
+    from esc.sim.config import SimConfig
+    from esc.sim.world import World
+
+    world = World(SimConfig(house_seed=3, image_width=size[0], image_height=size[1]))
+    try:
+        for _ in range(3):
+            rgb, depth, ids = world.render()
+            rgb_r, depth_r, ids_r = world.render_reference()
+            assert np.array_equal(rgb, rgb_r) and np.array_equal(ids, ids_r)
+            assert depth.dtype == np.float32
+            assert np.abs(depth - depth_r).max() <= 1e-4  # float32 arithmetic, metres
+            world.step(0.2, 0.5)
+        # Without the semantic pass: no ids, the same depth. (The colour image too with
+        # TinyRenderer; with EGL the first frame after a switch between the two kinds of call
+        # is shaded slightly differently, its state carrying over, so colour is not compared.)
+        rgb, depth, _ = world.render()
+        rgb_n, depth_n, ids_n = world.render(segmentation=False)
+        assert ids_n is None and np.array_equal(depth_n, depth)
+        if world.renderer == "tiny":
+            assert np.array_equal(rgb_n, rgb)
+    finally:
+        world.close()

@@ -300,11 +300,16 @@ class SimBridgeNode(GuardedNode):
                                                        CAMERA_FRAME))
         if advance_clock:
             self._pub_clock.publish(Clock(clock=stamp))
-        rgb, depth, inst = self.world.render()
+        metering = advance_clock and self._meter is not None and not self._meter.done
+        # The semantic pass (a second render with EGL) only when someone reads it: the
+        # simulated detector or a recorder subscribed, or an episode's metrics.
+        rgb, depth, inst = self.world.render(
+            segmentation=metering or self._pub_sem.get_subscription_count() > 0)
         self._pub_rgb.publish(convert.array_to_image(rgb, "rgb8", stamp, CAMERA_FRAME))
         self._pub_depth.publish(convert.array_to_image(depth, "32FC1", stamp, CAMERA_FRAME))
-        self._pub_sem.publish(convert.array_to_image(inst, "32SC1", stamp, CAMERA_FRAME))
-        if advance_clock and self._meter is not None and not self._meter.done and self._step:
+        if inst is not None:
+            self._pub_sem.publish(convert.array_to_image(inst, "32SC1", stamp, CAMERA_FRAME))
+        if metering and inst is not None and self._meter is not None and self._step:
             self._meter.update(StepInfo(x, y, goal_pixels_fraction=goal_pixel_fraction(
                 inst, self._goal_ids), chosen_frontier=self._frontier))
             if self._meter.done:

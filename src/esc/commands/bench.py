@@ -10,6 +10,8 @@ from esc.commands import emit_json
 
 def cmd_bench_render(args: argparse.Namespace) -> int:
     import time
+    from collections.abc import Callable
+    from functools import partial
 
     import numpy as np
 
@@ -17,28 +19,40 @@ def cmd_bench_render(args: argparse.Namespace) -> int:
     from esc.sim.world import World
 
     res: dict[str, Any] = {"frames": args.frames, "house_seed": args.seed}
+    ratios: dict[str, float] = {}
     for w, h in ((640, 480), (320, 240)):
         world = World(SimConfig(image_width=w, image_height=h, house_seed=args.seed,
                                 renderer=args.renderer))
         world.render()  # warm-up
-        times = []
+        paths: dict[str, Callable[[], object]] = {
+            "reference": world.render_reference, "current": world.render,
+            "no_segmentation": partial(world.render, segmentation=False)}
+        times: dict[str, list[float]] = {name: [] for name in paths}
         for _ in range(args.frames):
             world.step(0.0, 0.5)
-            t0 = time.perf_counter()
-            world.render()
-            times.append(time.perf_counter() - t0)
+            for name, fn in paths.items():  # interleaved: machine noise hits each alike
+                t0 = time.perf_counter()
+                fn()
+                times[name].append(time.perf_counter() - t0)
         res["renderer"] = world.renderer
         world.close()
-        med = float(np.median(times))
-        res[f"fps_{w}x{h}"] = round(1.0 / med, 1)
-        res[f"ms_median_{w}x{h}"] = round(1000 * med, 2)
-        print(f"{w}x{h} RGB + depth + semantic: median {1000 * med:.1f} ms/frame = "
-              f"{1 / med:.1f} FPS ({res['renderer']}, {args.frames} frames, house {args.seed})",
-              flush=True)
+        med = {name: float(np.median(v)) for name, v in times.items()}
+        size = f"{w}x{h}"
+        res[f"fps_{size}"] = round(1.0 / med["current"], 1)
+        res[f"ms_median_{size}"] = round(1000 * med["current"], 2)
+        res[f"fps_{size}_reference"] = round(1.0 / med["reference"], 1)
+        res[f"fps_{size}_no_segmentation"] = round(1.0 / med["no_segmentation"], 1)
+        ratios[size] = round(med["reference"] / med["current"], 3)
+        ratios[f"{size}_no_segmentation"] = round(med["reference"] / med["no_segmentation"], 3)
+        print(f"{size} RGB + depth + semantic: median {1000 * med['current']:.1f} ms/frame = "
+              f"{1 / med['current']:.1f} FPS, x{ratios[size]:.2f} the reference "
+              f"({1 / med['reference']:.1f} FPS); without the semantic pass "
+              f"{1 / med['no_segmentation']:.1f} FPS, x{ratios[size + '_no_segmentation']:.2f} "
+              f"({res['renderer']}, {args.frames} frames, house {args.seed})", flush=True)
+    res["ratio_to_reference"] = ratios  # FPS / reference FPS
     if args.json:
         emit_json(res)
     return 0
-
 
 
 def cmd_bench_transport(args: argparse.Namespace) -> int:

@@ -14,7 +14,9 @@ import logging
 import math
 import pkgutil
 from dataclasses import dataclass
+from typing import overload
 
+import cv2
 import numpy as np
 import numpy.typing as npt
 import pybullet as pb
@@ -212,11 +214,21 @@ class World:
         return moved
 
     # -- sensing ---------------------------------------------------------------------------
-    def render(
-        self,
-    ) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.float32], npt.NDArray[np.int32]]:
+    @overload
+    def render(self) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.float32],
+                              npt.NDArray[np.int32]]: ...
+
+    @overload
+    def render(self, segmentation: bool) -> tuple[npt.NDArray[np.uint8],
+                                                  npt.NDArray[np.float32],
+                                                  npt.NDArray[np.int32] | None]: ...
+
+    def render(self, segmentation: bool = True) -> tuple[
+            npt.NDArray[np.uint8], npt.NDArray[np.float32], npt.NDArray[np.int32] | None]:
         """Render the camera view.
 
+        :param segmentation: also render the instance ids (a second pass with EGL); without,
+            the third value is None.
         :return: RGB (H, W, 3) uint8; z-depth (H, W) float32 in metres along the optical axis,
             clipped to ``[depth_min_m, depth_max_m]``; instance ids (H, W) int32 (0 for
             nothing; see :attr:`instances`).
@@ -226,6 +238,45 @@ class World:
         t = planar_T(*self.pose) @ c.mount().base_T_optical()
         eye = t[:3, 3]
         forward, down = t[:3, 2], t[:3, 1]  # optical z (viewing direction) and y (down)
+        view = pb.computeViewMatrix(eye.tolist(), (eye + forward).tolist(), (-down).tolist(),
+                                    physicsClientId=self.client)
+        near, far = c.depth_min_m, c.depth_max_m
+        proj = pb.computeProjectionMatrixFOV(k.vfov_deg, k.width / k.height, near, far,
+                                             physicsClientId=self.client)
+        renderer = pb.ER_BULLET_HARDWARE_OPENGL if self.renderer == "egl" else pb.ER_TINY_RENDERER
+        # PyBullet's default flags, not 0: with EGL, flags=0 shades the colour image
+        # differently (seen in 16% of the pixels) from the default, which renders the same
+        # colour image as ER_NO_SEGMENTATION_MASK does.
+        extra = {} if segmentation else {"flags": pb.ER_NO_SEGMENTATION_MASK}
+        _, _, rgba, zbuf, seg = pb.getCameraImage(
+            k.width, k.height, view, proj, renderer=renderer, physicsClientId=self.client,
+            **extra)
+        rgb: npt.NDArray[np.uint8] = np.asarray(cv2.cvtColor(
+            np.asarray(rgba, dtype=np.uint8).reshape(k.height, k.width, 4), cv2.COLOR_RGBA2RGB),
+            np.uint8)
+        # Metric z-depth from the depth buffer, in float32 as the buffer is (far / near keep
+        # the denominator away from 0: no cancellation beyond the buffer's own precision).
+        z = np.asarray(zbuf, dtype=np.float32).reshape(k.height, k.width)
+        fn, fmn = np.float32(far * near), np.float32(far - near)
+        depth32: npt.NDArray[np.float32] = np.clip(fn / (np.float32(far) - fmn * z),
+                                                   np.float32(near), np.float32(far))
+        if not segmentation:
+            return rgb, depth32, None
+        # Body id in the low 24 bits (-1, nothing, becomes 0xFFFFFF); the LUT's last entry is
+        # 0, and "clip" sends every id beyond it there.
+        body = np.asarray(seg, dtype=np.int32).reshape(k.height, k.width) & 0xFFFFFF
+        inst: npt.NDArray[np.int32] = np.take(self._lut, body, mode="clip")
+        return rgb, depth32, inst
+
+    def render_reference(
+        self,
+    ) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.float32], npt.NDArray[np.int32]]:
+        """:meth:`render` as first written (float64 depth, int64 ids): the reference of
+        ``esc bench render`` and of the tests."""
+        c, k = self.config, self.intrinsics
+        t = planar_T(*self.pose) @ c.mount().base_T_optical()
+        eye = t[:3, 3]
+        forward, down = t[:3, 2], t[:3, 1]
         view = pb.computeViewMatrix(eye.tolist(), (eye + forward).tolist(), (-down).tolist(),
                                     physicsClientId=self.client)
         near, far = c.depth_min_m, c.depth_max_m
