@@ -251,6 +251,19 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="bench:cmd_bench_render")
 
+    sp = bsub2.add_parser("graph", help="episodes per hour through the node graph in "
+                          "lockstep (and in-process in the same run); each node's memory "
+                          "after a long episode")
+    sp.add_argument("--split", default="smoke", help="split (default: %(default)s)")
+    sp.add_argument("--episodes", type=int, default=4, help="episodes (default: %(default)s)")
+    sp.add_argument("--method", default="esc", help="method (default: %(default)s)")
+    sp.add_argument("--size", default="320x240", help="camera image size (default: "
+                    "%(default)s, as esc eval)")
+    sp.add_argument("--long", default="smoke/900-1", metavar="SPLIT/ID",
+                    help="the long episode after which memory is read (default: %(default)s, "
+                    "which spends the 500-step budget)")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func="bench:cmd_bench_graph")
     sp = bsub2.add_parser("decision", help="the whole frontier decision (frontiers, path "
                           "distances, groundings, solve) on recorded decisions, against the "
                           "reference implementation: time and changed choices")

@@ -150,6 +150,76 @@ def cmd_bench_decision(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_bench_graph(args: argparse.Namespace) -> int:
+    """Episodes per hour through the full node graph in lockstep (and in-process, the same
+    core without the transport, measured in the same run), and each node's resident memory
+    after a long episode."""
+    import statistics
+
+    import psutil  # type: ignore[import-untyped]
+
+    from esc.commands import UserError
+    from esc.commands.evaluate import _parse_size
+    from esc.eval.inproc import EvalSettings, InprocRunner
+    from esc.eval.rosgraph import RosGraphRunner
+    from esc.sim.episodes import EpisodeError, load_split
+
+    w, h = _parse_size(args.size)
+    try:
+        episodes = load_split(args.split)[:args.episodes]
+        long_split, _, long_id = args.long.partition("/")
+        long_ep = next((e for e in load_split(long_split) if e.episode_id == long_id), None)
+    except (EpisodeError, OSError) as exc:
+        raise UserError(str(exc)) from None
+    if long_ep is None:
+        raise UserError(f"--long {args.long}: no such episode")
+    settings = EvalSettings(width=w, height=h, keep_trajectory=False)
+    res: dict[str, Any] = {"split": args.split, "episodes": len(episodes), "method": args.method,
+                           "size": f"{w}x{h}"}
+    print(f"{len(episodes)} episodes of {args.split}, {args.method}, {w}x{h}: in-process, "
+          "then through the node graph (lockstep)", flush=True)
+    for name in ("inproc", "graph"):
+        runner: InprocRunner | RosGraphRunner = (InprocRunner(settings) if name == "inproc"
+                                                 else RosGraphRunner(settings))
+        try:
+            walls, steps = [], []
+            for ep in episodes:
+                rec = runner.run(ep, args.method, args.split)
+                walls.append(float(rec["wall_s"]))
+                steps.append(int(rec["steps"]))
+                print(f"  {name:<6} {ep.episode_id:<8} {rec['steps']:3d} steps "
+                      f"{rec['wall_s']:6.1f} s", flush=True)
+            res[f"{name}_episodes_per_hour"] = round(3600 * len(walls) / sum(walls), 1)
+            res[f"{name}_steps_per_s"] = round(sum(steps) / sum(walls), 2)
+            res[f"{name}_wall_s_median"] = round(statistics.median(walls), 2)
+            if isinstance(runner, RosGraphRunner):
+                rec = runner.run(long_ep, args.method, long_split)
+                rss = {}
+                for c in runner.sup.children:
+                    try:
+                        rss[c.name] = round(psutil.Process(c.proc.pid).memory_info().rss
+                                            / 2**20, 1)
+                    except psutil.Error:
+                        rss[c.name] = None
+                res["long_episode"] = {"episode": args.long, "steps": rec["steps"],
+                                       "wall_s": rec["wall_s"]}
+                res["rss_mib_after_long_episode"] = rss
+                print(f"  after {args.long} ({rec['steps']} steps, {rec['wall_s']:.0f} s), "
+                      "resident memory per node (MiB): " +
+                      ", ".join(f"{k} {v}" for k, v in rss.items()), flush=True)
+        finally:
+            runner.close()
+    res["graph_ratio_to_inproc"] = round(res["graph_episodes_per_hour"]
+                                         / res["inproc_episodes_per_hour"], 3)
+    print(f"episodes per hour: graph {res['graph_episodes_per_hour']} "
+          f"({res['graph_steps_per_s']} steps/s), in-process {res['inproc_episodes_per_hour']} "
+          f"({res['inproc_steps_per_s']} steps/s): the graph at "
+          f"{100 * res['graph_ratio_to_inproc']:.0f}% of the in-process rate", flush=True)
+    if args.json:
+        emit_json(res)
+    return 0
+
+
 def cmd_bench_mapping(args: argparse.Namespace) -> int:
     import time
 
