@@ -81,6 +81,29 @@ class NodeStats:
         return StatsSnapshot(rate, p50, p95, self.processed, self.drops.counts(), stale)
 
 
+MAX_LINE = 1000  # characters a status or log line keeps
+
+
+def safe_line(text: str, limit: int = MAX_LINE) -> str:
+    r"""``text`` fit for one log line: control characters (ANSI escapes from a fuzzed frame
+    id, newlines from a goal name) shown escaped rather than acted on, and at most ``limit``
+    characters (a huge string in a message names itself, not the disk).
+
+    >>> safe_line("ignored \x1b[31mred\nline")
+    'ignored \\x1b[31mred\\nline'
+    >>> len(safe_line("x" * 5000, 100))
+    100
+    """
+    out = _CONTROL.sub(lambda m: m.group().encode("unicode_escape").decode("ascii"), text)
+    if len(out) > limit:
+        tail = f"... ({len(out)} characters)"
+        out = out[:max(limit - len(tail), 0)] + tail
+    return out
+
+
+_CONTROL = re.compile("[\x00-\x1f\x7f-\x9f]")
+
+
 class LineLimiter:
     """At most one status line per *kind* every ``period_s``, so a flood of bad input cannot
     flood the log and the status topic (or fill a disk with a recording of them).

@@ -9,7 +9,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from esc.ros.qos import pub_qos
-from esc.stats import LineLimiter, NodeStats, StatsSnapshot
+from esc.stats import LineLimiter, NodeStats, StatsSnapshot, safe_line
 from esc_interfaces.msg import Status
 
 STATS_PERIOD_S = 5.0  # wall time between two statistics lines of a node
@@ -82,6 +82,7 @@ class StatusReporter:
         """
         if phase is not None:
             self.phase = phase
+        message = safe_line(message)
         if level != Status.OK:
             allowed = self._limiter.allow(message, time.monotonic())
             if allowed is None:
