@@ -11,6 +11,7 @@ quaternion of 1e308, found by fuzzing) ends the node, and the launcher then stop
 
 from __future__ import annotations
 
+import sys
 import traceback
 from collections.abc import Callable
 from pathlib import Path
@@ -49,8 +50,11 @@ class GuardedNode(Node):
         """Log the publication counts, then destroy the node."""
         counts = getattr(self, "published", {})
         if counts:
-            self.get_logger().info("published: " + ", ".join(
-                f"{t}={n}" for t, n in sorted(counts.items())))
+            line = "published: " + ", ".join(f"{t}={n}" for t, n in sorted(counts.items()))
+            if self.context.ok():
+                self.get_logger().info(line)
+            else:  # shut down by a signal: the logger could not reach /rosout any more
+                print(f"[INFO] [{self.get_name()}]: {line}", file=sys.stderr, flush=True)
         super().destroy_node()
 
     def _guard(self, fn: Callable[..., Any], where: str, service: bool = False
