@@ -101,11 +101,13 @@ def depth_cells(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
     by = (r[1, 1] * ry) * inv
     az = r[2, 0] * rx + r[2, 2]
     bz = r[2, 1] * ry
-    j = np.floor(d * (ax[None, :] + bx[:, None])
-                 + np.float32((t[0] - origin[0]) * inv)).astype(np.int32)
-    i = np.floor(d * (ay[None, :] + by[:, None])
-                 + np.float32((t[1] - origin[1]) * inv)).astype(np.int32)
-    z = d * (az[None, :] + bz[:, None]) + t[2]
+    # NaN and inf depths cast to meaningless indices; the mask below drops those pixels.
+    with np.errstate(invalid="ignore"):
+        j = np.floor(d * (ax[None, :] + bx[:, None])
+                     + np.float32((t[0] - origin[0]) * inv)).astype(np.int32)
+        i = np.floor(d * (ay[None, :] + by[:, None])
+                     + np.float32((t[1] - origin[1]) * inv)).astype(np.int32)
+        z = d * (az[None, :] + bz[:, None]) + t[2]
     # Valid (finite, > 0, below the range limit: NaN fails every comparison) and on the grid
     # (unsigned: a negative index wraps above the bound).
     ok = (d > 0.0) & (d < np.float32(max_depth_m - 1e-3)) & \
