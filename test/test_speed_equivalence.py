@@ -151,8 +151,7 @@ def test_render_gives_the_reference_images(size: tuple[int, int]) -> None:
             rgb, depth, ids = world.render()
             rgb_r, depth_r, ids_r = world.render_reference()
             assert np.array_equal(rgb, rgb_r) and np.array_equal(ids, ids_r)
-            assert depth.dtype == np.float32
-            assert np.abs(depth - depth_r).max() <= 1e-4  # float32 arithmetic, metres
+            assert depth.dtype == np.float32 and np.array_equal(depth, depth_r)
             world.step(0.2, 0.5)
         # Without the semantic pass: no ids, the same depth. (The colour image too with
         # TinyRenderer; with EGL the first frame after a switch between the two kinds of call

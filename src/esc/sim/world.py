@@ -254,12 +254,12 @@ class World:
         rgb: npt.NDArray[np.uint8] = np.asarray(cv2.cvtColor(
             np.asarray(rgba, dtype=np.uint8).reshape(k.height, k.width, 4), cv2.COLOR_RGBA2RGB),
             np.uint8)
-        # Metric z-depth from the depth buffer, in float32 as the buffer is (far / near keep
-        # the denominator away from 0: no cancellation beyond the buffer's own precision).
-        z = np.asarray(zbuf, dtype=np.float32).reshape(k.height, k.width)
-        fn, fmn = np.float32(far * near), np.float32(far - near)
-        depth32: npt.NDArray[np.float32] = np.clip(fn / (np.float32(far) - fmn * z),
-                                                   np.float32(near), np.float32(far))
+        # Metric z-depth from the depth buffer, in float64 as first written: float32 here
+        # moved depths by up to 1e-5 m, enough to change 1 of 40 val episode runs (esc
+        # 119-0), and the benchmark's sensor stays bit for bit what it was.
+        z = np.asarray(zbuf, dtype=np.float64).reshape(k.height, k.width)
+        depth = far * near / (far - (far - near) * z)
+        depth32: npt.NDArray[np.float32] = np.clip(depth, near, far).astype(np.float32)
         if not segmentation:
             return rgb, depth32, None
         # Body id in the low 24 bits (-1, nothing, becomes 0xFFFFFF); the LUT's last entry is
@@ -271,7 +271,7 @@ class World:
     def render_reference(
         self,
     ) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.float32], npt.NDArray[np.int32]]:
-        """:meth:`render` as first written (float64 depth, int64 ids): the reference of
+        """:meth:`render` as first written (int64 ids, slicing for RGB): the reference of
         ``esc bench render`` and of the tests."""
         c, k = self.config, self.intrinsics
         t = planar_T(*self.pose) @ c.mount().base_T_optical()
