@@ -214,6 +214,31 @@ class World:
         return moved
 
     # -- sensing ---------------------------------------------------------------------------
+    def _camera(self) -> tuple[object, object, int]:
+        """View and projection matrices of the camera at the robot's pose, and the renderer."""
+        c, k = self.config, self.intrinsics
+        # The optical frame in the world: the robot's planar pose and the camera mount.
+        t = planar_T(*self.pose) @ c.mount().base_T_optical()
+        eye = t[:3, 3]
+        forward, down = t[:3, 2], t[:3, 1]  # optical z (viewing direction) and y (down)
+        view = pb.computeViewMatrix(eye.tolist(), (eye + forward).tolist(), (-down).tolist(),
+                                    physicsClientId=self.client)
+        proj = pb.computeProjectionMatrixFOV(k.vfov_deg, k.width / k.height, c.depth_min_m,
+                                             c.depth_max_m, physicsClientId=self.client)
+        renderer = pb.ER_BULLET_HARDWARE_OPENGL if self.renderer == "egl" else pb.ER_TINY_RENDERER
+        return view, proj, int(renderer)
+
+    def _depth(self, zbuf: object) -> npt.NDArray[np.float32]:
+        """Metric z-depth (m) from the depth buffer, clipped to the camera's range, computed
+        in float64: float32 here moved depths by up to 1e-5 m, enough to change 1 of 40 val
+        episode runs (esc 119-0), and the benchmark's sensor stays what it was."""
+        c, k = self.config, self.intrinsics
+        near, far = c.depth_min_m, c.depth_max_m
+        z = np.asarray(zbuf, dtype=np.float64).reshape(k.height, k.width)
+        depth = far * near / (far - (far - near) * z)
+        out: npt.NDArray[np.float32] = np.clip(depth, near, far).astype(np.float32)
+        return out
+
     @overload
     def render(self) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.float32],
                               npt.NDArray[np.int32]]: ...
@@ -233,17 +258,8 @@ class World:
             clipped to ``[depth_min_m, depth_max_m]``; instance ids (H, W) int32 (0 for
             nothing; see :attr:`instances`).
         """
-        c, k = self.config, self.intrinsics
-        # The optical frame in the world: the robot's planar pose and the camera mount.
-        t = planar_T(*self.pose) @ c.mount().base_T_optical()
-        eye = t[:3, 3]
-        forward, down = t[:3, 2], t[:3, 1]  # optical z (viewing direction) and y (down)
-        view = pb.computeViewMatrix(eye.tolist(), (eye + forward).tolist(), (-down).tolist(),
-                                    physicsClientId=self.client)
-        near, far = c.depth_min_m, c.depth_max_m
-        proj = pb.computeProjectionMatrixFOV(k.vfov_deg, k.width / k.height, near, far,
-                                             physicsClientId=self.client)
-        renderer = pb.ER_BULLET_HARDWARE_OPENGL if self.renderer == "egl" else pb.ER_TINY_RENDERER
+        k = self.intrinsics
+        view, proj, renderer = self._camera()
         # PyBullet's default flags, not 0: with EGL, flags=0 shades the colour image
         # differently (seen in 16% of the pixels) from the default, which renders the same
         # colour image as ER_NO_SEGMENTATION_MASK does.
@@ -254,12 +270,7 @@ class World:
         rgb: npt.NDArray[np.uint8] = np.asarray(cv2.cvtColor(
             np.asarray(rgba, dtype=np.uint8).reshape(k.height, k.width, 4), cv2.COLOR_RGBA2RGB),
             np.uint8)
-        # Metric z-depth from the depth buffer, in float64 as first written: float32 here
-        # moved depths by up to 1e-5 m, enough to change 1 of 40 val episode runs (esc
-        # 119-0), and the benchmark's sensor stays bit for bit what it was.
-        z = np.asarray(zbuf, dtype=np.float64).reshape(k.height, k.width)
-        depth = far * near / (far - (far - near) * z)
-        depth32: npt.NDArray[np.float32] = np.clip(depth, near, far).astype(np.float32)
+        depth32 = self._depth(zbuf)
         if not segmentation:
             return rgb, depth32, None
         # Body id in the low 24 bits (-1, nothing, becomes 0xFFFFFF); the LUT's last entry is
@@ -273,23 +284,13 @@ class World:
     ) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.float32], npt.NDArray[np.int32]]:
         """:meth:`render` as first written (int64 ids, slicing for RGB): the reference of
         ``esc bench render`` and of the tests."""
-        c, k = self.config, self.intrinsics
-        t = planar_T(*self.pose) @ c.mount().base_T_optical()
-        eye = t[:3, 3]
-        forward, down = t[:3, 2], t[:3, 1]
-        view = pb.computeViewMatrix(eye.tolist(), (eye + forward).tolist(), (-down).tolist(),
-                                    physicsClientId=self.client)
-        near, far = c.depth_min_m, c.depth_max_m
-        proj = pb.computeProjectionMatrixFOV(k.vfov_deg, k.width / k.height, near, far,
-                                             physicsClientId=self.client)
-        renderer = pb.ER_BULLET_HARDWARE_OPENGL if self.renderer == "egl" else pb.ER_TINY_RENDERER
+        k = self.intrinsics
+        view, proj, renderer = self._camera()
         _, _, rgba, zbuf, seg = pb.getCameraImage(
             k.width, k.height, view, proj, renderer=renderer,
             physicsClientId=self.client)
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(k.height, k.width, 4)[:, :, :3].copy()
-        z = np.asarray(zbuf, dtype=np.float64).reshape(k.height, k.width)
-        depth = far * near / (far - (far - near) * z)
-        depth32: npt.NDArray[np.float32] = np.clip(depth, near, far).astype(np.float32)
+        depth32 = self._depth(zbuf)
         seg_ids = np.asarray(seg, dtype=np.int64).reshape(k.height, k.width)
         body = np.where(seg_ids < 0, -1, seg_ids & 0xFFFFFF)
         ok = (body >= 0) & (body < self._lut.size)
