@@ -42,7 +42,8 @@ def graph(tmp_path_factory: pytest.TempPathFactory) -> Any:
 def test_inproc_rerun_gives_the_same_episode(inproc: Any) -> None:
     a = inproc.run(EPISODES[SHORT], "esc", "smoke")
     b = inproc.run(EPISODES[SHORT], "esc", "smoke")
-    a.pop("wall_s"), b.pop("wall_s")
+    for timing in ("wall_s", "solve_ms"):
+        a.pop(timing), b.pop(timing)
     assert a == b
     assert a["steps"] > 12 and a["goal_detected"]
 
@@ -99,8 +100,10 @@ def test_find_object_feedback_and_cancel(graph: Any) -> None:
 
 def test_esc_eval_cli_writes_the_results(tmp_path: Path) -> None:
     out = tmp_path / "eval"
-    r = esc_cli("eval", "--split", "smoke", "--episodes", "1", "--every", "3", "--methods",
-                "gow,esc", "--graph", "inproc", "--out", str(out), "--json", timeout=600)
+    # 901-0, the short smoke episode (d0 1.3 m).
+    r = esc_cli("eval", "--split", "smoke", "--episodes", "1", "--every", "3", "--offset", "2",
+                "--methods", "gow,esc", "--graph", "inproc", "--out", str(out), "--json",
+                timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
     result = json.loads(r.stdout.strip().splitlines()[-1])
     assert set(result) == {"gow", "esc"}
@@ -114,8 +117,12 @@ def test_esc_eval_cli_writes_the_results(tmp_path: Path) -> None:
     assert merged.returncode == 0, merged.stderr[-2000:]
     assert json.loads(merged.stdout.strip().splitlines()[-1]) == result
     bad = esc_cli("eval", "--split", "smoke", "--methods", "magic", "--graph", "inproc")
-    assert bad.returncode != 0 and "unknown magic" in bad.stderr
-    bad = esc_cli("eval", "--split", "smoke", "--prior", "oracle", "--graph", "inproc")
+    assert bad.returncode != 0 and "unknown method 'magic'" in bad.stderr
+    bad = esc_cli("eval", "--split", "smoke", "--prior", "nosuch", "--graph", "inproc")
     assert bad.returncode != 0 and "--prior" in bad.stderr
+    bad = esc_cli("eval", "--split", "smoke", "--methods", "gow@oracle", "--graph", "inproc")
+    assert bad.returncode != 0 and "gow reads no prior" in bad.stderr
+    bad = esc_cli("eval", "--split", "smoke", "--solver", "magic", "--graph", "inproc")
+    assert bad.returncode != 0 and "--solver 'magic'" in bad.stderr
     bad = esc_cli("eval", "--split", "nosuchsplit", "--graph", "inproc")
     assert bad.returncode != 0 and "nosuchsplit" in bad.stderr

@@ -18,9 +18,12 @@ from helpers import ROOT, esc_cli
 pytest.importorskip("ray")
 psutil = pytest.importorskip("psutil")
 
-ARGS = ["eval", "--split", "smoke", "--methods", "gow", "--graph", "inproc", "--size",
-        "160x120", "--no-pictures"]
-VARYING = {"wall_s"}  # the one field that is not a result
+# Every other smoke episode (900-0, 901-0): one long and one short, so a Ctrl-C can land
+# between them (900-1 spends the whole 500 steps); random-frontier: the quickest here.
+ARGS = ["eval", "--split", "smoke", "--every", "2", "--methods", "random-frontier", "--graph",
+        "inproc", "--size", "160x120", "--no-pictures"]
+N = 2  # episode runs
+VARYING = {"wall_s", "solve_ms"}  # timings, not results
 # Ray runs each actor with OMP_NUM_THREADS=1: the goal's fused position may differ in the last
 # digits (1e-11 m seen) from a pool worker's, whose reductions run on more threads.
 CLOSE = {"goal_target_xy"}
@@ -28,7 +31,7 @@ CLOSE = {"goal_target_xy"}
 
 def _records(out: Path) -> dict[str, dict[str, Any]]:
     return {p.stem: {k: v for k, v in json.loads(p.read_text()).items() if k not in VARYING}
-            for p in sorted((out / "episodes" / "gow").glob("*.json"))}
+            for p in sorted((out / "episodes" / "random-frontier").glob("*.json"))}
 
 
 def _wait(pred: Any, timeout_s: float) -> bool:
@@ -58,7 +61,7 @@ def test_ray_backend_gives_the_pool_records_survives_a_lost_worker_and_resumes(
     r = esc_cli(*ARGS, "--workers", "2", "--out", str(pool_out), timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
     want = _records(pool_out)
-    assert len(want) == 4
+    assert len(want) == N
 
     env = dict(os.environ, RAY_ADDRESS="")  # a local Ray, whatever the environment says
     proc = subprocess.Popen([sys.executable, "-m", "esc.cli", *ARGS, "--backend", "ray",
@@ -73,7 +76,7 @@ def test_ray_backend_gives_the_pool_records_survives_a_lost_worker_and_resumes(
         victim.kill()
         # Ctrl-C once something is recorded and something is not.
         assert _wait(lambda: len(_records(ray_out)) >= 1 or proc.poll() is not None, 300.0)
-        if proc.poll() is None and len(_records(ray_out)) < 4:
+        if proc.poll() is None and len(_records(ray_out)) < N:
             os.killpg(proc.pid, signal.SIGINT)
         out, _ = proc.communicate(timeout=120)
     finally:
@@ -83,13 +86,13 @@ def test_ray_backend_gives_the_pool_records_survives_a_lost_worker_and_resumes(
     partial = _records(ray_out)
     if proc.returncode == 130:
         assert "interrupted:" in out and "the same command resumes" in out, out[-3000:]
-        assert 1 <= len(partial) < 4, out[-3000:]
+        assert 1 <= len(partial) < N, out[-3000:]
     else:  # everything finished before the Ctrl-C landed (a fast machine)
         assert proc.returncode == 0, out[-3000:]
     again = esc_cli(*ARGS, "--backend", "ray", "--workers", "2", "--out", str(ray_out),
                     env=env, timeout=600)
     assert again.returncode == 0, again.stdout[-2000:] + again.stderr[-2000:]
-    assert f"resuming: {len(partial)} of 4 already recorded" in again.stdout, again.stdout
+    assert f"resuming: {len(partial)} of {N} already recorded" in again.stdout, again.stdout
     got = _records(ray_out)
     assert set(got) == set(want)
     for name, rec in got.items():  # the same episodes, step for step, as the local pool

@@ -40,6 +40,7 @@ def record(method: str, i: int, success: bool, spl: float, softspl: float,
         "distance_to_goal_m": 0.0 if success else 2.5, "path_length_m": 4.0 + i % 2,
         "steps": 40 + i % 2 * 10, "stopped": success, "goal_ever_in_view": failure != "exploration",
         "stuck": failure == "planning", "frontier_distances_m": list(frontier_distances),
+        "frontier_object_distances_m": [d + 1.0 for d in frontier_distances],
         "failure": "none" if success else failure,
         "trajectory": [[1.0 + 0.25 * k, 1.0, 0.0] for k in range(9)],
         "chosen_frontiers": [
@@ -162,14 +163,15 @@ def test_summary_without_pairs_and_order() -> None:
 def test_markdown(records: list[dict[str, Any]]) -> None:
     md = markdown_table(summarise(records))
     assert "| method | SR | SPL | SoftSPL |" in md
-    assert "| method | FrontierDist (m) | Exploration (%) | Detection (%) | Planning (%) |" in md
+    assert ("| method | FrontierDist (m) | to view points (m) | Exploration (%) | Detection (%) "
+            "| Planning (%) |") in md
     lines = md.splitlines()
     gow_row = next(row for row in lines if row.startswith("| gow | 40.0 ["))
     assert "| 20.0 [" in gow_row
     esc_row = next(row for row in lines if row.startswith("| esc | 60.0 ["))
     assert "| 30.0 [" in esc_row and "| 44.0 [" in esc_row
-    assert "| esc | 3.00 | 20.0 | 20.0 | 0.0 |" in md
-    assert "| gow | 3.00 | 20.0 | 20.0 | 20.0 |" in md
+    assert "| esc | 4.00 | 3.00 | 20.0 | 20.0 | 0.0 |" in md
+    assert "| gow | 4.00 | 3.00 | 20.0 | 20.0 | 20.0 |" in md
     assert "| goal | gow | esc |" in md
     assert "| bed | 40.0 (5) | 60.0 (5) |" in md
     assert "on the 10 episodes both ran" in md

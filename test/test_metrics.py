@@ -104,3 +104,13 @@ def test_goal_in_view_and_frontier_distances() -> None:
 def test_bad_d0() -> None:
     with pytest.raises(ValueError):
         EpisodeMeter(FIELD, 0.0, START)
+
+
+def test_frontier_distance_to_the_goal_object_is_to_the_object_not_its_view_points() -> None:
+    # The toilet's footprint is x in [4.8, 5.2], y in [1.65, 2.35]; the 0.18 m robot gets to
+    # 0.18 m (+ a grid cell) of its face. From (1.0, 2.0) straight at it: 3.8 m to its face,
+    # to within the definition's 0.1 m rim and half a cell of fast marching.
+    d = FIELD.object_distance_at(1.0, 2.0)
+    assert 3.8 - 0.15 <= d <= 3.8 + 0.05
+    assert FIELD.at(1.0, 2.0) == pytest.approx(2.8, abs=0.1)  # view points start 1 m out
+    assert 0.3 - 0.15 <= FIELD.object_distance_at(4.5, 2.0) <= 0.3 + 0.05

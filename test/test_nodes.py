@@ -621,3 +621,43 @@ def test_planner_holds_still_on_inconsistent_maps_and_recovers(ros_context: Any)
         assert probe.got["/cmd_vel"] and probe.got["/cmd_vel"][-1].angular.z == 0.0
         _planner_inputs(pubs, 200_000_000)  # good data again: the look-around turn starts
         assert spin_until(ex, lambda: any(c.angular.z > 0 for c in probe.got["/cmd_vel"]), 5.0)
+
+
+@pytest.mark.skipif(not HAVE_TF2, reason="tf2 is not installed")
+def test_sim_bridge_executes_discrete_actions_one_step_each(ros_context: Any) -> None:
+    """Lockstep: one /esc/action, one step; LOOK_DOWN tilts the camera joint on /tf."""
+    from tf2_msgs.msg import TFMessage
+
+    from esc.frames import quaternion_matrix
+    from esc_interfaces.msg import NavAction
+
+    node = _make("sim_bridge_node", ros_context, [Parameter("mode", value="lockstep")])
+    probe = Probe(ros_context, {"/odom": Odometry, "/tf": TFMessage, "/esc/status": Status})
+    pub = probe.node.create_publisher(NavAction, "/esc/action", pub_qos("/esc/action"))
+    with spinning(ros_context, node, probe.node) as ex:
+        node.world.place(_open_pose(node.world))  # 1 m of free floor ahead
+        assert spin_until(ex, lambda: pub.get_subscription_count() > 0, 5.0)
+
+        def act(a: int) -> tuple[float, float, float]:
+            n = len(probe.got["/odom"])
+            pub.publish(NavAction(action=a))
+            assert spin_until(ex, lambda: len(probe.got["/odom"]) > n, 5.0)
+            ex.spin_once(timeout_sec=0.2)
+            assert len(probe.got["/odom"]) == n + 1  # exactly one step
+            return convert.odometry_to_pose2d(probe.got["/odom"][-1])
+
+        x0, y0, yaw0 = node.world.pose
+        assert act(NavAction.MOVE_FORWARD) == pytest.approx((x0 + 0.25, y0, yaw0), abs=1e-6)
+        assert act(NavAction.TURN_LEFT)[2] == pytest.approx(yaw0 + math.radians(30), abs=1e-6)
+        act(NavAction.LOOK_DOWN)
+        mount = next(t for m in reversed(probe.got["/tf"]) for t in m.transforms
+                     if t.child_frame_id == "camera_link")
+        q = mount.transform.rotation
+        r = quaternion_matrix(q.x, q.y, q.z, q.w)
+        assert math.degrees(math.atan2(-r[2, 0], r[0, 0])) == pytest.approx(30.0, abs=1e-6)
+        assert mount.transform.translation.z == pytest.approx(0.88)
+        n = len(probe.got["/odom"])
+        pub.publish(NavAction(action=9))
+        assert spin_until(ex, lambda: any("unknown /esc/action 9" in s.message
+                                          for s in probe.got["/esc/status"]), 5.0)
+        assert len(probe.got["/odom"]) == n  # no step

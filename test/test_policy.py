@@ -197,3 +197,27 @@ def test_goal_pose_driver_looks_around_then_sends_frontiers_then_the_approach() 
                                     cfg.goal_stop_radius_m)
     stop = driver.step((x, y, yaw), view(grid, (x, y), [bed]))
     assert stop.stop and stop.reason == "at the goal"
+
+
+def test_discrete_actions_reach_the_goal_with_whole_steps() -> None:
+    """In the benchmark's action space every step is one of Habitat's actions, at its full
+    size: MOVE_FORWARD 0.25 m, TURN_LEFT / TURN_RIGHT 30 degrees, or STOP."""
+    from esc.actions import NavAction
+
+    grid = room()
+    agent = Agent(PlannerConfig(method="gow", action_space="discrete"), "toilet", {}, {})
+    goal = [SemanticObject("toilet", 0.8, 4.0, 2.5)]
+    pose, actions = drive(agent, grid, (0.5, 1.0, 0.0), 200, goal)
+    assert [a.discrete for a in actions[:LOOK_AROUND_STEPS]] == \
+        [NavAction.TURN_LEFT] * LOOK_AROUND_STEPS
+    assert actions[-1].stop and actions[-1].discrete is NavAction.STOP
+    assert actions[-1].reason == "at the goal"
+    assert math.dist(pose[:2], (4.0, 2.5)) <= 0.5 + RES
+    moves = {NavAction.MOVE_FORWARD: (0.25, 0.0), NavAction.TURN_LEFT: (0.0, math.radians(30)),
+             NavAction.TURN_RIGHT: (0.0, -math.radians(30))}
+    for a in actions[:-1]:
+        assert a.discrete in moves
+        assert (a.forward_m, a.turn_rad) == pytest.approx(moves[a.discrete])
+    kinds = {a.discrete for a in actions}
+    assert NavAction.MOVE_FORWARD in kinds
+    assert not kinds & {NavAction.LOOK_UP, NavAction.LOOK_DOWN}  # the policy never tilts

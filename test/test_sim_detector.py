@@ -15,6 +15,9 @@ from esc.perception.sim_detector import (
     distance_quality,
     text_factor,
 )
+from esc.sim.config import SimConfig
+from esc.sim.house import Door, House, Room, _walls
+from esc.sim.world import World
 from esc.text import PhraseEmbedder
 
 H, W = 48, 64
@@ -151,3 +154,61 @@ def test_bad_frames_raise_clear_errors(embedder: PhraseEmbedder) -> None:
     with pytest.raises(DetectorError, match="kind"):
         det.detect(RGB, ["toilet"], frame(TOILET_BOX), kind="animal")
     assert det.detect(RGB, [], frame(TOILET_BOX)) == []
+
+
+def two_room_house() -> House:
+    """A bathroom (x 0..4) and a living room (x 4..8), a 0.9 m door between them at y 2."""
+    bath = Room("bathroom_1", "bathroom", (0.0, 0.0, 4.0, 4.0), (0.8, 0.8, 0.85),
+                (0.9, 0.9, 0.95))
+    living = Room("living_room_1", "living room", (4.0, 0.0, 8.0, 4.0), (0.5, 0.4, 0.3),
+                  (0.8, 0.7, 0.6))
+    door = Door(("bathroom_1", "living_room_1"), "y", 4.0, 1.55, 2.45)
+    return House(0, [bath, living], [door], _walls([bath, living], [door]), [], (8.0, 4.0))
+
+
+def _room_frame(world: World) -> tuple[np.ndarray, SemanticFrame]:
+    rgb, depth, ids = world.render()
+    inst = world.instances
+    return rgb, SemanticFrame(ids, depth, {i: v.category for i, v in inst.items()},
+                         {i: v.room_type for i, v in inst.items()},
+                         {i: v.room for i, v in inst.items()}, house_seed=0, stamp_ns=0)
+
+
+def test_a_room_seen_through_a_doorway_gives_a_small_low_box(embedder: PhraseEmbedder) -> None:
+    world = World(SimConfig(image_width=160, image_height=120), two_room_house())
+    try:
+        det = SimDetector(embedder, SimNoise(perfect=True))
+        phrases = ["bathroom", "living room", "kitchen"]
+        world.place((1.5, 2.0, 0.0))  # in the bathroom, 2.5 m from the door, facing it
+        rgb, sem = _room_frame(world)
+        out = {d.label: d for d in det.detect(rgb, phrases, sem, kind="room")}
+        assert set(out) == {"bathroom", "living room"}
+        bath, living = out["bathroom"], out["living room"]
+        assert living.box[2] < 0.25 * bath.box[2]  # the doorway's width of the image
+        assert living.box[2] * living.box[3] < 0.2 * bath.box[2] * bath.box[3]
+        assert living.score < bath.score and living.score < 0.8
+        cx = living.box[0]
+        assert abs(cx - 80) < 10  # the doorway is straight ahead
+        world.place((6.0, 2.0, 0.0))  # in the living room, facing away from the door
+        rgb, sem = _room_frame(world)
+        assert {d.label for d in det.detect(rgb, phrases, sem, kind="room")} == {"living room"}
+    finally:
+        world.close()
+
+
+def test_glimpses_are_missed_and_look_alikes_confused_at_their_rates(
+        embedder: PhraseEmbedder) -> None:
+    noise = SimNoise(seed=1, confusion_rate=0.0, miss_rate=0.1, lookalike_rate=0.1)
+    det = SimDetector(embedder, noise)
+    assert det._room_miss(0.01) == pytest.approx(1.0)
+    assert det._room_miss(0.055) == pytest.approx(0.1 + 0.9 * 0.5)
+    assert det._room_miss(0.5) == pytest.approx(0.1)
+    # A living room filling the right quarter of the image, over 400 frames: reported as a
+    # lounge (its look-alike) about 10% of the time it is reported at all.
+    sem = [frame({FLOOR2: (slice(0, 48), slice(48, 64))}, stamp_ns=t) for t in range(400)]
+    labels = [d.label for s in sem for d in det.detect(RGB, ["living room", "lounge"], s,
+                                                       kind="room")
+              if d.label in ("living room", "lounge")]
+    lounge = labels.count("lounge") / len(labels)
+    assert 0.9 * 400 * 0.8 < len(labels) < 400  # missed about 10% of the frames
+    assert 0.06 < lounge < 0.14

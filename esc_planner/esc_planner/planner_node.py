@@ -3,10 +3,11 @@
 Subscribes ``/esc/map``, ``/esc/semantic_map``, ``/esc/frontiers`` (from mapping_node),
 ``/esc/prior``, ``/odom``, ``/esc/goal``, ``/esc/detections/objects`` and
 ``/camera/camera_info`` (a goal detected beyond the depth range gives a bearing). Publishes
-``/cmd_vel``, ``/esc/frontier`` (the chosen frontier, ``PoseStamped`` in ``map``, on every new
-choice), the scored frontiers on ``/esc/frontiers/scored`` (each candidate's total loss and the
-contribution of each rule) with markers on ``/esc/frontiers/scored/markers``, and
-``/esc/status``. Serves the ``find_object``
+``/cmd_vel`` (``action_space: discrete``, the benchmark's: one ``esc_interfaces/NavAction``
+per step on ``/esc/action`` instead), ``/esc/frontier`` (the chosen frontier, ``PoseStamped``
+in ``map``, on every new choice), the scored frontiers on ``/esc/frontiers/scored`` (each
+candidate's total loss and the contribution of each rule) with markers on
+``/esc/frontiers/scored/markers``, and ``/esc/status``. Serves the ``find_object``
 action (``esc_interfaces/action/FindObject``): goal name in, feedback every 0.2 s, result when
 the robot stops; cancelling stops the robot.
 
@@ -67,7 +68,7 @@ from esc.ros.tf import HAVE_TF2, TF2_MISSING, TfInput
 from esc.sync import CLOCK_BACK_TOLERANCE_NS, ClockWatch, Pose2D, StampBuffer, StampJoin
 from esc_interfaces.action import FindObject
 from esc_interfaces.msg import Frontier as FrontierMsg
-from esc_interfaces.msg import FrontierArray, PriorTable, SemanticMap
+from esc_interfaces.msg import FrontierArray, NavAction, PriorTable, SemanticMap
 
 KEEP = 8  # messages kept per topic while waiting for the others of the same stamp
 NEEDS_PRIOR = ("esc", "esc-object", "esc-room")
@@ -121,6 +122,8 @@ class PlannerNode(GuardedNode):
             elif c.pose_source == "tf":
                 raise ValueError("pose_source tf: " + TF2_MISSING.split(" (")[0])
         self._pub_cmd = self.create_publisher(Twist, "/cmd_vel", pub_qos("/cmd_vel"))
+        self._pub_action = self.create_publisher(NavAction, "/esc/action",
+                                                 pub_qos("/esc/action"))
         self._pub_frontier = self.create_publisher(PoseStamped, "/esc/frontier",
                                                    pub_qos("/esc/frontier"))
         self._pub_scored = self.create_publisher(FrontierArray, "/esc/frontiers/scored",
@@ -431,7 +434,8 @@ class PlannerNode(GuardedNode):
         return True
 
     def _hold(self) -> None:
-        if self.config.drive == "cmd_vel":
+        # Discrete: no action is no step (the simulator stands still until the next one).
+        if self.config.drive == "cmd_vel" and self.config.action_space == "continuous":
             self._pub_cmd.publish(Twist())
 
     def _finish(self, action: Action) -> None:
@@ -451,6 +455,14 @@ class PlannerNode(GuardedNode):
             return
         if action.stop:
             self._finish(action)
+            return
+        if c.action_space == "discrete" and action.discrete is not None:
+            msg = NavAction(action=int(action.discrete))
+            msg.header.stamp = convert.ns_to_time(stamp)
+            self.path_length_m += abs(action.forward_m)
+            self._pub_action.publish(msg)
+            if self.agent is not None and self.agent.state.steps == 13:
+                self.status.ok("look-around done: exploring", phase="explore")
             return
         cmd = Twist()
         vmax, wmax = c.max_linear_mps, math.radians(c.max_angular_dps)

@@ -3,15 +3,19 @@
 Publishes ``/camera/color/image_raw`` (rgb8), ``/camera/depth/image_raw`` (32FC1, m),
 ``/camera/camera_info`` (all in ``camera_color_optical_frame``), ``/odom`` (``odom`` →
 ``base_link``), TF (REP-105: ``odom`` → ``base_link`` on ``/tf`` at every step; ``map`` →
-``odom`` (identity: the simulator's odometry is perfect), ``base_link`` → ``camera_link`` (the
-``camera_*`` mount) and ``camera_link`` → ``camera_color_optical_frame`` (REP-103) on
-``/tf_static``; needs tf2_msgs), ``/clock``, the semantic sensor
-(``/sim/semantic/instances`` + ``/sim/semantic/instance_table``, for the simulated detector
-only) and, when an episode ends, ``/sim/episode_metrics``. Integrates ``/cmd_vel`` one control
-step at a time: in ``realtime`` mode on a wall-clock timer at ``rate_hz`` (a command lasts until
-the next one, at most ``cmd_timeout_s``), in ``lockstep`` mode exactly one step per command
-answering the current observation, so a run is reproducible on any machine. Each step advances
-the simulated clock by ``step_period_s``; the other nodes run on it with ``use_sim_time``.
+``odom`` (identity: the simulator's odometry is perfect) and ``camera_link`` →
+``camera_color_optical_frame`` (REP-103) on ``/tf_static``; ``base_link`` → ``camera_link`` (the
+``camera_*`` mount, tilted by LOOK_UP/DOWN: a joint) on ``/tf`` with every step; needs
+tf2_msgs), ``/clock``, the semantic sensor (``/sim/semantic/instances`` +
+``/sim/semantic/instance_table``, for the simulated detector only) and, when an episode ends,
+``/sim/episode_metrics``. Executes the benchmark's discrete actions from ``/esc/action``
+(``esc_interfaces/NavAction``: MOVE_FORWARD, TURN_LEFT/RIGHT, LOOK_UP/DOWN;
+:meth:`esc.sim.world.World.act`), one message one step, and integrates ``/cmd_vel`` one control
+step at a time (a robot's continuous commands): in ``realtime`` mode on a wall-clock timer at
+``rate_hz`` (a command lasts until the next one, at most ``cmd_timeout_s``), in ``lockstep``
+mode exactly one step per command answering the current observation, so a run is reproducible
+on any machine. Each step advances the simulated clock by ``step_period_s``; the other nodes
+run on it with ``use_sim_time``.
 Serves ``/sim/reset_episode`` and ``/sim/stop`` (the agent's STOP action).
 """
 
@@ -50,7 +54,7 @@ from esc.sim.house import generate_house
 from esc.sim.metrics import EpisodeMeter, StepInfo, goal_pixel_fraction
 from esc.sim.navgrid import NavGrid
 from esc.sim.world import World
-from esc_interfaces.msg import EpisodeMetrics, InstanceTable
+from esc_interfaces.msg import EpisodeMetrics, InstanceTable, NavAction
 from esc_interfaces.srv import ResetEpisode
 
 # Commands beyond these are refused as absurd (the step clips sane ones to its limits).
@@ -106,6 +110,9 @@ class SimBridgeNode(GuardedNode):
                            f"(camera {m.height_m:g} m up, {m.forward_m:g} m forward, tilted "
                            f"{m.pitch_deg:g} deg) -> {OPTICAL_FRAME}")
         self.create_subscription(Twist, "/cmd_vel", self._on_cmd, sub_qos("/cmd_vel"))
+        self.create_subscription(NavAction, "/esc/action", self._on_action,
+                                 sub_qos("/esc/action"))
+        self._action: int | None = None  # realtime: the discrete action of the next tick
         self.create_subscription(PoseStamped, "/esc/frontier", self._on_frontier,
                                  sub_qos("/esc/frontier"))
         self.create_service(ResetEpisode, "/sim/reset_episode", self._on_reset)
@@ -154,6 +161,18 @@ class SimBridgeNode(GuardedNode):
         else:
             self._cmd, self._cmd_steps = cmd, 0
 
+    def _on_action(self, msg: NavAction) -> None:
+        if msg.action == NavAction.STOP:
+            return  # STOP ends the episode through /sim/stop (the referee's call)
+        if msg.action > NavAction.LOOK_DOWN:
+            self.status.warn(f"refused an unknown /esc/action {msg.action} (0 STOP .. 5 "
+                             "LOOK_DOWN); the robot holds still")
+            return
+        if self.config.mode == "lockstep":
+            self._advance(Twist(), action=int(msg.action))
+        else:
+            self._action, self._cmd = int(msg.action), Twist()
+
     def _on_frontier(self, msg: PoseStamped) -> None:
         p = msg.pose.position
         if all(math.isfinite(v) and abs(v) <= convert.MAX_COORD_M for v in (p.x, p.y)):
@@ -178,7 +197,7 @@ class SimBridgeNode(GuardedNode):
             field = check_episode(ep, self.world.house, self.world.nav)
         except EpisodeError as exc:
             return False, str(exc)
-        self.world.pose = ep.start
+        self.world.place(ep.start)
         self._episode = ep
         self._meter = EpisodeMeter(field, ep.d0_m, ep.start[:2], self.config.max_steps)
         self._goal_ids = field.instance_ids
@@ -207,7 +226,7 @@ class SimBridgeNode(GuardedNode):
                 if self.world.collides(req.start_x, req.start_y):
                     ok, message = False, "start pose collides with the house"
                 else:
-                    self.world.pose = vals
+                    self.world.place(vals)
                     self._episode, self._meter = None, None
                     message = f"robot placed at ({vals[0]:.2f}, {vals[1]:.2f}, {vals[2]:.2f})"
         resp.success, resp.message = ok, message
@@ -267,7 +286,8 @@ class SimBridgeNode(GuardedNode):
         self._cmd_steps += 1
         if self._cmd_steps > hold:
             self._cmd = Twist()
-        self._advance(self._cmd)
+        action, self._action = self._action, None
+        self._advance(self._cmd, action)
 
     def _repeat(self) -> None:
         if self._meter is not None and self._meter.done:
@@ -276,11 +296,17 @@ class SimBridgeNode(GuardedNode):
         if self._since_obs >= 1:  # no answer for lockstep_repeat_s: the frame may be lost
             self._publish_observation(0.0, 0.0, advance_clock=False)
 
-    def _advance(self, cmd: Twist) -> None:
+    def _advance(self, cmd: Twist, action: int | None = None) -> None:
         dt = self.config.step_period_s
-        moved = self.world.step(cmd.linear.x * dt, cmd.angular.z * dt)
+        if action is not None:
+            yaw = self.world.pose[2]
+            moved = self.world.act(action)
+            wz = math.remainder(self.world.pose[2] - yaw, math.tau) / dt
+        else:
+            moved = self.world.step(cmd.linear.x * dt, cmd.angular.z * dt)
+            wz = cmd.angular.z
         self._step += 1
-        self._publish_observation(moved / dt, cmd.angular.z)
+        self._publish_observation(moved / dt, wz)
 
     def _stamp(self) -> Any:
         return convert.ns_to_time(round(self._step * self.config.step_period_s * 1e9))
@@ -293,8 +319,10 @@ class SimBridgeNode(GuardedNode):
         # (as robot drivers do).
         x, y, yaw = self.world.pose
         if self._pub_tf is not None:
-            self._pub_tf.publish(self._tf_message(transforms=[convert.matrix_to_transform(
-                planar_T(x, y, yaw), ODOM_FRAME, BASE_FRAME, stamp)]))
+            self._pub_tf.publish(self._tf_message(transforms=[
+                convert.matrix_to_transform(planar_T(x, y, yaw), ODOM_FRAME, BASE_FRAME, stamp),
+                convert.matrix_to_transform(self.world.mount().base_T_link(), BASE_FRAME,
+                                            CAMERA_LINK, stamp)]))
         self._pub_odom.publish(convert.odometry_msg(x, y, yaw, vx, wz, stamp))
         self._pub_info.publish(convert.camera_info_msg(self.world.intrinsics, stamp,
                                                        CAMERA_FRAME))
@@ -316,15 +344,13 @@ class SimBridgeNode(GuardedNode):
                 self._finish("max_steps")
 
     def _publish_static_tf(self) -> None:
-        """The fixed part of the tree, once (latched): map -> odom, the camera mount, and the
-        REP-103 optical rotation."""
+        """The fixed part of the tree, once (latched): map -> odom and the REP-103 optical
+        rotation (the mount, which LOOK_UP/DOWN tilt, goes on /tf with every step)."""
         stamp = self._stamp()
         link_t_optical = np.eye(4)
         link_t_optical[:3, :3] = LINK_R_OPTICAL
         self._pub_tf_static.publish(self._tf_message(transforms=[
             convert.matrix_to_transform(np.eye(4), MAP_FRAME, ODOM_FRAME, stamp),
-            convert.matrix_to_transform(self.config.mount().base_T_link(), BASE_FRAME,
-                                        CAMERA_LINK, stamp),
             convert.matrix_to_transform(link_t_optical, CAMERA_LINK, OPTICAL_FRAME, stamp),
         ]))
 

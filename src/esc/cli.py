@@ -125,8 +125,10 @@ def build_parser() -> argparse.ArgumentParser:
                         "per-episode JSON, a CSV, a markdown table, pictures and a chart")
     sp.add_argument("--split", default="val", help="episode split (default: %(default)s)")
     sp.add_argument("--methods", default="gow,esc",
-                    help="comma-separated: esc, esc-object, esc-room, gow, random-frontier "
-                    "(default: %(default)s)")
+                    help="comma-separated rows: esc, esc-object, esc-room, gow, "
+                    "random-frontier; METHOD@PRIOR gives a row its own prior backend, e.g. "
+                    "esc@uniform (no commonsense), esc@oracle (the simulator's own placement "
+                    "weights; inproc only) (default: %(default)s)")
     sp.add_argument("--episodes", type=int, help="only the first N episodes of the split")
     sp.add_argument("--every", type=int, default=1, metavar="K",
                     help="only every K-th episode of the split (an even sample over its "
@@ -156,8 +158,34 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--prior", default="embedding", metavar="BACKEND[:MODEL]",
                     help="prior backend for the esc methods, e.g. uniform or table:FILE "
                     "(default: %(default)s; inproc only)")
+    sp.add_argument("--solver", default="onehot", metavar="NAME",
+                    help="PSL solver of the esc methods: onehot (the paper's), admm, psl "
+                    "(the pslpython engine) or a registered one (default: %(default)s)")
+    sp.add_argument("--action-space", choices=("discrete", "continuous"), default="discrete",
+                    help="discrete: Habitat's MOVE_FORWARD 0.25 m / TURN 30 deg / STOP, one "
+                    "action per step (the benchmark's); continuous: a robot's Twist step, a "
+                    "turn and a forward motion together (default: %(default)s)")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="evaluate:cmd_eval")
+
+    sp = sub.add_parser("paper", help="one of the paper's tables (2: commonsense levels, 4: "
+                        "exploration and errors, 5: PSL solvers), run and written with our "
+                        "numbers, CIs and the paper's beside them")
+    sp.add_argument("table", choices=("table2", "table4", "table5"))
+    sp.add_argument("--split", default="val", choices=("val", "test", "smoke"),
+                    help="episode split (default: %(default)s; test: report once, with every "
+                    "constant frozen)")
+    sp.add_argument("--episodes", type=int, help="only the first N episodes (after --every)")
+    sp.add_argument("--every", type=int, default=1, metavar="K",
+                    help="only every K-th episode of the split (default: %(default)s)")
+    sp.add_argument("--workers", type=int, default=2, help="parallel worker processes "
+                    "(default: %(default)s)")
+    sp.add_argument("--size", default="320x240", help="camera image size (default: "
+                    "%(default)s)")
+    sp.add_argument("--out", default="results/paper", help="results folder: runs/ holds the "
+                    "episode records (an interrupted run resumes), TABLE-SPLIT.md the table "
+                    "(default: %(default)s)")
+    sp.set_defaults(func="paper:cmd_paper")
 
     sp = sub.add_parser("report", help="merge the episode records of results folders into one "
                         "report (tables, CSV, pictures, chart)")

@@ -82,7 +82,8 @@ def graph_overrides(spec: NodeSpec, *, seed: int | None = None, lockstep: bool =
     :param seed: house seed of the simulator.
     :param lockstep: the simulator steps once per planner answer; mapping and the planner
         answer every observation once.
-    :param episode: ``(split, episode id, house seed)`` of a benchmark episode to run.
+    :param episode: ``(split, episode id, house seed)`` of a benchmark episode to run; the
+        planner then acts in the benchmark's discrete action space (``action_space``).
     :param use_sim_time: override of the graph's clock for every node but the simulator
         (which is the clock); None keeps the parameter file's.
     :param goal: the planner's start goal, which it latches on ``/esc/goal`` (``ros2
@@ -102,6 +103,8 @@ def graph_overrides(spec: NodeSpec, *, seed: int | None = None, lockstep: bool =
         out["lockstep"] = True
     if goal and spec.executable == "planner_node":
         out["goal"] = goal
+    if episode is not None and spec.executable == "planner_node":
+        out["action_space"] = "discrete"
     return out
 
 

@@ -146,15 +146,18 @@ TOPICS: tuple[TopicSpec, ...] = (
        "as rclpy's time source uses, still match)."),
     _t("/cmd_vel", "geometry_msgs/msg/Twist", STREAM, ("planner_node",),
        "Every command is one control step in lockstep mode."),
+    _t("/esc/action", "esc_interfaces/msg/NavAction", STREAM, ("planner_node",),
+       "The benchmark's discrete actions (action_space discrete): each one is one step."),
     _t("/esc/goal", "std_msgs/msg/String", LATCHED,
        ("esc launch", "user", "planner_node (find_object action)"),
        "The current goal; a node that starts later must still get it."),
     _t("/tf", "tf2_msgs/msg/TFMessage", TF, SIM,
-       "odom -> base_link at every step (REP-105); tf2_ros's own QoS. On a robot: its "
-       "odometry and localisation publish it."),
+       "odom -> base_link and base_link -> camera_link (the mount, tilted by LOOK_UP/DOWN) "
+       "at every step (REP-105); tf2_ros's own QoS. On a robot: its odometry, localisation "
+       "and robot_state_publisher publish it."),
     _t("/tf_static", "tf2_msgs/msg/TFMessage", TF_STATIC_PUB, SIM,
-       "map -> odom (identity in the simulator), base_link -> camera_link -> "
-       "camera_color_optical_frame (the camera mount, REP-103); latched as tf2_ros does.",
+       "map -> odom (identity in the simulator), camera_link -> camera_color_optical_frame "
+       "(REP-103); latched as tf2_ros does.",
        TF_STATIC_SUB),
     _t("/esc/detections/objects", DETECTIONS_TYPE, STREAM,
        ("perception_node",), "One array per frame (vision_msgs: class id = the phrase, "

@@ -31,6 +31,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   # Simulation.
   "msg/InstanceTable.msg"
   "msg/EpisodeMetrics.msg"
+  "msg/NavAction.msg"
   "srv/ResetEpisode.srv"
   # Object search.
   "action/FindObject.action"

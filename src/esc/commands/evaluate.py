@@ -50,6 +50,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
     """Run every (episode, method), write the results folder, print the table."""
     from esc.eval.inproc import EvalSettings
     from esc.eval.report import markdown_table, write_results
+    from esc.eval.rows import parse_row
     from esc.planner.config import METHODS
     from esc.sim.episodes import EpisodeError, load_split
     from esc.sim.house import generate_house
@@ -59,10 +60,16 @@ def cmd_eval(args: argparse.Namespace) -> int:
             raise UserError("--realtime applies to --graph ros (the node graph)")
         args.graph = "ros-realtime"
     methods = [m.strip() for m in args.methods.split(",") if m.strip()]
-    bad = [m for m in methods if m not in METHODS]
-    if bad or not methods:
-        raise UserError(f"--methods: unknown {', '.join(bad) or '(none)'} "
-                        f"(one or more of {', '.join(METHODS)})")
+    if not methods:
+        raise UserError(f"--methods: none given (one or more of {', '.join(METHODS)}, "
+                        "each optionally METHOD@PRIOR)")
+    for m in methods:
+        try:
+            row = parse_row(m)
+        except ValueError as exc:
+            raise UserError(f"--methods: {exc}") from None
+        if row.prior is not None and args.graph != "inproc":
+            raise UserError(f"--methods {m}: a row's own prior applies to --graph inproc")
     try:
         episodes = load_split(args.split)
     except (EpisodeError, FileNotFoundError, OSError) as exc:
@@ -91,7 +98,13 @@ def cmd_eval(args: argparse.Namespace) -> int:
         raise UserError("--prior applies to --graph inproc (the graph reads its parameter "
                         "file: esc launch --set reasoning_node.backend=...)")
     reasoning = dataclasses.replace(ReasoningConfig(), backend=backend, model=model)
-    settings = EvalSettings(width=w, height=h, reasoning=reasoning)
+    from esc.planner.config import PlannerConfig
+    from esc.planner.psl import SOLVERS
+
+    if args.solver not in SOLVERS:
+        raise UserError(f"--solver {args.solver!r}: one of {', '.join(SOLVERS)}")
+    planner = PlannerConfig(action_space=args.action_space, solver=args.solver)
+    settings = EvalSettings(width=w, height=h, reasoning=reasoning, planner=planner)
     jobs = [(ep, m, args.split) for ep in sorted(episodes, key=lambda e: e.house_seed)
             for m in methods]
     out = Path(args.out)
@@ -116,6 +129,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
         f"Ray ({args.ray_address or 'local, ' + str(args.workers) + ' CPUs'})"
     print(f"esc eval: {len(episodes)} episodes of {args.split} x {len(methods)} methods "
           f"({', '.join(methods)}), graph {args.graph}, {w}x{h}, prior {args.prior}, "
+          f"solver {args.solver}, {args.action_space} actions, "
           f"{where} -> {out}", flush=True)
     if records:
         print(f"resuming: {len(records)} of {len(jobs)} already recorded in {out}", flush=True)

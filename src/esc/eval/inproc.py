@@ -15,6 +15,7 @@ from functools import partial
 from typing import Any
 
 from esc.eval.failures import classify
+from esc.eval.rows import Row, parse_row
 from esc.mapping.config import MappingConfig
 from esc.mapping.frontiers import Frontier
 from esc.mapping.mapper import Mapper, camera_pose, mapping_for_sim
@@ -51,7 +52,8 @@ class EvalSettings:
     height: int = 240
     noise: SimNoise = field(default_factory=SimNoise)
     reasoning: ReasoningConfig = field(default_factory=ReasoningConfig)
-    planner: PlannerConfig = field(default_factory=PlannerConfig)
+    planner: PlannerConfig = field(
+        default_factory=lambda: PlannerConfig(action_space="discrete"))
     keep_trajectory: bool = True
 
 
@@ -67,7 +69,17 @@ class InprocRunner:
         self.embedder = PhraseEmbedder()
         self.detector = SimDetector(self.embedder, settings.noise)
         self.priors = PriorService(settings.reasoning)
+        self._row_priors: dict[str, PriorService] = {}
         self._world: World | None = None
+
+    def _priors_for(self, row: Row) -> PriorService:
+        """The run's prior service, or the row's own backend's (``esc@oracle``)."""
+        if row.prior is None:
+            return self.priors
+        if row.prior not in self._row_priors:
+            self._row_priors[row.prior] = PriorService(dataclasses.replace(
+                self.settings.reasoning, backend=row.prior, model=""))
+        return self._row_priors[row.prior]
 
     def close(self) -> None:
         """Release the simulator."""
@@ -84,12 +96,15 @@ class InprocRunner:
         return self._world
 
     def run(self, ep: Episode, method: str, split: str = "") -> dict[str, Any]:
-        """Run one episode with ``method``; return its record (see :mod:`esc.eval.report`)."""
+        """Run one episode with ``method`` (a row, ``METHOD[@PRIOR]``: :mod:`esc.eval.rows`);
+        return its record (see :mod:`esc.eval.report`)."""
         t0 = time.perf_counter()
         s = self.settings
+        row = parse_row(method)
+        priors = self._priors_for(row)
         world = self._world_for(ep.house_seed)
         house: House = world.house
-        world.pose = ep.start
+        world.place(ep.start)
         goal_field = check_episode(ep, house, world.nav)
         meter = EpisodeMeter(goal_field, ep.d0_m, ep.start[:2], s.planner.max_steps)
         mcfg = mapping_for_sim(MappingConfig(), world.config)
@@ -101,10 +116,10 @@ class InprocRunner:
         rcfg = s.reasoning
         objects = with_goal(pcfg.object_prompt, goal)
         rooms_prompt = with_goal(pcfg.room_prompt, "")
-        obj_prior = self.priors.table(goal, list(with_goal(rcfg.object_candidates, "")),
+        obj_prior = priors.table(goal, list(with_goal(rcfg.object_candidates, "")),
                                       "object")
-        room_prior = self.priors.table(goal, list(with_goal(rcfg.room_candidates, "")), "room")
-        agent = make_agent(dataclasses.replace(s.planner, method=method), goal,
+        room_prior = priors.table(goal, list(with_goal(rcfg.room_candidates, "")), "room")
+        agent = make_agent(dataclasses.replace(s.planner, method=row.method), goal,
                            dict(zip(obj_prior.candidates, obj_prior.scores, strict=True)),
                            dict(zip(room_prior.candidates, room_prior.scores, strict=True)),
                            odometry_pose(ep.start))
@@ -128,9 +143,11 @@ class InprocRunner:
             # As perception_node and mapping_node do it (the same functions).
             dets_o, dets_r = detect_frame(self.detector, rgb, objects, rooms_prompt, frame,
                                           pcfg.threshold)
-            mapper.update(depth, k, pose)
-            fuse_frame(semantic, dets_o, dets_r, depth, k, camera_pose(mcfg, pose),
-                       mcfg.depth_max_m)
+            # The camera's pose as TF gives it: the mount, tilted by any LOOK action.
+            cam = camera_pose(dataclasses.replace(
+                mcfg, camera_pitch_deg=world.mount().pitch_deg), pose)
+            mapper.update(depth, k, pose, map_t_camera=cam)
+            fuse_frame(semantic, dets_o, dets_r, depth, k, cam, mcfg.depth_max_m)
             view = MapView(mapper.grid(), message_resolution(mcfg.resolution_m),
                            (mcfg.origin_x_m, mcfg.origin_y_m),
                            partial(_frontiers, mapper, pose[:2]),
@@ -143,10 +160,14 @@ class InprocRunner:
                 reason = action.reason
                 meter.update(StepInfo(pose[0], pose[1], stopped=True, chosen_frontier=chosen))
                 break
-            # Through a Twist as the planner sends it and the bridge reads it (bit for bit).
-            dt = s.planner.control_period_s
-            sim_dt = world.config.step_period_s
-            world.step(float(action.forward_m / dt) * sim_dt, float(action.turn_rad / dt) * sim_dt)
+            if action.discrete is not None and s.planner.action_space == "discrete":
+                world.act(action.discrete)  # as the bridge executes /esc/action
+            else:
+                # Through a Twist as the planner sends it and the bridge reads it (bit for bit).
+                dt = s.planner.control_period_s
+                sim_dt = world.config.step_period_s
+                world.step(float(action.forward_m / dt) * sim_dt,
+                           float(action.turn_rad / dt) * sim_dt)
             rgb, depth, ids = world.render()
             x, y, _ = world.pose
             meter.update(StepInfo(x, y, goal_pixels_fraction=goal_pixel_fraction(ids, goal_ids),
@@ -155,11 +176,16 @@ class InprocRunner:
         result = meter.result()
         rec = {"episode_id": ep.episode_id, "split": split, "method": method,
                "house_seed": ep.house_seed, "goal": goal, **result.as_dict(),
+               "action_space": s.planner.action_space, "solver": s.planner.solver,
+               "prior": row.prior or s.reasoning.backend, "collisions": world.collisions,
                "goal_detected": agent.state.goal_detected,
                "goal_target_xy": list(agent.state.goal_xy) if agent.state.goal_xy else None,
                "end_reason": reason or "step budget",
                "chosen_frontiers": [c.as_dict() for c in agent.choices],
                "trajectory": trajectory if s.keep_trajectory else [],
-               "wall_s": round(time.perf_counter() - t0, 3)}
+               # Timings, not results (reruns differ): wall time, and each frontier choice's
+               # grounding + PSL inference in milliseconds (esc paper table5).
+               "wall_s": round(time.perf_counter() - t0, 3),
+               "solve_ms": [round(c.solve_ms, 3) for c in agent.choices]}
         rec["failure"] = classify(rec, house)
         return rec

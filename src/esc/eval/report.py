@@ -201,6 +201,9 @@ def _summarise_method(recs: Sequence[Record], n_resamples: int, seed: int) -> di
              if math.isfinite(float(d))]
     out["frontier_dist_m"] = _num(_mean(dists))
     out["frontiers"] = len(dists)
+    to_object = [float(d) for r in recs for d in r.get("frontier_object_distances_m") or ()
+                 if math.isfinite(float(d))]
+    out["frontier_object_dist_m"] = _num(_mean(to_object))
     counts: dict[str, int] = {}
     for r in recs:
         label = str(r.get("failure", "none"))
@@ -288,9 +291,9 @@ def _rel(change: Mapping[str, Any]) -> str:
 def markdown_table(summary: Mapping[str, Any]) -> str:
     """The report as markdown, in the form of the paper's tables.
 
-    Table 1: SR, SPL and SoftSPL (%) with 95% bootstrap CIs; table 2: FrontierDist and the error
-    split (% of all episodes); table 3: SR (%) per goal category (rows) and method (columns);
-    then ESC's relative improvement over GoW, when both ran.
+    SR, SPL and SoftSPL (%) with 95% bootstrap CIs (the paper's tables 1 and 2); FrontierDist
+    and the error split (% of all episodes; its table 4); SR (%) per goal category (rows) and
+    method (columns); then ESC's relative improvement over GoW, when both ran.
     """
     order: list[str] = list(summary.get("order", []))
     methods: Mapping[str, Any] = summary.get("methods", {})
@@ -299,24 +302,28 @@ def markdown_table(summary: Mapping[str, Any]) -> str:
     lines.append(f"{summary.get('episodes', 0)} episode records"
                  + (f" (split: {', '.join(splits)})" if splits else "") + "; episodes per "
                  "method: " + ", ".join(f"{m} {methods[m]['episodes']}" for m in order) + ".")
-    lines += ["", "## Table 1: success and efficiency (%, 95% bootstrap CI)", "",
+    lines += ["", "## Success and efficiency (%, 95% bootstrap CI; the paper's tables 1, 2)",
+              "",
               "| method | SR | SPL | SoftSPL |", "|---|---|---|---|"]
     for m in order:
         s = methods[m]
         cells = [_pct_ci(s[k], s[f"{k}_ci"]) for k in METRICS]
         lines.append(f"| {m} | " + " | ".join(cells) + " |")
-    lines += ["", "## Table 2: exploration efficiency and error analysis", "",
+    lines += ["", "## Exploration efficiency and error analysis (the paper's table 4)", "",
               "FrontierDist: mean distance from each chosen frontier to the closest goal "
-              "object; errors as % of all episodes.", "",
-              "| method | FrontierDist (m) | Exploration (%) | Detection (%) | Planning (%) |",
-              "|---|---|---|---|---|"]
+              "object (the paper's), and to the goal's nearest view point (Habitat's success "
+              "region); errors as % of all episodes.", "",
+              "| method | FrontierDist (m) | to view points (m) | Exploration (%) | "
+              "Detection (%) | Planning (%) |", "|---|---|---|---|---|---|"]
     for m in order:
         s = methods[m]
+        fo = s.get("frontier_object_dist_m")
         fd = "–" if s["frontier_dist_m"] is None else f"{s['frontier_dist_m']:.2f}"
         errs = [_pct(s[f"error_{f}"]) for f in FAILURES]
-        lines.append(f"| {m} | {fd} | " + " | ".join(errs) + " |")
+        lines.append(f"| {m} | {'–' if fo is None else f'{fo:.2f}'} | {fd} | "
+                     + " | ".join(errs) + " |")
     goals = sorted({g for m in order for g in methods[m]["sr_by_goal"]})
-    lines += ["", "## Table 3: SR per goal category (%, episodes in brackets)", "",
+    lines += ["", "## SR per goal category (%, episodes in brackets)", "",
               "| goal | " + " | ".join(order) + " |", "|---" * (len(order) + 1) + "|"]
     for g in goals:
         cells = []

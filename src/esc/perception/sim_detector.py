@@ -30,10 +30,20 @@ and by (seed, house, instance, frame stamp) for flicker:
 - ``hallucination_rate``: it is also reported as a random other phrase (a false positive);
 - ``miss_rate``: per frame, a detection is dropped.
 
-Rooms: one box per visible room, over its floor and wall pixels, grounded to the room phrases
-the same way, scored 0.9 · clip(0.65 + 1.4·a, 0.65, 1) · f_text with a the room's fraction of
-the image; rooms under 1% of the image are not reported; ``confusion_rate`` and ``miss_rate``
-apply per room.
+Rooms: GLIP sees a room from its appearance, not from a map. One box per visible room, over
+the pixels of its floor, walls, ceiling and the furniture in it (what the camera sees of the
+room), grounded to the room phrases the same way, scored 0.9 · clip(0.65 + 1.4·a, 0.65, 1) ·
+f_text with a the room's fraction of the image: a room glimpsed through a doorway gives a small
+box with a low score (under the paper's 0.61 threshold below about 2% of the image). Errors:
+
+- rooms under 1% of the image are not reported; a **glimpse** (a < ``room_glimpse_fraction``,
+  10%) is missed with a probability that falls linearly from 1 at 1% to ``miss_rate`` at 10%;
+  larger rooms are missed per frame at ``miss_rate``;
+- ``confusion_rate`` per room for the whole episode, as for objects;
+- **look-alikes**: per frame, with probability ``lookalike_rate`` (twice that for a glimpse),
+  a room is reported as the type it is most often mistaken for (:data:`LOOKALIKE`: bedroom /
+  living room, living room / lounge, bathroom / laundry room, kitchen / dining room, office /
+  bedroom, gym / lounge), with the score it would have had.
 """
 
 from __future__ import annotations
@@ -55,6 +65,12 @@ if TYPE_CHECKING:
     from esc.perception.config import PerceptionConfig
 
 STRUCTURE = frozenset({"floor", "wall", "ceiling"})
+# The room type each is most often mistaken for, by appearance (a documented assumption: rooms
+# of similar furniture and size; GLIP's room errors near doorways and in open-plan spaces).
+LOOKALIKE = {"bedroom": "living room", "living room": "lounge", "lounge": "living room",
+             "bathroom": "laundry room", "laundry room": "bathroom", "kitchen": "dining room",
+             "dining room": "kitchen", "office room": "bedroom", "gym": "lounge"}
+ROOM_MIN_FRACTION = 0.01  # rooms under this fraction of the image are never reported
 BASE_SCORE = 0.9
 REFERENCE_PIXELS = 640 * 480
 
@@ -72,6 +88,8 @@ class SimNoise:
     miss_rate: float = 0.15
     score_sigma: float = 0.05
     min_pixels: int = 60
+    lookalike_rate: float = 0.10
+    room_glimpse_fraction: float = 0.10
 
 
 def area_quality(pixels: float) -> float:
@@ -260,9 +278,10 @@ class SimDetector:
         types: dict[int, str] = {}
         for k, c in sem.categories.items():
             if c in STRUCTURE and k in sem.rooms:
-                j = names.index(sem.rooms[k]) + 1
-                room_of[k] = j
-                types[j] = sem.room_types.get(k, "")
+                types[names.index(sem.rooms[k]) + 1] = sem.room_types.get(k, "")
+        for k in sem.categories:  # the room's floor, walls, ceiling and furniture
+            if sem.rooms.get(k) in names:
+                room_of[k] = names.index(sem.rooms[k]) + 1
         safe = np.where((ids >= 0) & (ids < room_of.size), ids, 0)
         labels = room_of[safe]
         regions = self._regions(labels, np.arange(1, len(names) + 1), depth)
@@ -271,7 +290,7 @@ class SimDetector:
         nz, out = self.noise, []
         for r in regions:
             frac = r.pixels / float(ids.size)
-            if frac < 0.01:
+            if frac < ROOM_MIN_FRACTION:
                 continue
             s = sim[:, room_types.index(types[r.key])]
             matched = [(phrases[p], text_factor(float(s[p]), nz.match_similarity))
@@ -283,13 +302,32 @@ class SimDetector:
                 if rng.random() < nz.confusion_rate and others:
                     matched = [(phrases[max(others, key=lambda p: float(s[p]))], 0.9)]
             q = BASE_SCORE * float(np.clip(0.65 + 1.4 * frac, 0.65, 1.0))
+            glimpse = frac < nz.room_glimpse_fraction
             for i, (phrase, f) in enumerate(matched):
                 score = q * f
                 if not nz.perfect:
                     rng = np.random.default_rng([nz.seed, sem.house_seed, name_key, i,
                                                  sem.stamp_ns % (1 << 62)])
-                    if rng.random() < nz.miss_rate:
+                    miss, swap, noise = rng.random(), rng.random(), rng.normal(0.0, 1.0)
+                    if miss < self._room_miss(frac):
                         continue
-                    score += rng.normal(0.0, nz.score_sigma)
+                    phrase = self._lookalike(phrase, swap, glimpse, phrases)
+                    score += noise * nz.score_sigma
                 out.append(Detection(phrase, float(np.clip(score, 0.0, 1.0)), r.box, 0))
         return out
+
+    def _room_miss(self, frac: float) -> float:
+        """Per-frame miss probability of a room that fills ``frac`` of the image."""
+        nz = self.noise
+        lo, hi = ROOM_MIN_FRACTION, max(nz.room_glimpse_fraction, ROOM_MIN_FRACTION + 1e-6)
+        t = float(np.clip((hi - frac) / (hi - lo), 0.0, 1.0))
+        return nz.miss_rate + (1.0 - nz.miss_rate) * t
+
+    def _lookalike(self, phrase: str, u: float, glimpse: bool, phrases: list[str]) -> str:
+        """``phrase``, or with probability ``lookalike_rate`` (doubled for a glimpse) the
+        phrase of the room type it is mistaken for, when the prompt has that one."""
+        rate = self.noise.lookalike_rate * (2.0 if glimpse else 1.0)
+        other = LOOKALIKE.get(phrase)
+        if other is not None and other in phrases and u < rate:
+            return other
+        return phrase

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from esc.actions import ACTION_SPACES
 from esc.config import param
 from esc.frames import check_frame_id
 from esc.planner.psl import SOLVERS
@@ -60,6 +61,13 @@ class PlannerConfig:
                            "and maps of the same stamp are in (with the simulator's lockstep "
                            "mode; reproducible). False: live, one decision per control period "
                            "on the newest maps and pose.")
+    action_space: str = param("continuous", "continuous: one Twist per control step on "
+                              "/cmd_vel (a turn of up to 30 deg and up to 0.25 m forward "
+                              "together; a robot's base); discrete: one of Habitat's actions "
+                              "per step on /esc/action (MOVE_FORWARD 0.25 m, TURN_LEFT/RIGHT "
+                              "30 deg, STOP; the benchmark's, set by esc eval and by the "
+                              "launchers when the simulator runs an episode).",
+                              choices=ACTION_SPACES)
     drive: str = param("cmd_vel", "cmd_vel: drive the robot with /cmd_vel; goal_pose: publish "
                        "each target (frontier, then the approach pose by the goal) on "
                        "/esc/frontier for another stack (Nav2) to drive to, and no /cmd_vel.",

@@ -2,7 +2,10 @@
 
 One :class:`Agent` per episode. Each control step it gets the robot pose and what the mapping
 node publishes (navigation grid, semantic objects, room layer, frontiers), and returns one
-action within the per-step limits (at most 0.25 m forward or 30 degrees of turn):
+action. With ``action_space: discrete`` (the benchmark's, Habitat's) that is one of
+MOVE_FORWARD 0.25 m, TURN_LEFT / TURN_RIGHT 30 degrees or STOP (:class:`esc.actions.NavAction`;
+the policy never tilts the camera); with ``continuous`` (a robot's ``/cmd_vel``) a turn of up
+to 30 degrees and a forward motion of up to 0.25 m in the same step:
 
 1. **look around**: a full turn in 30 degree steps;
 2. **explore**: pick a frontier when none is active, the active one is reached or gone, or
@@ -27,6 +30,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 import zlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -35,6 +39,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from esc.actions import NavAction
 from esc.geodesic import geodesic_distance, inflate
 from esc.mapping.frontiers import Frontier, frontier_mask
 from esc.mapping.grid import OCCUPIED, UNKNOWN
@@ -83,6 +88,7 @@ class FrontierChoice:
     index: int
     loss: float
     rules: dict[str, float]
+    solve_ms: float = 0.0  # wall time of the grounding and the PSL inference, milliseconds
 
     def as_dict(self) -> dict[str, Any]:
         """Plain dict (episode records)."""
@@ -92,7 +98,11 @@ class FrontierChoice:
 
 @dataclass
 class Action:
-    """One control step: turn, then move forward (both within the limits); or STOP."""
+    """One control step: turn, then move forward (both within the limits); or STOP.
+
+    In the discrete action space ``discrete`` is the action, and ``forward_m`` /
+    ``turn_rad`` are its nominal motion (0.25 m, ±30 degrees, or none).
+    """
 
     forward_m: float = 0.0
     turn_rad: float = 0.0
@@ -100,6 +110,11 @@ class Action:
     phase: str = ""
     reason: str = ""
     choice: FrontierChoice | None = None
+    discrete: NavAction | None = None
+
+    def __post_init__(self) -> None:
+        if self.stop and self.discrete is None:
+            self.discrete = NavAction.STOP
 
 
 @dataclass
@@ -162,6 +177,7 @@ class Agent:
         self.state = AgentState()
         self._blocked: list[tuple[float, float]] = []
         self.choices: list[FrontierChoice] = []
+        self._discrete = config.action_space == "discrete"
 
     # -- the step --------------------------------------------------------------------------
     def step(self, pose: tuple[float, float, float], view: MapView,
@@ -175,7 +191,8 @@ class Agent:
             return Action(stop=True, phase="done", reason=f"step budget of {c.max_steps} spent")
         if s.steps <= LOOK_AROUND_STEPS:
             self.update_goal(view)
-            return Action(turn_rad=TURN_STEP, phase="look_around")
+            return Action(turn_rad=TURN_STEP, phase="look_around",
+                          discrete=NavAction.TURN_LEFT if self._discrete else None)
         choice, stop = self.decide(pose, view, far_goal_bearing)
         if stop is not None:
             return stop
@@ -275,6 +292,7 @@ class Agent:
         dist = [f.path_distance_m for f in cands]
         method = c.method
         rules: dict[str, npt.NDArray[np.float64]] = {}
+        t0 = time.perf_counter()
         if method == "gow":
             k = int(np.argmin(dist))
             loss = np.asarray(dist, np.float64)
@@ -288,12 +306,13 @@ class Agent:
                              self.room_prior, c.d_object_m, c.d_room_m)
             decision = solve(g, self._rules(use_obj, use_room), c.solver)
             k, loss, rules = int(decision.choice), decision.loss, decision.contributions
+        solve_ms = (time.perf_counter() - t0) * 1e3
         table: list[dict[str, Any]] = [
             {"x": float(xy[i, 0]), "y": float(xy[i, 1]), "path_m": float(dist[i]),
              "loss": float(loss[i]), "rules": {name: float(v[i]) for name, v in rules.items()}}
             for i in range(len(cands))]
         choice = FrontierChoice(s.steps, float(xy[k, 0]), float(xy[k, 1]), method, table, k,
-                                float(loss[k]), dict(table[k]["rules"]))
+                                float(loss[k]), dict(table[k]["rules"]), solve_ms)
         self.choices.append(choice)
         return choice
 
@@ -332,7 +351,15 @@ class Agent:
         err = math.remainder(heading - pose[2], math.tau)
         if abs(err) > math.radians(15.0):
             s.last_forward = 0.0
+            if self._discrete:  # a whole 30 degree turn towards the waypoint
+                left = err > 0
+                return Action(turn_rad=TURN_STEP if left else -TURN_STEP, phase=phase,
+                              discrete=NavAction.TURN_LEFT if left else NavAction.TURN_RIGHT)
             return Action(turn_rad=float(np.clip(err, -TURN_STEP, TURN_STEP)), phase=phase)
+        if self._discrete:  # within 15 degrees of the waypoint: one whole step forward
+            s.last_forward = FORWARD_STEP_M
+            return Action(forward_m=FORWARD_STEP_M, phase=phase,
+                          discrete=NavAction.MOVE_FORWARD)
         remaining = here if math.isfinite(here) else math.dist(pose[:2], t.xy)
         fwd = float(min(FORWARD_STEP_M, max(remaining, 0.05)))
         if stop_at_goal:

@@ -32,10 +32,19 @@ class SimConfig:
                                min=0.01, max=1.0)
     depth_max_m: float = param(5.0, "Depth range; farther pixels read depth_max_m.", unit="m",
                                min=0.5, max=100.0)
-    max_step_m: float = param(0.25, "Largest translation of one control step.", unit="m",
-                              min=0.01, max=1.0)
-    max_turn_deg: float = param(30.0, "Largest rotation of one control step.", unit="deg",
-                                min=1.0, max=180.0)
+    max_step_m: float = param(0.25, "MOVE_FORWARD's step, and the largest translation of "
+                              "one continuous control step.", unit="m", min=0.01, max=1.0)
+    max_turn_deg: float = param(30.0, "TURN_LEFT / TURN_RIGHT's rotation, and the largest of "
+                                "one continuous control step.", unit="deg", min=1.0,
+                                max=180.0)
+    look_deg: float = param(30.0, "Tilt of one LOOK_UP / LOOK_DOWN action (Habitat: 30).",
+                            unit="deg", min=1.0, max=90.0)
+    max_tilt_deg: float = param(60.0, "The LOOK actions tilt the camera at most this far "
+                                "from its mount, up or down (two actions each way).",
+                                unit="deg", min=0.0, max=90.0)
+    allow_sliding: bool = param(True, "A MOVE_FORWARD that meets a wall slides along it, as "
+                                "Habitat-sim's navmesh does by default; false: it stops at "
+                                "the wall. Continuous /cmd_vel steps never slide.")
     step_period_s: float = param(0.1, "Simulated time of one control step.", unit="s",
                                  min=0.01, max=10.0)
     rate_hz: float = param(10.0, "Steps per wall-clock second in realtime mode (10 Hz with "

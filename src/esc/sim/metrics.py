@@ -6,7 +6,9 @@
 - SoftSPL = max(0, 1 - dT / d0) * d0 / max(d0, p), dT the geodesic distance at the end;
 - plus what the paper's error analysis (table 4) needs: whether a goal instance was ever in
   view, whether the agent was stuck (within 1 m for 400 consecutive steps), and the distance
-  from each chosen frontier to the nearest goal view point.
+  from each chosen frontier to the nearest goal view point and to the nearest goal object
+  (table 4's FrontierDist: "the average distance between chosen frontiers and the closest goal
+  object"; see :meth:`GoalField.object_distance_at`).
 """
 
 from __future__ import annotations
@@ -56,22 +58,52 @@ class GoalField:
                              "its view points reaches them")
         self.instance_ids = {o.id for o in instances}
         self.centers = np.array([o.center[:2] for o in instances])
+        self._instances = instances
+        self._object_field: tuple[npt.NDArray[np.float64], float] | None = None
+
+    def object_distance_at(self, x: float, y: float) -> float:
+        """Distance (m) from ``(x, y)`` to the nearest goal object (our reading of the paper's
+        table 4, which leaves the path open): geodesic over the navigable floor to the cells
+        nearest an instance's footprint (within 0.1 m of the closest any navigable cell gets
+        to it), plus that closest approach, so an object the robot can stand 0.3 m from
+        counts 0.3 m from there; exact to within that 0.1 m rim and half a grid cell. Computed
+        once per episode."""
+        if self._object_field is None:
+            nav = self.nav
+            ii, jj = np.nonzero(nav.navigable)
+            xs, ys = nav.to_world(ii, jj)
+            gap = np.full(ii.shape, np.inf)
+            for o in self._instances:
+                (x0, y0, _), (x1, y1, _) = o.bounds
+                gap = np.minimum(gap, np.hypot(xs - np.clip(xs, x0, x1),
+                                               ys - np.clip(ys, y0, y1)))
+            closest = float(gap.min())
+            foot = np.zeros(nav.navigable.shape, bool)
+            near = gap <= closest + 0.1
+            foot[ii[near], jj[near]] = True
+            self._object_field = (nav.geodesic(foot), closest)
+        field_, closest = self._object_field
+        return _field_at(self.nav, field_, x, y) + closest
 
     def at(self, x: float, y: float) -> float:
         """Geodesic distance (m) from ``(x, y)``: via the nearest navigable cell within 0.15 m,
         since the robot may stand closer to an obstacle than the inflated grid allows."""
-        nav = self.nav
-        i, j = nav.to_cell(x, y)
-        r = int(np.ceil(0.15 / nav.resolution))
-        h, w = nav.navigable.shape
-        i0, i1, j0, j1 = max(i - r, 0), min(i + r + 1, h), max(j - r, 0), min(j + r + 1, w)
-        if i0 >= i1 or j0 >= j1:
-            return math.inf
-        d = self.distance[i0:i1, j0:j1]
-        ii, jj = np.mgrid[i0:i1, j0:j1]
-        cx, cy = nav.to_world(ii, jj)
-        total = d + np.hypot(cx - x, cy - y)
-        return float(total.min())
+        return _field_at(self.nav, self.distance, x, y)
+
+
+def _field_at(nav: NavGrid, distance: npt.NDArray[np.float64], x: float, y: float) -> float:
+    """A geodesic field's value at ``(x, y)`` via the nearest navigable cell within 0.15 m."""
+    i, j = nav.to_cell(x, y)
+    r = int(np.ceil(0.15 / nav.resolution))
+    h, w = nav.navigable.shape
+    i0, i1, j0, j1 = max(i - r, 0), min(i + r + 1, h), max(j - r, 0), min(j + r + 1, w)
+    if i0 >= i1 or j0 >= j1:
+        return math.inf
+    d = distance[i0:i1, j0:j1]
+    ii, jj = np.mgrid[i0:i1, j0:j1]
+    cx, cy = nav.to_world(ii, jj)
+    total = d + np.hypot(cx - x, cy - y)
+    return float(total.min())
 
 
 @dataclass
@@ -100,6 +132,7 @@ class EpisodeResult:
     goal_ever_in_view: bool
     stuck: bool
     frontier_distances_m: list[float] = field(default_factory=list)
+    frontier_object_distances_m: list[float] = field(default_factory=list)
 
     def as_dict(self) -> dict[str, Any]:
         """Plain dict for JSON."""
@@ -238,13 +271,25 @@ class FrontierDistance(Metric):
     def update(self, step: StepInfo, metrics: dict[str, Metric]) -> None:
         if step.chosen_frontier is not None and step.chosen_frontier != self.last:
             self.last = step.chosen_frontier
-            self.value.append(self.field.at(*step.chosen_frontier))
+            self.value.append(self._distance(*step.chosen_frontier))
+
+    def _distance(self, x: float, y: float) -> float:
+        return self.field.at(x, y)
+
+
+class FrontierObjectDistance(FrontierDistance):
+    """Distance from each newly chosen frontier to the nearest goal object (table 4)."""
+
+    name = "frontier_object_distances"
+
+    def _distance(self, x: float, y: float) -> float:
+        return self.field.object_distance_at(x, y)
 
 
 def default_metrics() -> list[Metric]:
     """The metrics of an ObjectNav episode, each after the ones it depends on."""
     return [DistanceToGoal(), PathLength(), Success(), SPL(), SoftSPL(), GoalEverInView(),
-            Stuck(), FrontierDistance()]
+            Stuck(), FrontierDistance(), FrontierObjectDistance()]
 
 
 class EpisodeMeter:
@@ -286,7 +331,8 @@ class EpisodeMeter:
             d0_m=self.d0, distance_to_goal_m=float(v["distance_to_goal"]),
             path_length_m=float(v["path_length"]), steps=self.steps, stopped=self.stopped,
             goal_ever_in_view=bool(v["goal_ever_in_view"]), stuck=bool(v["stuck"]),
-            frontier_distances_m=[float(x) for x in v["frontier_distances"]])
+            frontier_distances_m=[float(x) for x in v["frontier_distances"]],
+            frontier_object_distances_m=[float(x) for x in v["frontier_object_distances"]])
 
 
 def goal_pixel_fraction(instance_image: npt.NDArray[np.int32], goal_ids: set[int]) -> float:

@@ -21,7 +21,8 @@ import numpy as np
 import numpy.typing as npt
 import pybullet as pb
 
-from esc.frames import planar_T
+from esc.actions import NavAction
+from esc.frames import CameraMount, planar_T
 from esc.sim.config import SimConfig
 from esc.sim.house import WALL_HEIGHT_M, House, Part, generate_house
 from esc.sim.navgrid import NavGrid
@@ -79,6 +80,24 @@ class World:
         self._lut = self._make_lut()
         self._robot = self._make_robot()
         self.pose = self.default_start()
+        self.tilt_deg = 0.0  # LOOK_UP / LOOK_DOWN: tilt on top of the mount's, + looks down
+        self.collisions = 0  # steps whose motion a wall or furniture cut short
+
+    def place(self, pose: tuple[float, float, float]) -> None:
+        """Put the robot at ``pose`` with the camera level on its mount (a new episode)."""
+        self.pose = (float(pose[0]), float(pose[1]), float(pose[2]))
+        self.tilt_deg = 0.0
+        self.collisions = 0
+
+    def mount(self) -> CameraMount:
+        """The camera mount now: the configured one, tilted by the LOOK actions so far."""
+        m = self.config.mount()
+        return CameraMount(m.height_m, m.forward_m, m.pitch_deg + self.tilt_deg)
+
+    def map_T_optical(self) -> npt.NDArray[np.float64]:  # noqa: N802 - the frame notation
+        """``map ← camera_color_optical_frame`` at the current pose and tilt."""
+        t: npt.NDArray[np.float64] = planar_T(*self.pose) @ self.mount().base_T_optical()
+        return t
 
     def _add(self, part: Part, instance: int, obstacle: bool) -> None:
         col, vis = _shape(self.client, part)
@@ -186,7 +205,8 @@ class World:
                                                physicsClientId=self.client)
 
     def step(self, forward_m: float, turn_rad: float) -> float:
-        """Turn, then move forward in sub-steps, stopping before a collision.
+        """A continuous control step: turn, then move forward in sub-steps, stopping before a
+        collision (no sliding).
 
         Inputs are clipped to the per-step limits (0.25 m, 30 deg by default).
 
@@ -202,14 +222,66 @@ class World:
         t = float(np.clip(turn_rad, -math.radians(c.max_turn_deg), math.radians(c.max_turn_deg)))
         x, y, yaw = self.pose
         yaw = math.atan2(math.sin(yaw + t), math.cos(yaw + t))
+        self.pose = (x, y, yaw)
+        return self._translate(d, slide=False)
+
+    def act(self, action: NavAction | int) -> float:
+        """One discrete action (Habitat's): MOVE_FORWARD ``max_step_m``, TURN_LEFT/RIGHT
+        ``max_turn_deg``, LOOK_UP/DOWN ``look_deg`` within ``±max_tilt_deg``, STOP (nothing
+        moves; the referee ends the episode).
+
+        A forward step that meets a wall slides along it when ``allow_sliding`` is on (as
+        Habitat-sim's navmesh does by default): each 5 cm sub-step that would collide keeps
+        the part of it along the x or the y axis that stays free (the generated houses'
+        walls are axis-aligned, so this is the motion along the wall; against round
+        furniture it is an approximation).
+
+        :return: the distance actually moved, metres.
+        :raises ValueError: for a value that is not an action.
+        """
+        a = NavAction.parse(int(action))
+        c = self.config
+        x, y, yaw = self.pose
+        if a is NavAction.MOVE_FORWARD:
+            return self._translate(c.max_step_m, slide=c.allow_sliding)
+        if a in (NavAction.TURN_LEFT, NavAction.TURN_RIGHT):
+            t = math.radians(c.max_turn_deg) * (1.0 if a is NavAction.TURN_LEFT else -1.0)
+            self.pose = (x, y, math.atan2(math.sin(yaw + t), math.cos(yaw + t)))
+        elif a in (NavAction.LOOK_UP, NavAction.LOOK_DOWN):
+            d = c.look_deg if a is NavAction.LOOK_DOWN else -c.look_deg
+            self.tilt_deg = float(np.clip(self.tilt_deg + d, -c.max_tilt_deg, c.max_tilt_deg))
+        return 0.0
+
+    def _translate(self, d: float, slide: bool) -> float:
+        """Move ``d`` metres along the heading in 5 cm sub-steps; a sub-step that would
+        collide ends the motion, or with ``slide`` keeps its free axis-aligned part.
+
+        :return: the length of the path actually travelled, metres.
+        """
+        x, y, yaw = self.pose
         moved = 0.0
         n = max(1, math.ceil(abs(d) / 0.05))
+        dx, dy = d / n * math.cos(yaw), d / n * math.sin(yaw)
+        cut = False
         for _ in range(n):
-            nx, ny = x + d / n * math.cos(yaw), y + d / n * math.sin(yaw)
-            if self.collides(nx, ny):
+            if not self.collides(x + dx, y + dy):
+                x, y = x + dx, y + dy
+                moved += abs(d) / n
+                continue
+            cut = True
+            if not slide:
                 break
-            x, y = nx, ny
-            moved += abs(d) / n
+            # The larger free component first (the one more along the wall).
+            options = sorted(((abs(dx), dx, 0.0), (abs(dy), 0.0, dy)), reverse=True)
+            for size, sx, sy in options:
+                if size > 1e-9 and not self.collides(x + sx, y + sy):
+                    x, y = x + sx, y + sy
+                    moved += size
+                    break
+            else:
+                break
+        if cut:
+            self.collisions += 1
         self.pose = (x, y, yaw)
         return moved
 
@@ -218,7 +290,7 @@ class World:
         """View and projection matrices of the camera at the robot's pose, and the renderer."""
         c, k = self.config, self.intrinsics
         # The optical frame in the world: the robot's planar pose and the camera mount.
-        t = planar_T(*self.pose) @ c.mount().base_T_optical()
+        t = self.map_T_optical()
         eye = t[:3, 3]
         forward, down = t[:3, 2], t[:3, 1]  # optical z (viewing direction) and y (down)
         view = pb.computeViewMatrix(eye.tolist(), (eye + forward).tolist(), (-down).tolist(),

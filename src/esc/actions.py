@@ -1,0 +1,39 @@
+"""The benchmark's discrete action space (Habitat ObjectNav; paper section 4.1).
+
+The paper's agent chooses one of ``{MoveForward, RotateRight, RotateLeft, LookUp, LookDown,
+Stop}`` at each of its 500 steps: a 0.25 m step forward, a 30 degree turn, a 30 degree tilt of
+the camera, or STOP. :class:`NavAction` numbers them as ``esc_interfaces/msg/NavAction`` does
+on ``/esc/action``. The continuous interface (``geometry_msgs/Twist`` on ``/cmd_vel``, one
+control step of at most 0.25 m and 30 degrees) is the robot's; ``action_space`` chooses.
+"""
+
+from __future__ import annotations
+
+from enum import IntEnum
+
+ACTION_SPACES = ("discrete", "continuous")
+
+
+class NavAction(IntEnum):
+    """One discrete action (values as in ``esc_interfaces/msg/NavAction``)."""
+
+    STOP = 0
+    MOVE_FORWARD = 1
+    TURN_LEFT = 2  # counter-clockwise seen from above (+yaw)
+    TURN_RIGHT = 3
+    LOOK_UP = 4  # the camera tilts up (its pitch below the horizon decreases)
+    LOOK_DOWN = 5
+
+    @classmethod
+    def parse(cls, value: int | str) -> NavAction:
+        """An action from its number or its name (``move_forward``, ``MOVE_FORWARD``).
+
+        :raises ValueError: for anything else, naming the valid ones.
+        """
+        try:
+            if isinstance(value, str) and not value.strip().lstrip("-").isdigit():
+                return cls[value.strip().upper()]
+            return cls(int(value))
+        except (KeyError, ValueError):
+            names = ", ".join(f"{a.value} {a.name}" for a in cls)
+            raise ValueError(f"unknown action {value!r}; the actions are {names}") from None

@@ -1,0 +1,220 @@
+"""``esc paper table2|table4|table5``: one of the paper's tables with our numbers beside its own.
+
+Each command runs what its table needs through ``esc eval``'s machinery (in-process graph,
+discrete actions, resumable: episode runs already in the results folder are kept) and writes
+``OUT/<table>.md`` in the paper's layout, with bootstrap 95% CIs on our numbers and the
+paper's HM3D (tables 2 and 4) or MP3D (table 5) numbers in the last columns. The paper's
+numbers are of its benchmark, not ours: they are there to compare the *pattern* (which rows
+win, by how much), not to be matched.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from esc.commands import UserError
+
+# The paper's numbers (ESC, ICML 2023), percent; FrontierDist in metres, time in seconds.
+PAPER_TABLE2_HM3D = {  # table 2, HM3D columns: SPL, SR, SoftSPL
+    "gow": (18.8, 33.1, 27.0), "esc-object": (21.8, 39.3, 30.6),
+    "esc-room": (22.3, 39.3, 30.2), "esc": (22.3, 39.2, 31.1)}
+PAPER_TABLE4_HM3D = {  # table 4: FrontierDist, exploration, detection, planning errors
+    "gow": (8.2, 14.3, 40.6, 12.1), "esc": (7.6, 10.6, 40.8, 9.5)}
+PAPER_TABLE5_MP3D = {  # table 5, object reasoning: SPL, SR, SoftSPL, inference time
+    "admm": (12.9, 27.0, 22.1, 2.13), "onehot": (13.7, 27.8, 24.1, 0.25)}
+
+TABLE2_ROWS = ("gow", "random-frontier", "esc-object", "esc-room", "esc", "esc@uniform",
+               "esc@oracle")
+ROW_NAMES = {"gow": "GoW (no commonsense, closest frontier)",
+             "random-frontier": "random frontier (no commonsense, not greedy)",
+             "esc-object": "ESC w/o room", "esc-room": "ESC w/o object", "esc": "ESC",
+             "esc@uniform": "ESC, uniform prior (PSL without commonsense)",
+             "esc@oracle": "ESC, oracle prior (the houses' own placement weights)"}
+TABLE5_SOLVERS = ("onehot", "admm")
+
+
+def _eval(args: argparse.Namespace, methods: tuple[str, ...], solver: str) -> Path:
+    """Run (or resume) the episode runs of ``methods`` with ``solver``; return the folder."""
+    from esc.commands.evaluate import cmd_eval
+
+    out = Path(args.out) / "runs" / f"{args.split}-{solver}"
+    ns = argparse.Namespace(
+        split=args.split, methods=",".join(methods), episodes=args.episodes, every=args.every,
+        offset=0, graph="inproc", realtime=False, workers=args.workers, backend="local",
+        ray_address=None, size=args.size, out=str(out), no_pictures=True, prior="embedding",
+        solver=solver, action_space="discrete", json=False)
+    rc = cmd_eval(ns)
+    if rc not in (0, 1):
+        raise UserError(f"esc eval stopped (exit {rc}); the same command resumes")
+    return out
+
+
+def _records(folder: Path, methods: tuple[str, ...], args: argparse.Namespace
+             ) -> dict[str, list[dict[str, Any]]]:
+    """The records of ``methods`` for this command's episodes, by method."""
+    from esc.sim.episodes import load_split
+
+    eps = load_split(args.split)[::args.every]
+    if args.episodes is not None:
+        eps = eps[:args.episodes]
+    ids = {e.episode_id for e in eps}
+    out: dict[str, list[dict[str, Any]]] = {m: [] for m in methods}
+    for m in methods:
+        for f in sorted((folder / "episodes" / m).glob("*.json")):
+            rec = json.loads(f.read_text())
+            if rec.get("episode_id") in ids:
+                out[m].append(rec)
+    return out
+
+
+def _ci(values: list[float]) -> str:
+    from esc.eval.report import bootstrap_ci
+
+    if not values:
+        return "–"
+    lo, hi = bootstrap_ci(values)
+    return f"{100 * float(np.mean(values)):.1f} [{100 * lo:.1f}, {100 * hi:.1f}]"
+
+
+def _metric(recs: list[dict[str, Any]], key: str) -> list[float]:
+    return [float(r["success"]) if key == "sr" else float(r[key]) for r in recs]
+
+
+def _relative(a: list[dict[str, Any]], b: list[dict[str, Any]], key: str) -> str:
+    from esc.eval.report import paired_bootstrap_ratio
+
+    ra = {r["episode_id"]: r for r in a}
+    rb = {r["episode_id"]: r for r in b}
+    common = sorted(set(ra) & set(rb))
+    if not common:
+        return "–"
+    c = paired_bootstrap_ratio(_metric([ra[e] for e in common], key),
+                               _metric([rb[e] for e in common], key)).as_dict()
+    if c["estimate"] is None:
+        return f"undefined ({c.get('note') or 'no data'})"
+    lo, hi = c["ci"]
+    sig = "" if lo is None or hi is None else (" (significant)" if lo > 0 or hi < 0 else
+                                               " (not significant)")
+    ci = "" if lo is None or hi is None else f" [{100 * lo:+.1f}%, {100 * hi:+.1f}%]"
+    return f"{100 * c['estimate']:+.1f}%{ci}{sig}, {len(common)} episodes"
+
+
+def _header(args: argparse.Namespace, title: str) -> list[str]:
+    every = f", every {args.every}th episode" if args.every > 1 else ""
+    first = f", first {args.episodes}" if args.episodes else ""
+    return [f"# {title}", "", f"Ours: split `{args.split}`{every}{first}, in-process graph, "
+            f"{args.size}, Habitat's discrete actions, 500-step budget; means with bootstrap "
+            "95% CIs (2,000 resamples). Command: `esc paper "
+            f"{args.table} --split {args.split}"
+            + (f" --every {args.every}" if args.every > 1 else "")
+            + (f" --episodes {args.episodes}" if args.episodes else "") + "`.", ""]
+
+
+def table2(args: argparse.Namespace) -> list[str]:
+    """The ablation of commonsense levels, with the uniform and oracle bounds."""
+    folder = _eval(args, TABLE2_ROWS, "onehot")
+    recs = _records(folder, TABLE2_ROWS, args)
+    lines = _header(args, "Table 2: levels of commonsense reasoning")
+    lines += ["| method | episodes | SR | SPL | SoftSPL | paper SR | paper SPL | paper SoftSPL |",
+              "|---|---|---|---|---|---|---|---|"]
+    for m in TABLE2_ROWS:
+        p = PAPER_TABLE2_HM3D.get(m)
+        paper = " | ".join(f"{v:.1f}" for v in (p[1], p[0], p[2])) if p else "– | – | –"
+        r = recs[m]
+        lines.append(f"| {ROW_NAMES[m]} | {len(r)} | {_ci(_metric(r, 'sr'))} | "
+                     f"{_ci(_metric(r, 'spl'))} | {_ci(_metric(r, 'softspl'))} | {paper} |")
+    lines += ["", "The paper has no random-frontier, uniform or oracle row; its CoW row (CLIP "
+              "without commonsense) has no HM3D numbers and no counterpart here (our detector "
+              "is the simulated GLIP stand-in).", "", "Paired bootstrap, relative change "
+              "(the same episodes):", ""]
+    for a, b in (("esc", "gow"), ("esc", "random-frontier"), ("esc@oracle", "esc@uniform"),
+                 ("esc", "esc@uniform")):
+        lines.append(f"- {a} over {b}: SR {_relative(recs[a], recs[b], 'sr')}; SPL "
+                     f"{_relative(recs[a], recs[b], 'spl')}")
+    lines += ["", "Where the language-model prior falls between no commonsense (uniform) and "
+              "perfect commonsense (oracle), (ESC − uniform) / (oracle − uniform):", ""]
+    for key in ("sr", "spl"):
+        u, e, o = (float(np.mean(_metric(recs[m], key))) if recs[m] else math.nan
+                   for m in ("esc@uniform", "esc", "esc@oracle"))
+        gap = o - u
+        share = "undefined (oracle no better than uniform)" if not gap > 0 else \
+            f"{100 * (e - u) / gap:.0f}% of the gap"
+        lines.append(f"- {key.upper()}: uniform {100 * u:.1f}, ESC {100 * e:.1f}, oracle "
+                     f"{100 * o:.1f}: {share}")
+    return lines
+
+
+def table4(args: argparse.Namespace) -> list[str]:
+    """Exploration efficiency and the error split of GoW and ESC."""
+    rows = ("gow", "esc")
+    folder = _eval(args, rows, "onehot")
+    recs = _records(folder, rows, args)
+    lines = _header(args, "Table 4: exploration efficiency and errors")
+    lines += ["| method | episodes | FrontierDist to the goal object (m) | to its view points "
+              "(m) | exploration % | detection % | planning % | paper FrontierDist | paper "
+              "expl. | paper det. | paper plan. |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for m in rows:
+        r = recs[m]
+        obj = [d for x in r for d in x.get("frontier_object_distances_m") or ()
+               if math.isfinite(d)]
+        view = [d for x in r for d in x.get("frontier_distances_m") or () if math.isfinite(d)]
+        n = max(len(r), 1)
+        errs = [100 * sum(x.get("failure") == f for x in r) / n
+                for f in ("exploration", "detection", "planning")]
+        p = PAPER_TABLE4_HM3D[m]
+        lines.append(f"| {m} | {len(r)} | {np.mean(obj) if obj else math.nan:.2f} | "
+                     f"{np.mean(view) if view else math.nan:.2f} | "
+                     + " | ".join(f"{e:.1f}" for e in errs) + " | "
+                     + " | ".join(f"{v:.1f}" for v in p) + " |")
+    fails = [x for x in recs["gow"] if not x["success"]]
+    share = (100 * sum(x.get("failure") == "exploration" for x in fails) / len(fails)
+             if fails else math.nan)
+    lines += ["", f"Errors are % of all episodes (the paper's definitions: docs/eval.md). Of "
+              f"GoW's {len(fails)} failures, {share:.0f}% are exploration failures (the "
+              "paper: 14.3 of 67.0 points, 21%)."]
+    return lines
+
+
+def table5(args: argparse.Namespace) -> list[str]:
+    """The PSL solvers' SR, SPL and inference time (object reasoning, as the paper)."""
+    lines = _header(args, "Table 5: PSL solvers (object reasoning)")
+    lines += ["| solver | episodes | SR | SPL | SoftSPL | inference ms (median) | paper SR | "
+              "paper SPL | paper SoftSPL | paper time s |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    for solver in TABLE5_SOLVERS:
+        folder = _eval(args, ("esc-object",), solver)
+        r = _records(folder, ("esc-object",), args)["esc-object"]
+        ms_ok = [float(v) for x in r for v in x.get("solve_ms") or ()]
+        p = PAPER_TABLE5_MP3D[solver]
+        lines.append(f"| {solver} | {len(r)} | {_ci(_metric(r, 'sr'))} | "
+                     f"{_ci(_metric(r, 'spl'))} | {_ci(_metric(r, 'softspl'))} | "
+                     f"{np.median(ms_ok) if ms_ok else math.nan:.2f} ({len(ms_ok)} inferences) "
+                     f"| {p[1]:.1f} | {p[0]:.1f} | {p[2]:.1f} | {p[3]:.2f} |")
+    lines += ["", "Inference time: grounding plus solving per frontier choice on this machine "
+              "(the paper's: per PSL inference on its machine)."]
+    return lines
+
+
+TABLES = {"table2": table2, "table4": table4, "table5": table5}
+
+
+def cmd_paper(args: argparse.Namespace) -> int:
+    """Run and write one of the paper's tables."""
+    if args.every < 1:
+        raise UserError("--every must be at least 1")
+    if args.episodes is not None and args.episodes < 1:
+        raise UserError("--episodes must be at least 1")
+    lines = TABLES[args.table](args)
+    out = Path(args.out) / f"{args.table}-{args.split}.md"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    print(f"\nwritten: {out}")
+    return 0

@@ -1,0 +1,53 @@
+"""The rows of esc eval (method@prior), the oracle prior, and esc paper end to end."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from helpers import esc_cli
+
+from esc.eval.rows import Row, parse_row
+from esc.reasoning.oracle import oracle_scores
+
+
+def test_rows_name_a_method_and_optionally_a_prior() -> None:
+    assert parse_row("gow") == Row("gow")
+    assert parse_row("esc@uniform") == Row("esc", "uniform")
+    assert parse_row(" esc-room@oracle ").name == "esc-room@oracle"
+    with pytest.raises(ValueError, match="unknown method 'magic'"):
+        parse_row("magic")
+    with pytest.raises(ValueError, match="random-frontier reads no prior"):
+        parse_row("random-frontier@oracle")
+    with pytest.raises(ValueError, match="unknown prior backend 'nope'"):
+        parse_row("esc@nope")
+
+
+def test_oracle_prior_is_the_catalogs_placement() -> None:
+    rooms = oracle_scores("toilet", ["bathroom", "kitchen", "attic"], "room")
+    assert rooms[0] == 1.0 and rooms[1] == 0.0 and rooms[2] == 0.0  # attic: not in the houses
+    objects = oracle_scores("toilet", ["sink", "bed", "toilet", "spaceship"], "object")
+    assert objects[0] > objects[1] and objects[2] == 1.0 and objects[3] == 0.0
+    with pytest.raises(ValueError, match="'unicorn' is not an object of the simulator"):
+        oracle_scores("unicorn", ["bathroom"], "room")
+
+
+def test_paper_table5_runs_end_to_end_on_smoke(tmp_path: Path) -> None:
+    out = tmp_path / "paper"
+    # Every other smoke episode: 900-0 and 901-0 (900-1 spends the whole 500-step budget).
+    args = ("paper", "table5", "--split", "smoke", "--every", "2", "--episodes", "2",
+            "--workers", "1", "--size", "160x120", "--out", str(out))
+    r = esc_cli(*args, timeout=900)
+    assert r.returncode == 0, r.stderr[-3000:]
+    table = (out / "table5-smoke.md").read_text()
+    rows = {line.split("|")[1].strip(): line.split("|") for line in table.splitlines()
+            if line.startswith("| onehot") or line.startswith("| admm")}
+    assert set(rows) == {"onehot", "admm"}
+    for cells in rows.values():
+        assert cells[2].strip() == "2"  # episodes
+        assert "inferences" in cells[6]
+    assert "| 27.8 | 13.7 | 24.1 | 0.25 |" in table  # the paper's one-hot row beside ours
+    runs = sorted(p.name for p in (out / "runs").iterdir())
+    assert runs == ["smoke-admm", "smoke-onehot"]
+    again = esc_cli(*args, timeout=300)
+    assert again.returncode == 0 and "resuming: 2 of 2" in again.stdout  # nothing re-run
