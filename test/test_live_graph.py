@@ -34,10 +34,10 @@ def _launch(tmp_path: Path, env: dict[str, str], *extra: str) -> dict[str, Any]:
     return summary
 
 
-def _twists(bag: Path) -> list[Any]:
+def _messages(bag: Path, topic: str) -> list[Any]:
     store = typestore()
     with BagReader(bag) as reader:
-        return [store.deserialize_cdr(m.data, m.msgtype) for m in reader.messages(["/cmd_vel"])]
+        return [store.deserialize_cdr(m.data, m.msgtype) for m in reader.messages([topic])]
 
 
 def test_live_graph_moves_publishes_frontiers_and_ends_the_episode(
@@ -49,8 +49,9 @@ def test_live_graph_moves_publishes_frontiers_and_ends_the_episode(
     assert set(summary["nodes"].values()) == {0}, summary["nodes"]
     counts = {t.name: t.count for t in bag_info(tmp_path / "bag").topics}
     assert counts["/esc/frontier"] >= 1
-    moving = [t for t in _twists(tmp_path / "bag") if t.linear.x > 0.0]
-    assert len(moving) > 10
+    # A benchmark episode: Habitat's discrete actions on /esc/action, no /cmd_vel.
+    moving = [a for a in _messages(tmp_path / "bag", "/esc/action") if a.action == 1]
+    assert len(moving) > 10  # MOVE_FORWARD
     assert ep["path_length_m"] > 0.5
     # Every node that processes a stream reported its statistics on /esc/status.
     for node in ("/perception_node", "/mapping_node", "/planner_node"):
@@ -143,6 +144,7 @@ def test_goal_pose_mode_with_an_independent_follower(tmp_path: Path, ros_env: di
     assert follower.commands > 10
     # Every /cmd_vel of the run came from the follower (which never sends an all-zero one;
     # the planner in cmd_vel mode would, to hold still or stop): the planner sent none.
-    twists = _twists(tmp_path / "bag")
+    twists = _messages(tmp_path / "bag", "/cmd_vel")
     assert len(twists) <= follower.commands
+    assert not _messages(tmp_path / "bag", "/esc/action")  # nor a discrete action
     assert not any(t.linear.x == 0.0 and t.angular.z == 0.0 for t in twists)

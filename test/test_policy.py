@@ -132,8 +132,8 @@ def test_frontier_methods() -> None:
     esc.state.steps = LOOK_AROUND_STEPS
     a = esc.step(pose, view(grid, pose[:2], bed))
     assert a.choice is not None and (a.choice.x, a.choice.y) == far.position
-    assert a.choice.rules["object_pos"] < a.choice.candidates[1 - a.choice.index]["rules"][
-        "object_pos"] or a.choice.loss < min(c["loss"] for i, c in enumerate(
+    assert a.choice.rules["object_pos"] < a.choice.candidates[1 - a.choice.index].rules[
+        "object_pos"] or a.choice.loss < min(c.loss for i, c in enumerate(
             a.choice.candidates) if i != a.choice.index)
 
 

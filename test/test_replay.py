@@ -30,27 +30,29 @@ def _esc(*args: str, env: dict[str, str]) -> list[str]:
     return [sys.executable, "-m", "esc.cli", *args]
 
 
-def _decisions(bag: Path) -> tuple[list[tuple[float, float]], list[tuple[float, float]]]:
-    """The /esc/frontier positions and the /cmd_vel (linear.x, angular.z) of a bag, in order."""
+def _decisions(bag: Path) -> tuple[list[tuple[float, float]], list[tuple[int, int]]]:
+    """The /esc/frontier positions and the /esc/action (stamp, action) of a bag, in order (a
+    benchmark episode runs in the discrete action space)."""
     store = typestore()
     fronts: list[tuple[float, float]] = []
-    cmds: list[tuple[float, float]] = []
+    cmds: list[tuple[int, int]] = []
     with BagReader(bag) as r:
-        for m in r.messages(["/esc/frontier", "/cmd_vel"]):
+        for m in r.messages(["/esc/frontier", "/esc/action"]):
             msg: Any = store.deserialize_cdr(m.data, m.msgtype)
             if m.topic == "/esc/frontier":
                 fronts.append((round(msg.pose.position.x, 6), round(msg.pose.position.y, 6)))
             else:
-                cmds.append((round(msg.linear.x, 6), round(msg.angular.z, 6)))
+                stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+                cmds.append((stamp, int(msg.action)))
     return fronts, cmds
 
 
 def test_replayed_bag_gives_the_same_frontiers_and_commands(
         tmp_path: Path, ros_env: dict[str, str], ros_context: Any) -> None:
-    from geometry_msgs.msg import Twist
     from rclpy.node import Node
 
     from esc.ros.qos import sub_qos
+    from esc_interfaces.msg import NavAction
 
     params = small_params(tmp_path)
     bag1, bag2 = tmp_path / "run", tmp_path / "replay"
@@ -63,7 +65,8 @@ def test_replayed_bag_gives_the_same_frontiers_and_commands(
     assert len(fronts1) >= 2 and len(cmds1) >= 20, (fronts1, len(cmds1))
 
     graph = subprocess.Popen(_esc("launch", "--nodes", "robot", "--lockstep", "--params",
-                                  str(params), "--record", str(bag2), env=ros_env),
+                                  str(params), "--record", str(bag2), "--set",
+                                  "planner_node.action_space=discrete", env=ros_env),
                              env=ros_env, text=True, stdout=subprocess.PIPE,
                              stderr=subprocess.STDOUT, start_new_session=True, cwd=ROOT)
     try:
@@ -78,7 +81,8 @@ def test_replayed_bag_gives_the_same_frontiers_and_commands(
         assert len(ready) == len(markers), ready
         probe = Node("replay_probe", context=ros_context)
         commands: list[Any] = []
-        probe.create_subscription(Twist, "/cmd_vel", commands.append, sub_qos("/cmd_vel"))
+        probe.create_subscription(NavAction, "/esc/action", commands.append,
+                                  sub_qos("/esc/action"))
         with spinning(ros_context, probe) as ex:
             # The player starts once every input has its subscriber, and ends once each
             # reliable one acknowledged every message.

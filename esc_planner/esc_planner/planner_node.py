@@ -523,7 +523,7 @@ class PlannerNode(GuardedNode):
             self._pub_frontier.publish(pose)
         arr = FrontierArray()
         arr.header = pose.header
-        names = sorted({n for cand in choice.candidates for n in cand["rules"]})
+        names = sorted({n for cand in choice.candidates for n in cand.rules})
         arr.rule_names = names
         arr.method, arr.solver = choice.method, self.config.solver
         arr.has_choice, arr.chosen_id = True, int(choice.index)
@@ -534,16 +534,16 @@ class PlannerNode(GuardedNode):
         for i, cand in enumerate(choice.candidates):
             m = FrontierMsg()
             m.id = i
-            m.position.x, m.position.y = float(cand["x"]), float(cand["y"])
-            m.path_distance_m = float(cand["path_m"])
+            m.position.x, m.position.y = float(cand.x), float(cand.y)
+            m.path_distance_m = float(cand.path_m)
             m.candidate = True
-            m.total_loss = float(cand["loss"])
-            m.rule_losses = [float(cand["rules"].get(n, 0.0)) for n in names]
+            m.total_loss = float(cand.loss)
+            m.rule_losses = [float(cand.rules.get(n, 0.0)) for n in names]
             arr.frontiers.append(m)
             mk = Marker()
             mk.header, mk.ns, mk.id = pose.header, "scored_frontiers", i
             mk.type, mk.action = Marker.SPHERE, Marker.ADD
-            mk.pose.position.x, mk.pose.position.y = float(cand["x"]), float(cand["y"])
+            mk.pose.position.x, mk.pose.position.y = float(cand.x), float(cand.y)
             mk.pose.orientation.w = 1.0
             mk.scale.x = mk.scale.y = mk.scale.z = 0.5 if i == choice.index else 0.25
             mk.color.a = 1.0

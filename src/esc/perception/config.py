@@ -50,10 +50,16 @@ class PerceptionConfig:
                                    min=0.0, max=1.0)
     sim_min_pixels: int = param(_N.min_pixels, "sim backend: smallest detectable region "
                                 "(pixels of a 640x480 image).", min=1, max=100000)
+    sim_lookalike_rate: float = param(_N.lookalike_rate, "sim backend: per-frame probability "
+                                      "that a room is reported as the type it looks like "
+                                      "(doubled for a glimpse).", min=0.0, max=0.5)
 
     def noise(self) -> SimNoise:
-        """The sim backend's noise model."""
-        return SimNoise(self.sim_perfect, self.sim_seed, self.sim_match_similarity,
-                        self.sim_blind_rate, self.sim_confusion_rate,
-                        self.sim_hallucination_rate, self.sim_miss_rate,
-                        self.sim_score_sigma, self.sim_min_pixels)
+        """The sim backend's noise model (every ``sim_*`` parameter, by name)."""
+        return SimNoise(perfect=self.sim_perfect, seed=self.sim_seed,
+                        match_similarity=self.sim_match_similarity,
+                        blind_rate=self.sim_blind_rate, confusion_rate=self.sim_confusion_rate,
+                        hallucination_rate=self.sim_hallucination_rate,
+                        miss_rate=self.sim_miss_rate, score_sigma=self.sim_score_sigma,
+                        min_pixels=self.sim_min_pixels,
+                        lookalike_rate=self.sim_lookalike_rate)

@@ -50,6 +50,35 @@ class PlannerConfig:
                                       unit="m", min=0.05, max=3.0)
     stuck_steps: int = param(100, "Drop a target after this many steps without getting 1 m "
                              "from where the robot was.", min=5, max=10000)
+    heading_tolerance_deg: float = param(15.0, "Turn in place while the waypoint is more than "
+                                         "this far off the heading; within it, drive.",
+                                         unit="deg", min=1.0, max=90.0)
+    lookahead_m: float = param(0.35, "The waypoint: the lowest-distance cell within this "
+                               "radius of the robot.", unit="m", min=0.1, max=3.0)
+    frontier_reached_m: float = param(0.4, "A frontier target within this distance is "
+                                      "reached (and one with no frontier cell left within it "
+                                      "is gone): choose again.", unit="m", min=0.05, max=5.0)
+    frontier_budget_min_steps: int = param(60, "Steps a frontier target may take at least "
+                                           "before it is dropped and blacklisted.", min=1,
+                                           max=10000)
+    frontier_budget_factor: float = param(4.0, "... or this many times the steps its path "
+                                          "distance needs at 0.25 m per step, if more.",
+                                          min=1.0, max=100.0)
+    blacklist_radius_m: float = param(0.5, "Frontiers this close to a dropped target are not "
+                                      "candidates again.", unit="m", min=0.0, max=5.0)
+    progress_radius_m: float = param(1.0, "Getting this far from where the robot was counts "
+                                     "as progress (stuck_steps).", unit="m", min=0.1,
+                                     max=10.0)
+    goal_budget_steps: int = param(150, "Steps the approach to a detected goal may take; then "
+                                   "STOP near it.", min=1, max=10000)
+    far_goal_distance_m: float = param(3.0, "A goal seen beyond the depth range: drive this "
+                                       "far towards its bearing, then look again.", unit="m",
+                                       min=0.25, max=20.0)
+    far_goal_budget_steps: int = param(30, "Steps a far-goal target may take.", min=1,
+                                       max=10000)
+    blocked_bumps: int = param(3, "Forward steps in a row that move less than half their "
+                               "length before the cell ahead is marked as an obstacle the map "
+                               "misses.", min=1, max=100)
     seed: int = param(0, "random-frontier: seed (mixed with the goal name).", min=0,
                       max=2**31 - 1)
     control_period_s: float = param(0.1, "Control period: live mode decides once per period "

@@ -18,10 +18,15 @@ to 30 degrees and a forward motion of up to 0.25 m in the same step:
    ``goal_stop_radius_m`` of it and STOP there;
 4. **far goal**: a goal detected beyond the depth range (no instance in the map, appendix A.4's
    long-distance rule) is a bearing: drive a few metres towards it and look again;
-5. **stuck**: a forward step that moves less than half its length counts as blocked; three in
-   a row mark the cell ahead as an obstacle (the map missed it) and the plan is redone; a
-   target pursued without getting within 1 m of anywhere new for ``stuck_steps`` is dropped;
+5. **stuck**: a forward step that moves less than half its length counts as blocked;
+   ``blocked_bumps`` in a row mark the cell ahead as an obstacle (the map missed it) and the
+   plan is redone; a target pursued without getting ``progress_radius_m`` from anywhere
+   recent for ``stuck_steps`` is dropped;
 6. give up after ``max_steps``.
+
+Every threshold a user may tune is a :class:`~esc.planner.config.PlannerConfig` field (a
+planner_node parameter, with its unit and range); what stays here are the action sizes and the
+grid geometry of the path planner.
 
 Frames: ``map`` = the odometry frame, metres and radians, x forward at yaw 0.
 """
@@ -76,6 +81,24 @@ class MapView:
         return self.frontiers
 
 
+@dataclass(frozen=True)
+class Candidate:
+    """One candidate frontier of a decision.
+
+    :param x: position in ``map``, metres.
+    :param y: position in ``map``, metres.
+    :param path_m: path distance from the robot, metres.
+    :param loss: its one-hot loss (GoW: the path distance; random-frontier: 0).
+    :param rules: each rule's share of the loss, by rule name.
+    """
+
+    x: float
+    y: float
+    path_m: float
+    loss: float
+    rules: dict[str, float]
+
+
 @dataclass
 class FrontierChoice:
     """One frontier decision, with why it won."""
@@ -84,7 +107,7 @@ class FrontierChoice:
     x: float
     y: float
     method: str
-    candidates: list[dict[str, Any]]  # every candidate: x, y, path_m, loss, rules
+    candidates: list[Candidate]
     index: int
     loss: float
     rules: dict[str, float]
@@ -216,21 +239,24 @@ class Agent:
         if s.goal_xy is not None:
             if s.target is None or s.target.kind != "goal" or math.dist(
                     s.target.xy, s.goal_xy) > 0.3:
-                s.target = _Target("goal", s.goal_xy, s.steps, 150)
+                s.target = _Target("goal", s.goal_xy, s.steps, self.config.goal_budget_steps)
             return None, None
         if far_goal_bearing is not None and (s.target is None or s.target.kind != "far_goal"):
-            a = pose[2] + far_goal_bearing
-            xy = (pose[0] + 3.0 * math.cos(a), pose[1] + 3.0 * math.sin(a))
-            s.target = _Target("far_goal", xy, s.steps, 30)
+            a, d = pose[2] + far_goal_bearing, self.config.far_goal_distance_m
+            xy = (pose[0] + d * math.cos(a), pose[1] + d * math.sin(a))
+            s.target = _Target("far_goal", xy, s.steps, self.config.far_goal_budget_steps)
         choice = None
         if s.target is None or self._target_done(pose, view):
             s.target = None
             choice = self._choose(pose, view)
             if choice is None:
                 return None, Action(stop=True, phase="done", reason=NO_FRONTIER_REASON)
+            c = self.config
             s.target = _Target("frontier", (choice.x, choice.y), s.steps,
-                               max(60, int(4 * choice.candidates[choice.index]["path_m"]
-                                           / FORWARD_STEP_M)))
+                               max(c.frontier_budget_min_steps,
+                                   int(c.frontier_budget_factor
+                                       * choice.candidates[choice.index].path_m
+                                       / FORWARD_STEP_M)))
             s.progress_anchor, s.progress_step = pose[:2], s.steps
         return choice, None
 
@@ -241,14 +267,16 @@ class Agent:
             moved = math.dist(pose[:2], s.last_pose[:2])
             if moved < 0.5 * s.last_forward:
                 s.blocked_forwards += 1
-                if s.blocked_forwards >= 3:  # the map misses an obstacle ahead: add it
+                if s.blocked_forwards >= self.config.blocked_bumps:  # the map misses an
+                    # obstacle ahead: add it
                     ahead = (s.last_pose[0] + 0.25 * math.cos(pose[2]),
                              s.last_pose[1] + 0.25 * math.sin(pose[2]))
                     self._blocked.append(ahead)
                     s.blocked_forwards = 0
             else:
                 s.blocked_forwards = 0
-        if s.progress_anchor is None or math.dist(pose[:2], s.progress_anchor) > 1.0:
+        if s.progress_anchor is None or math.dist(pose[:2], s.progress_anchor) > \
+                self.config.progress_radius_m:
             s.progress_anchor, s.progress_step = pose[:2], s.steps
         s.last_pose = pose
 
@@ -265,7 +293,8 @@ class Agent:
         """Reached, gone, or taking too long (then blacklisted)."""
         s, t = self.state, self.state.target
         assert t is not None
-        if math.dist(pose[:2], t.xy) < 0.4:
+        reach = self.config.frontier_reached_m
+        if math.dist(pose[:2], t.xy) < reach:
             return True
         if s.steps - t.since_step > t.budget or s.steps - s.progress_step > \
                 self.config.stuck_steps:
@@ -274,7 +303,7 @@ class Agent:
         if t.kind == "frontier":
             mask = frontier_mask(view.grid)
             i, j = self._cell(view, t.xy)
-            r = math.ceil(0.4 / view.resolution_m)
+            r = math.ceil(reach / view.resolution_m)
             patch = mask[max(i - r, 0):i + r + 1, max(j - r, 0):j + r + 1]
             return not bool(patch.any())
         return False
@@ -283,7 +312,8 @@ class Agent:
     def _choose(self, pose: tuple[float, float, float], view: MapView) -> FrontierChoice | None:
         c, s = self.config, self.state
         fronts = [f for f in view.get_frontiers() if math.isfinite(f.path_distance_m)
-                  and all(math.dist(f.position, b) > 0.5 for b in s.blacklist)]
+                  and all(math.dist(f.position, b) > c.blacklist_radius_m
+                          for b in s.blacklist)]
         far = [f for f in fronts if f.path_distance_m >= c.d_frontier_m]
         cands = far or fronts
         if not cands:
@@ -307,12 +337,11 @@ class Agent:
             decision = solve(g, self._rules(use_obj, use_room), c.solver)
             k, loss, rules = int(decision.choice), decision.loss, decision.contributions
         solve_ms = (time.perf_counter() - t0) * 1e3
-        table: list[dict[str, Any]] = [
-            {"x": float(xy[i, 0]), "y": float(xy[i, 1]), "path_m": float(dist[i]),
-             "loss": float(loss[i]), "rules": {name: float(v[i]) for name, v in rules.items()}}
-            for i in range(len(cands))]
+        table = [Candidate(float(xy[i, 0]), float(xy[i, 1]), float(dist[i]), float(loss[i]),
+                           {name: float(v[i]) for name, v in rules.items()})
+                 for i in range(len(cands))]
         choice = FrontierChoice(s.steps, float(xy[k, 0]), float(xy[k, 1]), method, table, k,
-                                float(loss[k]), dict(table[k]["rules"]), solve_ms)
+                                float(loss[k]), dict(table[k].rules), solve_ms)
         self.choices.append(choice)
         return choice
 
@@ -349,14 +378,14 @@ class Agent:
             way = t.xy
         heading = math.atan2(way[1] - pose[1], way[0] - pose[0])
         err = math.remainder(heading - pose[2], math.tau)
-        if abs(err) > math.radians(15.0):
+        if abs(err) > math.radians(c.heading_tolerance_deg):
             s.last_forward = 0.0
             if self._discrete:  # a whole 30 degree turn towards the waypoint
                 left = err > 0
                 return Action(turn_rad=TURN_STEP if left else -TURN_STEP, phase=phase,
                               discrete=NavAction.TURN_LEFT if left else NavAction.TURN_RIGHT)
             return Action(turn_rad=float(np.clip(err, -TURN_STEP, TURN_STEP)), phase=phase)
-        if self._discrete:  # within 15 degrees of the waypoint: one whole step forward
+        if self._discrete:  # within heading_tolerance_deg of the waypoint: a whole step
             s.last_forward = FORWARD_STEP_M
             return Action(forward_m=FORWARD_STEP_M, phase=phase,
                           discrete=NavAction.MOVE_FORWARD)
@@ -365,7 +394,6 @@ class Agent:
         if stop_at_goal:
             fwd = float(min(fwd, max(remaining, 0.05)))
         s.last_forward = fwd
-        del c
         return Action(forward_m=fwd, turn_rad=float(err), phase=phase)
 
     def _distance_field(self, pose: tuple[float, float, float], view: MapView, t: _Target,
@@ -418,13 +446,14 @@ class Agent:
         res = view.resolution_m
         i, j = self._cell(view, pose[:2])
         i, j = i - window[0], j - window[1]
-        r = math.ceil(0.35 / res)
+        look = self.config.lookahead_m
+        r = math.ceil(look / res)
         i0, j0 = max(i - r, 0), max(j - r, 0)
         patch = field_[i0:i + r + 1, j0:j + r + 1]
         if not np.isfinite(patch).any():
             return None
         pi, pj = np.mgrid[i0:i0 + patch.shape[0], j0:j0 + patch.shape[1]]
-        inside = np.hypot(pi - i, pj - j) * res <= 0.35
+        inside = np.hypot(pi - i, pj - j) * res <= look
         vals = np.where(inside & np.isfinite(patch), patch, np.inf)
         k = np.unravel_index(int(np.argmin(vals)), vals.shape)
         if not np.isfinite(vals[k]):
