@@ -51,3 +51,9 @@ def test_paper_table5_runs_end_to_end_on_smoke(tmp_path: Path) -> None:
     assert runs == ["smoke-admm", "smoke-onehot"]
     again = esc_cli(*args, timeout=300)
     assert again.returncode == 0 and "resuming: 2 of 2" in again.stdout  # nothing re-run
+    only = esc_cli("paper", "table5", "--split", "smoke", "--every", "2", "--episodes", "2",
+                   "--out", str(tmp_path / "nothing"), "--report-only", timeout=120)
+    assert only.returncode != 0 and "nothing recorded in" in only.stderr
+    only = esc_cli(*args, "--report-only", timeout=120)
+    assert only.returncode == 0 and "resuming" not in only.stdout and "| onehot | 2 |" in \
+        only.stdout

@@ -185,6 +185,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--out", default="results/paper", help="results folder: runs/ holds the "
                     "episode records (an interrupted run resumes), TABLE-SPLIT.md the table "
                     "(default: %(default)s)")
+    sp.add_argument("--report-only", action="store_true", help="run nothing: write the "
+                    "table from the episode runs recorded so far (an interrupted run)")
     sp.set_defaults(func="paper:cmd_paper")
 
     sp = sub.add_parser("report", help="merge the episode records of results folders into one "

@@ -40,10 +40,15 @@ TABLE5_SOLVERS = ("onehot", "admm")
 
 
 def _eval(args: argparse.Namespace, methods: tuple[str, ...], solver: str) -> Path:
-    """Run (or resume) the episode runs of ``methods`` with ``solver``; return the folder."""
+    """Run (or resume) the episode runs of ``methods`` with ``solver``; return the folder.
+    With ``--report-only``, run nothing: the table is written from what is recorded."""
     from esc.commands.evaluate import cmd_eval
 
     out = Path(args.out) / "runs" / f"{args.split}-{solver}"
+    if getattr(args, "report_only", False):
+        if not out.is_dir():
+            raise UserError(f"--report-only: nothing recorded in {out} yet")
+        return out
     ns = argparse.Namespace(
         split=args.split, methods=",".join(methods), episodes=args.episodes, every=args.every,
         offset=0, graph="inproc", realtime=False, workers=args.workers, backend="local",
@@ -107,6 +112,8 @@ def _relative(a: list[dict[str, Any]], b: list[dict[str, Any]], key: str) -> str
 
 def _header(args: argparse.Namespace, title: str) -> list[str]:
     every = f", every {args.every}th episode" if args.every > 1 else ""
+    if getattr(args, "report_only", False):
+        every += " (--report-only: the episodes recorded so far; a row may have fewer)"
     first = f", first {args.episodes}" if args.episodes else ""
     return [f"# {title}", "", f"Ours: split `{args.split}`{every}{first}, in-process graph, "
             f"{args.size}, Habitat's discrete actions, 500-step budget; means with bootstrap "
