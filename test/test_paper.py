@@ -23,6 +23,24 @@ def test_rows_name_a_method_and_optionally_a_prior() -> None:
         parse_row("esc@nope")
 
 
+def test_rows_with_a_prior_are_read_back_from_their_records(tmp_path: Path) -> None:
+    """esc eval files esc@oracle under a safe folder name; esc paper reads it from there."""
+    import argparse
+    import json
+
+    from esc.commands.paper import _records
+    from esc.eval.store import RecordStore
+    from esc.sim.episodes import load_split
+
+    ep = load_split("smoke")[0]
+    store = RecordStore(tmp_path, {"split": "smoke"})
+    store.put({"episode_id": ep.episode_id, "method": "esc@oracle", "success": True})
+    args = argparse.Namespace(split="smoke", every=1, episodes=None)
+    got = _records(tmp_path, ("esc@oracle", "esc"), args)
+    assert [r["episode_id"] for r in got["esc@oracle"]] == [ep.episode_id] and got["esc"] == []
+    assert json.loads(next((tmp_path / "episodes").glob("*/*.json")).read_text())["success"]
+
+
 def test_oracle_prior_is_the_catalogs_placement() -> None:
     rooms = oracle_scores("toilet", ["bathroom", "kitchen", "attic"], "room")
     assert rooms[0] == 1.0 and rooms[1] == 0.0 and rooms[2] == 0.0  # attic: not in the houses

@@ -63,6 +63,7 @@ def _eval(args: argparse.Namespace, methods: tuple[str, ...], solver: str) -> Pa
 def _records(folder: Path, methods: tuple[str, ...], args: argparse.Namespace
              ) -> dict[str, list[dict[str, Any]]]:
     """The records of ``methods`` for this command's episodes, by method."""
+    from esc.eval.report import _safe_name
     from esc.sim.episodes import load_split
 
     eps = load_split(args.split)[::args.every]
@@ -71,7 +72,7 @@ def _records(folder: Path, methods: tuple[str, ...], args: argparse.Namespace
     ids = {e.episode_id for e in eps}
     out: dict[str, list[dict[str, Any]]] = {m: [] for m in methods}
     for m in methods:
-        for f in sorted((folder / "episodes" / m).glob("*.json")):
+        for f in sorted((folder / "episodes" / _safe_name(m)).glob("*.json")):
             rec = json.loads(f.read_text())
             if rec.get("episode_id") in ids:
                 out[m].append(rec)
@@ -183,7 +184,7 @@ def table4(args: argparse.Namespace) -> list[str]:
     fails = [x for x in recs["gow"] if not x["success"]]
     share = (100 * sum(x.get("failure") == "exploration" for x in fails) / len(fails)
              if fails else math.nan)
-    lines += ["", f"Errors are % of all episodes (the paper's definitions: docs/eval.md). Of "
+    lines += ["", f"Errors are % of all episodes (the paper's definitions: docs/planner.md). Of "
               f"GoW's {len(fails)} failures, {share:.0f}% are exploration failures (the "
               "paper: 14.3 of 67.0 points, 21%)."]
     return lines
