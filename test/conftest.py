@@ -63,3 +63,17 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
             item.add_marker(pytest.mark.ros)
         if "ros_env" in names:
             item.add_marker(pytest.mark.graph)
+
+
+@pytest.fixture
+def room() -> Iterator[object]:
+    """A bare 6 m x 4 m room at 160x120 (inner wall faces at x = 0.05 and 5.95, y = 0.05 and
+    3.95), closed after the test (test_sim_world, test_actions)."""
+    from test_navgrid import one_room_house
+
+    from esc.sim.config import SimConfig
+    from esc.sim.world import World
+
+    w = World(SimConfig(image_width=160, image_height=120), one_room_house())
+    yield w
+    w.close()

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Iterator
 
 import numpy as np
 import pytest
@@ -18,14 +17,6 @@ from esc.sim.config import SimConfig
 from esc.sim.world import World
 
 SMALL = SimConfig(image_width=160, image_height=120)
-
-
-@pytest.fixture
-def room() -> Iterator[World]:
-    """A bare 6 m x 4 m room (inner wall faces at x = 0.05 and 5.95, y = 0.05 and 3.95)."""
-    w = World(SMALL, one_room_house())
-    yield w
-    w.close()
 
 
 def test_parse_names_and_numbers() -> None:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
 
 import numpy as np
 import pytest
@@ -14,15 +13,6 @@ from esc.sim.house import generate_house
 from esc.sim.world import FLOOR_ID_BASE, WALL_ID_BASE, World
 
 SMALL = SimConfig(image_width=160, image_height=120)
-
-
-@pytest.fixture
-def room() -> Iterator[World]:
-    """A bare 6 m x 4 m room (inner wall faces at x = 0.05 and x = 5.95)."""
-    w = World(SMALL, one_room_house())
-    yield w
-    w.close()
-
 
 @pytest.mark.parametrize("x", [1.0, 2.5, 4.0])
 def test_wall_reads_back_at_its_distance(room: World, x: float) -> None:
