@@ -101,7 +101,8 @@ def test_prior_backend_gone_after_unregistering(constant_prior: type) -> None:
             from_mapping(ReasoningConfig, {"backend": "constant"})
         service = PriorService(dataclasses.replace(ReasoningConfig(), backend="constant"))
         with pytest.raises(PriorError, match=r"unknown prior backend 'constant' \(known: "
-                                             r"embedding, deberta, chat, table, uniform, oracle\)"):
+                                             r"embedding, deberta, chat, table, uniform, oracle, "
+                                             r"oracle-soft\)"):
             service.table("toilet", ["bathroom"], "room")
     finally:
         PRIORS.register("constant")(ConstantBackend)  # the fixture removes it again

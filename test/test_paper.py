@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import pytest
 from helpers import esc_cli
 
@@ -48,6 +49,20 @@ def test_oracle_prior_is_the_catalogs_placement() -> None:
     assert objects[0] > objects[1] and objects[2] == 1.0 and objects[3] == 0.0
     with pytest.raises(ValueError, match="'unicorn' is not an object of the simulator"):
         oracle_scores("unicorn", ["bathroom"], "room")
+
+
+def test_soft_oracle_keeps_the_ranking_without_certainty() -> None:
+    from esc.reasoning.backend import PRIORS
+    from esc.reasoning.config import ReasoningConfig
+
+    soft = PRIORS.get("oracle-soft").from_config(ReasoningConfig())
+    rooms = soft.score("toilet", ["bathroom", "kitchen", "attic"], "room")
+    np.testing.assert_allclose(rooms, [0.9, 0.1, 0.1])  # 1 -> 0.9, 0 -> 0.1
+    sharp = oracle_scores("toilet", ["sink", "bed", "toilet"], "object")
+    objects = soft.score("toilet", ["sink", "bed", "toilet"], "object")
+    np.testing.assert_allclose(objects, 0.1 + 0.8 * sharp)
+    assert list(np.argsort(objects)) == list(np.argsort(sharp))
+    assert parse_row("esc@oracle-soft").name == "esc@oracle-soft"
 
 
 def test_paper_table5_runs_end_to_end_on_smoke(tmp_path: Path) -> None:

@@ -11,6 +11,12 @@ prior tables that a perfect commonsense model of *these* houses would give:
 ``esc eval`` rows ``esc@oracle`` (this prior) and ``esc@uniform`` (no commonsense) bound the
 effect of the language-model prior: how much of the gap between no and perfect commonsense it
 closes. It knows only the simulator's catalog; on a robot it has nothing to say.
+
+``oracle-soft`` is the same knowledge with its certainty taken away: every score ``s`` becomes
+``0.1 + 0.8 s`` (0, 0.5 and 1 become 0.1, 0.5 and 0.9), the same ranking without the scores of
+exactly 0 and 1 that put a rule at full strength. It is a diagnostic row (does the oracle lose
+to uniform because its prior is sharp?), fixed before it was run, not a weight fitted to
+anything.
 """
 
 from __future__ import annotations
@@ -80,3 +86,30 @@ class OracleBackend:
               ) -> npt.NDArray[np.float64]:
         """The catalog's scores (see :func:`oracle_scores`)."""
         return oracle_scores(goal, candidates, kind)
+
+
+SOFT_FLOOR = 0.1  # oracle-soft: a score of 0 becomes 0.1, a score of 1 becomes 1 - 0.1
+
+
+def soften(scores: npt.NDArray[np.float64], floor: float = SOFT_FLOOR
+           ) -> npt.NDArray[np.float64]:
+    """``scores`` in [0, 1] mapped affinely onto [floor, 1 - floor] (0.5 stays 0.5)."""
+    return floor + (1.0 - 2.0 * floor) * np.asarray(scores, np.float64)
+
+
+@PRIORS.register("oracle-soft", help="the oracle's weights mapped onto [0.1, 0.9]: a "
+                                     "diagnostic of its sharpness")
+class SoftOracleBackend(OracleBackend):
+    """The ``oracle-soft`` prior backend: :func:`soften` of :func:`oracle_scores`."""
+
+    name, prompt_version = "oracle-soft", "oracle-soft-1"
+
+    @classmethod
+    def from_config(cls, config: ReasoningConfig) -> SoftOracleBackend:
+        """The backend (it has no settings)."""
+        return cls()
+
+    def score(self, goal: str, candidates: Sequence[str], kind: str
+              ) -> npt.NDArray[np.float64]:
+        """The catalog's scores, softened (see :func:`soften`)."""
+        return soften(oracle_scores(goal, candidates, kind))
