@@ -38,6 +38,16 @@ ROW_NAMES = {"gow": "GoW (no commonsense, closest frontier)",
 TABLE5_SOLVERS = ("onehot", "admm")
 
 
+def _ordinal(n: int) -> str:
+    """``2nd``, ``3rd``, ``4th``, ``11th``, ``21st``: the English ordinal of ``n``.
+
+    >>> [_ordinal(n) for n in (1, 2, 3, 4, 11, 12, 13, 21, 22, 101)]
+    ['1st', '2nd', '3rd', '4th', '11th', '12th', '13th', '21st', '22nd', '101st']
+    """
+    suffix = "th" if 10 <= n % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(n % 10, "th")
+    return f"{n}{suffix}"
+
+
 def _eval(args: argparse.Namespace, methods: tuple[str, ...], solver: str) -> Path:
     """Run (or resume) the episode runs of ``methods`` with ``solver``; return the folder.
     With ``--report-only``, run nothing: the table is written from what is recorded."""
@@ -112,7 +122,7 @@ def _noise(args: argparse.Namespace) -> str:
 
 
 def _header(args: argparse.Namespace, title: str) -> list[str]:
-    every = f", every {args.every}th episode" if args.every > 1 else ""
+    every = f", every {_ordinal(args.every)} episode" if args.every > 1 else ""
     if getattr(args, "report_only", False):
         every += " (--report-only: the episodes recorded so far; a row may have fewer)"
     first = f", first {args.episodes}" if args.episodes else ""
