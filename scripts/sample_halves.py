@@ -3,7 +3,8 @@
     python scripts/sample_halves.py results/paper/runs/val-paper-onehot val
 
 The halves are every 4th episode of the split from the 1st and from the 3rd; printed with the
-whole ``--every 2`` sample, to show how much a 50-episode figure moves between samples.
+whole ``--every 2`` sample, to show how much a 50-episode figure moves between samples. A
+pair whose rows are not recorded for every episode of a sample is named and skipped.
 """
 
 from __future__ import annotations
@@ -14,7 +15,8 @@ from esc.eval.report import paired_bootstrap_ratio
 from esc.eval.store import read_records
 from esc.sim.episodes import load_split
 
-PAIRS = (("esc", "gow"), ("esc", "random-frontier"), ("esc@oracle", "esc@uniform"))
+PAIRS = (("esc", "gow"), ("esc", "random-frontier"), ("esc@oracle", "esc@uniform"),
+         ("esc@oracle-soft", "esc@uniform"), ("esc@oracle-soft", "esc@oracle"))
 
 
 def main(folder: str, split: str) -> int:
@@ -25,12 +27,13 @@ def main(folder: str, split: str) -> int:
                  for pair in PAIRS for m in pair}
     for name, sample in samples.items():
         ids = [e.episode_id for e in sample]
-        missing = {m for m, recs in by_method.items() if any(i not in recs for i in ids)}
-        if missing:
-            print(f"{name}: not every episode is recorded for {', '.join(sorted(missing))}")
-            continue
         print(f"{name}: {len(ids)} episodes")
         for a, b in PAIRS:
+            missing = [m for m in (a, b) if any(i not in by_method[m] for i in ids)]
+            if missing:
+                print(f"  {a} over {b}: not every episode is recorded for "
+                      f"{', '.join(missing)}")
+                continue
             for key in ("success", "spl"):
                 xa = [float(by_method[a][i][key]) for i in ids]
                 xb = [float(by_method[b][i][key]) for i in ids]
