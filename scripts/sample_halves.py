@@ -23,8 +23,8 @@ def main(folder: str, split: str) -> int:
     eps = load_split(split)
     samples = {"every 4th from the 1st": eps[0::4], "every 4th from the 3rd": eps[2::4],
                "every 2nd": eps[0::2]}
-    by_method = {m: {r["episode_id"]: r for r in read_records(folder, m)}
-                 for pair in PAIRS for m in pair}
+    methods = {m for pair in PAIRS for m in pair}  # each row's records read once
+    by_method = {m: {r["episode_id"]: r for r in read_records(folder, m)} for m in methods}
     for name, sample in samples.items():
         ids = [e.episode_id for e in sample]
         print(f"{name}: {len(ids)} episodes")

@@ -104,11 +104,6 @@ class SoftOracleBackend(OracleBackend):
 
     name, prompt_version = "oracle-soft", "oracle-soft-1"
 
-    @classmethod
-    def from_config(cls, config: ReasoningConfig) -> SoftOracleBackend:
-        """The backend (it has no settings)."""
-        return cls()
-
     def score(self, goal: str, candidates: Sequence[str], kind: str
               ) -> npt.NDArray[np.float64]:
         """The catalog's scores, softened (see :func:`soften`)."""
