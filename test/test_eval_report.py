@@ -229,9 +229,9 @@ def test_episode_picture(house: House, tmp_path: Path) -> None:
 def test_write_results(records: list[dict[str, Any]], tmp_path: Path) -> None:
     calls: list[int] = []
 
-    def houses(seed: int) -> House:
+    def houses(seed: int, profile: str = "small") -> House:
         calls.append(seed)
-        return generate_house(seed)
+        return generate_house(seed, profile=profile)
 
     picked = [r for r in records if r["episode_id"] in ("ep000", "ep001", "ep006")]
     s = write_results(picked, tmp_path / "out", houses=houses)

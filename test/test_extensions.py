@@ -49,20 +49,20 @@ def _choices(cls: type, field: str) -> Any:
 
 # -- a prior backend ----------------------------------------------------------------------------
 
-class ConstantBackend:
+class FixedBackend:
     """0.3 for every candidate."""
 
-    name, model, prompt_version = "constant", "", "constant-1"
+    name, model, prompt_version = "fixed", "", "fixed-1"
     built = 0
 
     @classmethod
-    def from_config(cls, config: ReasoningConfig) -> ConstantBackend:
+    def from_config(cls, config: ReasoningConfig) -> FixedBackend:
         cls.built += 1
         return cls()
 
     @staticmethod
     def identity(config: ReasoningConfig) -> tuple[str, str, str]:
-        return "constant", "", "constant-1"
+        return "fixed", "", "fixed-1"
 
     def score(self, goal: str, candidates: Sequence[str], kind: str
               ) -> npt.NDArray[np.float64]:
@@ -71,57 +71,58 @@ class ConstantBackend:
 
 
 @pytest.fixture
-def constant_prior() -> Iterator[type[ConstantBackend]]:
-    PRIORS.register("constant", help="0.3 everywhere")(ConstantBackend)
-    ConstantBackend.built = 0
+def fixed_prior() -> Iterator[type[FixedBackend]]:
+    PRIORS.register("fixed", help="0.3 everywhere")(FixedBackend)
+    FixedBackend.built = 0
     try:
-        yield ConstantBackend
+        yield FixedBackend
     finally:
-        PRIORS.unregister("constant")
+        PRIORS.unregister("fixed")
 
 
-def test_prior_backend_is_a_choice_and_served(constant_prior: type, tmp_path: Path) -> None:
+def test_prior_backend_is_a_choice_and_served(fixed_prior: type, tmp_path: Path) -> None:
     meta = _choices(ReasoningConfig, "backend")
-    assert "constant" in meta.choices
-    assert "constant (0.3 everywhere)" in meta.full_description()  # ros2 param describe
-    config = from_mapping(ReasoningConfig, {"backend": "constant", "cache_dir": str(tmp_path)})
+    assert "fixed" in meta.choices
+    assert "fixed (0.3 everywhere)" in meta.full_description()  # ros2 param describe
+    config = from_mapping(ReasoningConfig, {"backend": "fixed", "cache_dir": str(tmp_path)})
     first = PriorService(config).table("toilet", ["bathroom", "kitchen"], "room")
-    assert (first.backend, first.scores, first.cached) == ("constant", [0.3, 0.3], False)
+    assert (first.backend, first.scores, first.cached) == ("fixed", [0.3, 0.3], False)
     again = PriorService(config)  # identity() without building: served from the cache
     assert again.table("toilet", ["bathroom", "kitchen"], "room").cached
-    assert again._backend is None and constant_prior.built == 1
+    assert again._backend is None and fixed_prior.built == 1
     assert not again.loads_model  # the node neither warms it up nor warns about English
 
 
-def test_prior_backend_gone_after_unregistering(constant_prior: type) -> None:
-    PRIORS.unregister("constant")
+def test_prior_backend_gone_after_unregistering(fixed_prior: type) -> None:
+    PRIORS.unregister("fixed")
     try:
-        assert "constant" not in _choices(ReasoningConfig, "backend").choices
+        assert "fixed" not in _choices(ReasoningConfig, "backend").choices
         with pytest.raises(ValueError, match="not one of embedding"):
-            from_mapping(ReasoningConfig, {"backend": "constant"})
-        service = PriorService(dataclasses.replace(ReasoningConfig(), backend="constant"))
-        with pytest.raises(PriorError, match=r"unknown prior backend 'constant' \(known: "
-                                             r"embedding, deberta, chat, table, uniform, oracle, "
-                                             r"oracle-soft\)"):
+            from_mapping(ReasoningConfig, {"backend": "fixed"})
+        service = PriorService(dataclasses.replace(ReasoningConfig(), backend="fixed"))
+        with pytest.raises(PriorError, match=r"unknown prior backend 'fixed' \(known: "
+                                             r"embedding, deberta, chat, table, uniform, "
+                                             r"oracle-weights, oracle-soft, oracle, constant, "
+                                             r"shuffled\)"):
             service.table("toilet", ["bathroom"], "room")
     finally:
-        PRIORS.register("constant")(ConstantBackend)  # the fixture removes it again
+        PRIORS.register("fixed")(FixedBackend)  # the fixture removes it again
 
 
-def test_prior_backend_from_the_cli(constant_prior: type, capsys: pytest.CaptureFixture[str]
+def test_prior_backend_from_the_cli(fixed_prior: type, capsys: pytest.CaptureFixture[str]
                                     ) -> None:
-    args = build_parser().parse_args(["prior", "--goal", "toilet", "--backend", "constant"])
-    assert args.backend == "constant"
-    assert main(["prior", "--goal", "toilet", "--kind", "room", "--backend", "constant",
+    args = build_parser().parse_args(["prior", "--goal", "toilet", "--backend", "fixed"])
+    assert args.backend == "fixed"
+    assert main(["prior", "--goal", "toilet", "--kind", "room", "--backend", "fixed",
                  "--candidates", "bathroom,kitchen", "--no-cache", "--json"]) == 0
     out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    assert out["backend"] == "constant" and out["scores"] == {"bathroom": 0.3, "kitchen": 0.3}
+    assert out["backend"] == "fixed" and out["scores"] == {"bathroom": 0.3, "kitchen": 0.3}
     with pytest.raises(SystemExit):
         build_parser().parse_args(["prior", "--help"])
-    assert "constant" in capsys.readouterr().out
+    assert "fixed" in capsys.readouterr().out
 
 
-def test_prior_backend_in_reasoning_node(constant_prior: type, ros_context: Any) -> None:
+def test_prior_backend_in_reasoning_node(fixed_prior: type, ros_context: Any) -> None:
     from esc_reasoning.reasoning_node import ReasoningNode
     from helpers import spin_until, spinning
     from rclpy.node import Node
@@ -132,16 +133,16 @@ def test_prior_backend_in_reasoning_node(constant_prior: type, ros_context: Any)
     from esc_interfaces.msg import PriorTable
 
     node = ReasoningNode(context=ros_context, parameter_overrides=[
-        Parameter("backend", value="constant"), Parameter("use_cache", value=False)])
+        Parameter("backend", value="fixed"), Parameter("use_cache", value=False)])
     probe = Node("probe", context=ros_context)
     got: list[Any] = []
     probe.create_subscription(PriorTable, "/esc/prior", got.append, sub_qos("/esc/prior"))
     goal = probe.create_publisher(String, "/esc/goal", pub_qos("/esc/goal"))
-    assert "constant" in node.describe_parameter("backend").additional_constraints
+    assert "fixed" in node.describe_parameter("backend").additional_constraints
     with spinning(ros_context, node, probe) as ex:
         goal.publish(String(data="toilet"))
         assert spin_until(ex, lambda: len(got) == 2, 10.0)
-    assert {t.backend for t in got} == {"constant"}
+    assert {t.backend for t in got} == {"fixed"}
     assert all(s == pytest.approx(0.3) for t in got for s in t.scores)
 
 

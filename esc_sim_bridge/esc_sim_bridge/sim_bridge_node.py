@@ -182,10 +182,11 @@ class SimBridgeNode(GuardedNode):
                              f"{convert.MAX_COORD_M:g} m")
 
     # -- episodes --------------------------------------------------------------------------
-    def _rebuild(self, seed: int) -> None:
-        if seed != self.world.house.seed:
+    def _rebuild(self, seed: int, profile: str | None = None) -> None:
+        profile = profile or self.config.house_profile
+        if (seed, profile) != (self.world.house.seed, self.world.house.profile):
             self.world.close()
-            self.world = World(self.config, generate_house(seed))
+            self.world = World(self.config, generate_house(seed, profile=profile))
             self._publish_table()
 
     def _start_episode(self, split: str, episode_id: str) -> tuple[bool, str]:
@@ -193,7 +194,7 @@ class SimBridgeNode(GuardedNode):
             ep = next((e for e in load_split(split) if e.episode_id == episode_id), None)
             if ep is None:
                 return False, f"split {split!r} has no episode {episode_id!r}"
-            self._rebuild(ep.house_seed)
+            self._rebuild(ep.house_seed, ep.house_profile)
             field = check_episode(ep, self.world.house, self.world.nav)
         except EpisodeError as exc:
             return False, str(exc)
@@ -244,9 +245,10 @@ class SimBridgeNode(GuardedNode):
 
     def _navigable(self, seed: int, x: float, y: float) -> bool:
         """Whether the robot may stand at ``(x, y)`` in the house of ``seed``."""
-        if seed == self.world.house.seed:
+        if (seed, self.config.house_profile) == (self.world.house.seed, self.world.house.profile):
             return self.world.nav.is_navigable(x, y)
-        nav = NavGrid.from_house(generate_house(seed), robot_radius=self.config.robot_radius_m)
+        nav = NavGrid.from_house(generate_house(seed, profile=self.config.house_profile),
+                                 robot_radius=self.config.robot_radius_m)
         return nav.is_navigable(x, y)
 
     def _on_stop(self, _req: Trigger.Request, resp: Trigger.Response) -> Trigger.Response:

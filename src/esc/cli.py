@@ -17,7 +17,7 @@ from esc import __version__
 from esc.registry import LazyNames
 
 # The demo's episode: a val house with a toilet 7.5 m (geodesic) from the start.
-DEMO_EPISODE = "val/114-6"
+DEMO_EPISODE = "small-val/114-6"  # the first benchmark's houses (README)
 
 
 NOISE_LEVEL_NAMES = ("perfect", "paper", "harsh")  # esc.perception.sim_detector.NOISE_LEVELS
@@ -59,7 +59,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="simulator steps once per planner answer (reproducible); the "
                         "default is live: the simulator steps on its own at 10 Hz")
         sp.add_argument("--episode", metavar="SPLIT/ID",
-                        help="run this benchmark episode (e.g. val/104-5): its house, start "
+                        help="run this benchmark episode (e.g. val/1000-0 or small-val/104-5): its house, start "
                         "and goal; ends at STOP or the step budget and prints its metrics")
         sp.add_argument("--compression", choices=("none", "zstd"), default="zstd",
                         help="MCAP chunk compression of the recording (default: %(default)s)")
@@ -123,6 +123,23 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="bag:cmd_bag_info")
 
+    sp = sub.add_parser("oracle", help="the calibrated oracle prior's table")
+    osub = sp.add_subparsers(dest="oracle_cmd", required=True, metavar="COMMAND")
+    sp = osub.add_parser("estimate", help="measure P(goal near X) and P(goal in R) against a "
+                         "random point or room on generated houses no split uses; write the "
+                         "table the oracle backend reads")
+    sp.add_argument("--houses", type=int, default=600, help="houses (default: %(default)s)")
+    sp.add_argument("--first-seed", type=int, help="first house seed (default: 50000)")
+    sp.add_argument("--profile", default="home", choices=("home", "small"),
+                    help="house generator profile (default: %(default)s)")
+    sp.add_argument("--d-object", type=float, default=1.6, metavar="M",
+                    help="d_o, metres: 'near' (default: %(default)s, the planner's)")
+    sp.add_argument("--out", default="results/oracle/oracle-home-v1.json",
+                    help="table file (default: %(default)s; the packaged one is "
+                    "src/esc/reasoning/data/oracle-home-v1.json)")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func="oracle:cmd_oracle_estimate")
+
     sp = sub.add_parser("prior", help="score how likely a goal is near each object or in each "
                         "room, as reasoning_node does")
     sp.add_argument("--goal", required=True, help="object to find, e.g. toilet")
@@ -135,6 +152,10 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--model", help="model folder / hub id (deberta), model name (chat), "
                     "table file (table)")
     sp.add_argument("--chat-base-url", help="chat: OpenAI-compatible base URL")
+    sp.add_argument("--control-of", metavar="BACKEND",
+                    choices=LazyNames("esc.reasoning.backend:PRIORS"),
+                    help="constant/shuffled: the prior whose scores the control keeps "
+                    "(default: embedding)")
     sp.add_argument("--device", help="torch device (default: auto)")
     sp.add_argument("--cache-dir", help="prior cache folder (default: ~/.cache/esc/priors)")
     sp.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
@@ -147,8 +168,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--methods", default="gow,esc",
                     help="comma-separated rows: esc, esc-object, esc-room, gow, "
                     "random-frontier; METHOD@PRIOR gives a row its own prior backend, e.g. "
-                    "esc@uniform (no commonsense), esc@oracle (the simulator's own placement "
-                    "weights; inproc only) (default: %(default)s)")
+                    "esc@uniform (no commonsense), esc@constant and esc@shuffled (the run "
+                    "prior without its ranking or on the wrong labels), esc@oracle (the houses' "
+                    "measured co-occurrence; inproc only) (default: %(default)s)")
     sp.add_argument("--episodes", type=int, help="only the first N episodes of the split")
     sp.add_argument("--every", type=int, default=1, metavar="K",
                     help="only every K-th episode of the split (an even sample over its "
@@ -193,9 +215,15 @@ def build_parser() -> argparse.ArgumentParser:
                         "exploration and errors, 5: PSL solvers), run and written with our "
                         "numbers, CIs and the paper's beside them")
     sp.add_argument("table", choices=("table2", "table4", "table5"))
-    sp.add_argument("--split", default="val", choices=("val", "test", "smoke"),
+    sp.add_argument("--split", default="val", choices=("val", "test", "smoke", "small-val",
+                                                        "small-test"),
                     help="episode split (default: %(default)s; test: report once, with every "
-                    "constant frozen)")
+                    "constant frozen; small-*: the first benchmark's houses)")
+    sp.add_argument("--rows", type=lambda t: [m for m in t.split(",") if m], metavar="ROWS",
+                    help="table2: only these of its rows (comma-separated), e.g. to run the "
+                    "test split's fixed subset")
+    sp.add_argument("--diagnostics", action="store_true", help="table2: also the diagnostic "
+                    "rows esc-object@oracle and esc-room@oracle")
     _add_episode_runs(sp)
     sp.add_argument("--out", default="results/paper", help="results folder: runs/ holds the "
                     "episode records (an interrupted run resumes), TABLE-SPLIT-NOISE.md the "
@@ -217,9 +245,9 @@ def build_parser() -> argparse.ArgumentParser:
                     default=["esc"], help="comma-separated rows; the fit uses esc "
                     "(default: esc)")
     _add_episode_runs(sp)
-    sp.add_argument("--sweep-houses", type=int, nargs="+", default=[300, 301], metavar="SEED",
-                    help="houses whose sweep frames give the per-class recall "
-                    "(default: %(default)s)")
+    sp.add_argument("--sweep-houses", type=int, nargs="+", default=[3000, 3001], metavar="SEED",
+                    help="houses of the split's profile whose sweep frames give the "
+                    "per-class recall (default: %(default)s)")
     sp.add_argument("--out", default="results/calibrate", help="results folder; runs/ "
                     "resumes (default: %(default)s)")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
@@ -391,12 +419,16 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--split", help="also draw this split's episode starts and goals")
     sp.add_argument("--survey", type=int, metavar="N",
                     help="instead: statistics of N houses from --seed on")
+    sp.add_argument("--profile", default="home", choices=("home", "small"),
+                    help="house generator profile (default: %(default)s; --split sets its "
+                    "own)")
     sp.add_argument("--out", help="picture path (default: results/sim/house_SEED.png)")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="sim:cmd_sim")
 
     sp = sub.add_parser("episodes", help="summarise, list or regenerate an episode split")
-    sp.add_argument("--split", default="val", help="smoke, val or test (default: %(default)s)")
+    sp.add_argument("--split", default="val", help="smoke, val, test, calib, or the small "
+                    "profile's small-val, small-test, small-calib (default: %(default)s)")
     sp.add_argument("--list", action="store_true", help="print every episode")
     sp.add_argument("--regenerate", action="store_true", help="rebuild the split file")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")

@@ -5,8 +5,8 @@ Each extension point keeps one :class:`Registry`: prior backends
 and PSL solvers (:data:`esc.planner.psl.SOLVERS`). An implementation registers itself with one
 decorator line, as habitat-lab's measures do (``@registry.register_measure``)::
 
-    @PRIORS.register("constant", help="0.3 everywhere")
-    class ConstantBackend: ...
+    @PRIORS.register("fixed", help="0.3 everywhere")
+    class FixedBackend: ...
 
 Everything that lists the names reads them from the registry: the config field's ``choices``
 (so ``ros2 param describe``, ``esc info --params`` and docs/parameters.md), the ``esc`` command

@@ -22,8 +22,11 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
 
     if "esc" not in args.methods:
         raise UserError("--methods must include esc (the fit is on ESC's failures)")
-    if args.split in ("val", "test"):
+    from esc.sim.episodes import SPLITS
+
+    if args.split in ("val", "test", "small-val", "small-test"):
         raise UserError(f"--split {args.split}: calibrate on houses outside val and test")
+    profile = SPLITS[args.split].profile if args.split in SPLITS else "small"
     scales = sorted(set(args.scales))
     if not scales or min(scales) <= 0:
         raise UserError("--scales: one or more positive numbers")
@@ -60,7 +63,8 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     print(f"fitted scale {fit:g} ({verdict}); NOISE_LEVELS['paper'] has {PAPER_SCALE:g}",
           flush=True)
     emb = PhraseEmbedder()
-    sweeps = [sweep_frames(seed, *_size(args.size)) for seed in args.sweep_houses]  # once
+    sweeps = [sweep_frames(seed, *_size(args.size), profile=profile)
+              for seed in args.sweep_houses]  # once
     recall: dict[str, dict[str, float | None]] = {}
     for name, noise in (("fitted", BASE_NOISE.scaled(fit, fit, "fitted")),
                         *NOISE_LEVELS.items()):

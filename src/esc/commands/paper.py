@@ -29,12 +29,29 @@ PAPER_TABLE5_MP3D = {  # table 5, object reasoning: SPL, SR, SoftSPL, inference 
     "admm": (12.9, 27.0, 22.1, 2.13), "onehot": (13.7, 27.8, 24.1, 0.25)}
 
 TABLE2_ROWS = ("gow", "random-frontier", "esc-object", "esc-room", "esc", "esc@uniform",
-               "esc@oracle")
+               "esc@constant", "esc@shuffled", "esc@oracle", "esc@oracle-weights")
+# Diagnostic rows (--diagnostics): which level holds a good prior back.
+DIAGNOSTIC_ROWS = ("esc-object@oracle", "esc-room@oracle")
 ROW_NAMES = {"gow": "GoW (no commonsense, closest frontier)",
              "random-frontier": "random frontier (no commonsense, not greedy)",
              "esc-object": "ESC w/o room", "esc-room": "ESC w/o object", "esc": "ESC",
              "esc@uniform": "ESC, uniform prior (PSL without commonsense)",
-             "esc@oracle": "ESC, oracle prior (the houses' own placement weights)"}
+             "esc@constant": "ESC, constant prior (the LM's median per goal and kind)",
+             "esc@shuffled": "ESC, shuffled prior (the LM's scores on the wrong labels)",
+             "esc@oracle": "ESC, calibrated oracle (measured co-occurrence)",
+             "esc@oracle-weights": "ESC, placement-weight oracle (diagnostic)",
+             "esc-object@oracle": "ESC w/o room, calibrated oracle (diagnostic)",
+             "esc-room@oracle": "ESC w/o object, calibrated oracle (diagnostic)"}
+# The paired comparisons of table 2: (row, over row, what it measures).
+TABLE2_PAIRS = (
+    ("esc", "gow", "ESC against the closest frontier"),
+    ("esc", "random-frontier", "ESC against a frontier chosen at random"),
+    ("esc", "esc@shuffled", "the commonsense effect: the right score on the right label"),
+    ("esc", "esc@constant", "the ranking, against the scores' level alone"),
+    ("esc", "esc@uniform", "the language-model prior against no prior"),
+    ("esc@oracle", "esc@uniform", "the bound: perfect commonsense of these houses"),
+    ("esc@oracle-weights", "esc@uniform", "the placement-weight oracle"),
+)
 TABLE5_SOLVERS = ("onehot", "admm")
 
 
@@ -135,30 +152,34 @@ def _header(args: argparse.Namespace, title: str) -> list[str]:
 
 
 def table2(args: argparse.Namespace) -> list[str]:
-    """The ablation of commonsense levels, with the uniform and oracle bounds."""
-    folder = _eval(args, TABLE2_ROWS, "onehot")
-    recs = _records(folder, TABLE2_ROWS, args)
+    """The ablation of commonsense levels, with the knowledge-free controls and the bounds."""
+    rows = TABLE2_ROWS + (DIAGNOSTIC_ROWS if getattr(args, "diagnostics", False) else ())
+    if getattr(args, "rows", None):
+        rows = tuple(r for r in rows if r in args.rows)
+    folder = _eval(args, rows, "onehot")
+    recs = _records(folder, rows, args)
     lines = _header(args, "Table 2: levels of commonsense reasoning")
     lines += ["| method | episodes | SR | SPL | SoftSPL | paper SR | paper SPL | paper SoftSPL |",
               "|---|---|---|---|---|---|---|---|"]
-    for m in TABLE2_ROWS:
+    for m in rows:
         p = PAPER_TABLE2_HM3D.get(m)
         paper = " | ".join(f"{v:.1f}" for v in (p[1], p[0], p[2])) if p else "– | – | –"
         r = recs[m]
         lines.append(f"| {ROW_NAMES[m]} | {len(r)} | {_ci(_metric(r, 'sr'))} | "
                      f"{_ci(_metric(r, 'spl'))} | {_ci(_metric(r, 'softspl'))} | {paper} |")
-    lines += ["", "The paper has no random-frontier, uniform or oracle row; its CoW row (CLIP "
-              "without commonsense) has no HM3D numbers and no counterpart here (our detector "
-              "is the simulated GLIP stand-in).", "", "Paired bootstrap, relative change "
-              "(the same episodes):", ""]
-    for a, b in (("esc", "gow"), ("esc", "random-frontier"), ("esc@oracle", "esc@uniform"),
-                 ("esc", "esc@uniform")):
-        lines.append(f"- {a} over {b}: SR {_relative(recs[a], recs[b], 'sr')}; SPL "
-                     f"{_relative(recs[a], recs[b], 'spl')}")
+    lines += ["", "The paper has no random-frontier, uniform, constant, shuffled or oracle row; "
+              "its CoW row (CLIP without commonsense) has no HM3D numbers and no counterpart "
+              "here (our detector is the simulated GLIP stand-in). Every row's definition: "
+              "docs/reproduction.md.", "", "Paired bootstrap, relative change (the same "
+              "episodes):", ""]
+    for a, b, what in TABLE2_PAIRS:
+        if a in recs and b in recs:
+            lines.append(f"- {a} over {b} ({what}): SR {_relative(recs[a], recs[b], 'sr')}; "
+                         f"SPL {_relative(recs[a], recs[b], 'spl')}")
     lines += ["", "Where the language-model prior falls between no commonsense (uniform) and "
               "perfect commonsense (oracle), (ESC − uniform) / (oracle − uniform):", ""]
     for key in ("sr", "spl"):
-        u, e, o = (float(np.mean(_metric(recs[m], key))) if recs[m] else math.nan
+        u, e, o = (float(np.mean(_metric(recs[m], key))) if recs.get(m) else math.nan
                    for m in ("esc@uniform", "esc", "esc@oracle"))
         gap = o - u
         share = "undefined (oracle no better than uniform)" if not gap > 0 else \
@@ -169,7 +190,7 @@ def table2(args: argparse.Namespace) -> list[str]:
               "where a uniform prior, solved on the same groundings, would have chosen another "
               "frontier (a row whose share is small cannot be far from uniform, whatever its "
               "prior):", ""]
-    for m in ("esc-object", "esc-room", "esc", "esc@oracle"):
+    for m in [r for r in rows if r.startswith("esc")]:
         flags = [f for r in recs[m] for f in r.get("prior_changed_choice", [])]
         eps = [r for r in recs[m] if r.get("prior_changed_choice")]
         lines.append(f"- {ROW_NAMES[m]}: " + (

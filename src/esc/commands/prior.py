@@ -14,7 +14,7 @@ def _config(args: argparse.Namespace) -> Any:
     from esc.reasoning.config import ReasoningConfig
 
     changes: dict[str, Any] = {"backend": args.backend, "use_cache": not args.no_cache}
-    for field in ("model", "cache_dir", "chat_base_url", "device"):
+    for field in ("model", "cache_dir", "chat_base_url", "device", "control_of"):
         value = getattr(args, field, None)
         if value:
             changes[field] = value

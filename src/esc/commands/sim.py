@@ -10,7 +10,7 @@ from typing import Any
 from esc.commands import UserError, emit_json
 
 
-def _survey(first: int, n: int) -> dict[str, Any]:
+def _survey(first: int, n: int, profile: str) -> dict[str, Any]:
     import numpy as np
 
     from esc.sim.house import generate_house
@@ -21,10 +21,10 @@ def _survey(first: int, n: int) -> dict[str, Any]:
         "attempts", "hallway")}
     cats: dict[str, int] = {}
     for seed in range(first, first + n):
-        h = generate_house(seed)
+        h = generate_house(seed, profile=profile)
         nav = NavGrid.from_house(h)
         typed = [r for r in h.rooms if r.type != "hallway"]
-        rows["rooms"].append(len(typed))
+        rows["rooms"].append(sum(not r.name.endswith("_l") for r in typed))
         rows["doors"].append(len(h.doors))
         rows["objects"].append(len(h.objects))
         rows["floor_m2"].append(sum(r.area_m2 for r in h.rooms))
@@ -38,14 +38,14 @@ def _survey(first: int, n: int) -> dict[str, Any]:
     stats = {k: {"min": round(float(np.min(v)), 2), "median": round(float(np.median(v)), 2),
                  "max": round(float(np.max(v)), 2)} for k, v in rows.items()}
     stats["hallway"] = {"fraction": round(float(np.mean(rows["hallway"])), 2)}
-    return {"houses": n, "first_seed": first, "stats": stats,
+    return {"houses": n, "first_seed": first, "profile": profile, "stats": stats,
             "houses_with_category": dict(sorted(cats.items()))}
 
 
 def cmd_sim(args: argparse.Namespace) -> int:
     if args.survey:
-        res = _survey(args.seed, args.survey)
-        print(f"{args.survey} houses from seed {args.seed}:  min / median / max")
+        res = _survey(args.seed, args.survey, args.profile)
+        print(f"{args.survey} {args.profile} houses from seed {args.seed}:  min / median / max")
         for k, v in res["stats"].items():
             if "median" in v:
                 print(f"  {k:<13} {v['min']:>7} {v['median']:>7} {v['max']:>7}")
@@ -60,11 +60,19 @@ def cmd_sim(args: argparse.Namespace) -> int:
     from esc.sim.navgrid import NavGrid
     from esc.sim.topdown import draw_house, save
 
-    house = generate_house(args.seed)
-    nav = NavGrid.from_house(house)
-    starts, goals = [], []
+    profile = args.profile
+    eps = []
     if args.split:
+        from esc.sim.episodes import SPLITS
+
         eps = [e for e in load_split(args.split) if e.house_seed == args.seed]
+        if args.split in SPLITS:
+            profile = SPLITS[args.split].profile
+    house = generate_house(args.seed, profile=profile)
+    nav = NavGrid.from_house(house)
+    starts: list[tuple[float, float, float]] = []
+    goals: list[str] = []
+    if eps:
         starts, goals = [e.start for e in eps], sorted({e.goal for e in eps})
     out = Path(args.out or f"results/sim/house_{args.seed}.png")
     save(draw_house(house, starts, goals), out)
@@ -74,12 +82,14 @@ def cmd_sim(args: argparse.Namespace) -> int:
         counts[o.category] = counts.get(o.category, 0) + 1
     rooms = [{"name": r.name, "type": r.type, "area_m2": round(r.area_m2, 2)}
              for r in house.rooms]
-    info = {"seed": house.seed, "digest": house.digest(), "size_m": [round(w, 2), round(h, 2)],
+    info = {"seed": house.seed, "profile": house.profile, "digest": house.digest(),
+            "size_m": [round(w, 2), round(h, 2)],
             "rooms": rooms,
             "doors": len(house.doors), "objects": len(house.objects), "categories": counts,
             "navigable_m2": round(float(nav.navigable.sum()) * nav.resolution**2, 2),
             "episodes_drawn": len(starts), "picture": str(out)}
-    print(f"house {house.seed} ({info['digest']}): {w:.1f} x {h:.1f} m, {len(house.rooms)} rooms, "
+    print(f"{house.profile} house {house.seed} ({info['digest']}): {w:.1f} x {h:.1f} m, "
+          f"{house.room_count()} rooms ({len(house.rooms)} rectangles), "
           f"{len(house.doors)} doors, {len(house.objects)} objects, "
           f"{info['navigable_m2']} m^2 navigable")
     for r in rooms:
@@ -105,10 +115,13 @@ def cmd_episodes(args: argparse.Namespace) -> int:
         eps = load_split(args.split)
     except EpisodeError as exc:
         raise UserError(str(exc)) from None
-    s = summary(eps)
+    s = summary(eps, houses=True)
     s["split"] = args.split
-    print(f"split {args.split}: {s['episodes']} episodes over {s['houses']} houses; d0 median "
+    print(f"split {args.split}: {s['episodes']} episodes over {s['houses']} "
+          f"{'/'.join(s['profiles'])} houses; d0 median "
           f"{s['d0_m']['median']:.2f} m (min {s['d0_m']['min']:.2f}, max {s['d0_m']['max']:.2f})")
+    print(f"  houses: {s['floor_m2_mean']} m^2 of navigable floor and {s['rooms_mean']} rooms "
+          "on average")
     print("  goals: " + ", ".join(f"{k} {v}" for k, v in s["goals"].items()))
     if args.list:
         for e in eps:

@@ -35,6 +35,7 @@ from esc.planner.view import (
     quantised_rooms,
 )
 from esc.reasoning.config import ReasoningConfig
+from esc.reasoning.controls import CONTROLS
 from esc.reasoning.service import PriorService
 from esc.sim.config import SimConfig
 from esc.sim.episodes import Episode, check_episode
@@ -77,8 +78,12 @@ class InprocRunner:
         if row.prior is None:
             return self.priors
         if row.prior not in self._row_priors:
-            self._row_priors[row.prior] = PriorService(dataclasses.replace(
-                self.settings.reasoning, backend=row.prior, model=""))
+            run = self.settings.reasoning
+            if row.prior in CONTROLS:  # esc@shuffled: the run prior's scores, permuted
+                cfg = dataclasses.replace(run, backend=row.prior, control_of=run.backend)
+            else:
+                cfg = dataclasses.replace(run, backend=row.prior, model="")
+            self._row_priors[row.prior] = PriorService(cfg)
         return self._row_priors[row.prior]
 
     def close(self) -> None:
@@ -87,12 +92,14 @@ class InprocRunner:
             self._world.close()
             self._world = None
 
-    def _world_for(self, seed: int) -> World:
-        if self._world is None or self._world.house.seed != seed:
+    def _world_for(self, seed: int, profile: str = "small") -> World:
+        if self._world is None or (self._world.house.seed, self._world.house.profile) != (
+                seed, profile):
             self.close()
             s = self.settings
-            self._world = World(SimConfig(house_seed=seed, image_width=s.width,
-                                          image_height=s.height), generate_house(seed))
+            self._world = World(SimConfig(house_seed=seed, house_profile=profile,
+                                          image_width=s.width, image_height=s.height),
+                                generate_house(seed, profile=profile))
         return self._world
 
     def run(self, ep: Episode, method: str, split: str = "") -> dict[str, Any]:
@@ -102,7 +109,7 @@ class InprocRunner:
         s = self.settings
         row = parse_row(method)
         priors = self._priors_for(row)
-        world = self._world_for(ep.house_seed)
+        world = self._world_for(ep.house_seed, ep.house_profile)
         house: House = world.house
         world.place(ep.start)
         goal_field = check_episode(ep, house, world.nav)
@@ -175,7 +182,8 @@ class InprocRunner:
             step += 1
         result = meter.result()
         rec = {"episode_id": ep.episode_id, "split": split, "method": method,
-               "house_seed": ep.house_seed, "goal": goal, **result.as_dict(),
+               "house_seed": ep.house_seed, "house_profile": ep.house_profile, "goal": goal,
+               **result.as_dict(),
                "action_space": s.planner.action_space, "solver": s.planner.solver,
                "prior": row.prior or s.reasoning.backend, "collisions": world.collisions,
                "goal_detected": agent.state.goal_detected,

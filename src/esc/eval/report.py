@@ -584,7 +584,7 @@ def write_csv(records: Sequence[Record], path: str | Path) -> Path:
 
 
 def write_results(records: Sequence[Record], folder: str | Path,
-                  houses: Callable[[int], House] | None = None, pictures: bool = True,
+                  houses: Callable[..., House] | None = None, pictures: bool = True,
                   n_resamples: int = 2000, seed: int = 0) -> dict[str, Any]:
     """Write an evaluation's results into ``folder``.
 
@@ -593,7 +593,8 @@ def write_results(records: Sequence[Record], folder: str | Path,
     - ``summary.json``: :func:`summarise`; ``results.md``: :func:`markdown_table`;
     - ``methods.png``: :func:`bar_chart`;
     - ``pictures/<method>/<episode_id>.png``: :func:`episode_picture`, when ``pictures`` and
-      ``houses`` (``house_seed -> House``, e.g. :func:`esc.sim.house.generate_house`; each seed
+      ``houses`` (``(house_seed, profile=...) -> House``, e.g.
+      :func:`esc.sim.house.generate_house`; each house
       is generated once) are given.
 
     :returns: the summary.
@@ -610,11 +611,11 @@ def write_results(records: Sequence[Record], folder: str | Path,
     (out / "results.md").write_text(markdown_table(summary))
     bar_chart(summary, out / "methods.png")
     if pictures and houses is not None:
-        cache: dict[int, House] = {}
+        cache: dict[tuple[int, str], House] = {}
         for r in records:
-            s = int(r["house_seed"])
-            if s not in cache:
-                cache[s] = houses(s)
-            episode_picture(r, cache[s], out / "pictures" / _safe_name(r["method"])
+            key = (int(r["house_seed"]), str(r.get("house_profile", "small")))
+            if key not in cache:
+                cache[key] = houses(key[0], profile=key[1])
+            episode_picture(r, cache[key], out / "pictures" / _safe_name(r["method"])
                             / f"{_safe_name(r['episode_id'])}.png")
     return summary

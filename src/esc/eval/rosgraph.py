@@ -34,7 +34,6 @@ from esc.launch import LOCKSTEP_NODES
 from esc.perception.config import noise_parameters
 from esc.sim.config import SimConfig
 from esc.sim.episodes import Episode
-from esc.sim.house import generate_house
 
 EPISODE_TIMEOUT_S = 1800.0
 SEND_ATTEMPTS = 3  # find_object goal requests before giving up
@@ -274,7 +273,7 @@ class RosGraphRunner:
             choices = list(self._choices)
         rec: dict[str, Any] = {
             "episode_id": ep.episode_id, "split": split, "method": method,
-            "house_seed": ep.house_seed, "goal": ep.goal, "success": bool(m.success),
+            "house_seed": ep.house_seed, "house_profile": ep.house_profile, "goal": ep.goal, "success": bool(m.success),
             "spl": float(m.spl), "softspl": float(m.softspl), "d0_m": float(m.d0_m),
             "distance_to_goal_m": float(m.distance_to_goal_m),
             "path_length_m": float(m.path_length_m), "steps": int(m.steps),
@@ -289,7 +288,7 @@ class RosGraphRunner:
             "chosen_frontiers": choices, "trajectory": trajectory,
             "graph": "ros-realtime" if self.realtime else "ros-lockstep",
             "wall_s": round(time.perf_counter() - t0, 3)}
-        rec["failure"] = classify(rec, generate_house(ep.house_seed))
+        rec["failure"] = classify(rec, ep.house())
         return rec
 
 

@@ -86,12 +86,13 @@ class SweepFrames:
     frames: list[tuple[npt.NDArray[np.uint8], SemanticFrame]]
 
 
-def sweep_frames(seed: int, width: int = 320, height: int = 240, spacing_m: float = 2.5
-                 ) -> SweepFrames:
-    """Render the sweep of house ``seed``: every ``spacing_m`` of every room, a full turn in
-    30° steps (the frames :func:`detector_quality` scores)."""
-    house = generate_house(seed)
-    sim = SimConfig(house_seed=seed, image_width=width, image_height=height)
+def sweep_frames(seed: int, width: int = 320, height: int = 240, spacing_m: float = 2.5,
+                 profile: str = "small") -> SweepFrames:
+    """Render the sweep of house ``seed`` (of generator ``profile``): every ``spacing_m`` of
+    every room, a full turn in 30° steps (the frames :func:`detector_quality` scores)."""
+    house = generate_house(seed, profile=profile)
+    sim = SimConfig(house_seed=seed, house_profile=profile, image_width=width,
+                    image_height=height)
     truth = NavGrid.from_house(house, robot_radius=sim.robot_radius_m)
     world = World(sim, house)
     cats = {i.id: i.category for i in world.instances.values()}

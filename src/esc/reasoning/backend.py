@@ -84,7 +84,8 @@ class PriorFactory(Protocol):
 PRIORS: Registry[PriorFactory] = Registry(
     "prior backend",
     modules=("esc.reasoning.embedding", "esc.reasoning.deberta", "esc.reasoning.chat",
-             "esc.reasoning.table", "esc.reasoning.uniform", "esc.reasoning.oracle"),
+             "esc.reasoning.table", "esc.reasoning.uniform", "esc.reasoning.oracle",
+             "esc.reasoning.controls"),
     requires=("from_config",))
 """Prior backends by name (the ``backend`` parameter); one ``@PRIORS.register`` line each."""
 

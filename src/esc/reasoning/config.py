@@ -20,6 +20,9 @@ class ReasoningConfig:
                          choices=PRIORS)
     model: str = param("", "deberta: model folder or hub id; chat: model name; table: file; "
                        "embedding: model folder (empty: the bundled all-MiniLM-L6-v2).")
+    control_of: str = param("embedding", "constant/shuffled: the prior backend whose scores "
+                            "the control keeps (with model); esc eval sets its --prior.",
+                            choices=PRIORS)
     object_candidates: tuple[str, ...] = param(MP3D_OBJECTS, "Objects to score (the goal "
                                                "itself is left out).")
     room_candidates: tuple[str, ...] = param(ROOMS, "Rooms to score.")

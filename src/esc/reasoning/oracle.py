@@ -1,34 +1,43 @@
-"""The oracle prior: where the simulator's house generator really puts things.
+"""Oracle priors: what a perfect commonsense model of *the simulated houses* would say.
 
-A bound, never a default. The generated houses place each object category in room types with
-weights 0, 1 or 2 (``esc/sim/data/catalog.yaml``); this backend turns those weights into the
-prior tables that a perfect commonsense model of *these* houses would give:
+Bounds and diagnostics, never defaults; on a robot they have nothing to say.
+
+``oracle`` (the upper-bound row, ``esc@oracle``) reads a table measured on generated houses
+that no split uses (:mod:`esc.sim.cooccurrence`, written by ``esc oracle estimate``): for each
+goal and label the calibrated score ``c = p / (p + p0)``, where ``p`` is how often the goal
+really stands within d_o of the object (or in the room) and ``p0`` the same for a random
+navigable point (or room). 0.5 is the rules' neutral value, "this label says nothing", so the
+table pushes and pulls exactly as far as the houses justify. A label the table does not know
+scores 0.5. The table is ``src/esc/reasoning/data/oracle-home-v1.json`` by default (``model``
+names another).
+
+``oracle-weights`` (a diagnostic row; it was ``oracle`` up to the home profile) turns the
+catalogue's placement weights 0, 1, 2 (``esc/sim/data/placement.yaml``) into scores:
 
 * room score of (goal, room) = the goal's weight in that room type / 2;
 * object score of (goal, other) = over room types, the best ``min(weight_goal, weight_other)``
   / 2: the two are found together where both are likely.
 
-``esc eval`` rows ``esc@oracle`` (this prior) and ``esc@uniform`` (no commonsense) bound the
-effect of the language-model prior: how much of the gap between no and perfect commonsense it
-closes. It knows only the simulator's catalog; on a robot it has nothing to say.
+It ignores how close two objects stand and puts 0.5 where the rules read "no information", so
+it is not a bound for these rules (issue 20: only 177 of its 441 object entries fall on the
+calibrated table's side of 0.5).
 
-``oracle-soft`` is the same knowledge with its certainty taken away: every score ``s`` becomes
+``oracle-soft`` is ``oracle-weights`` with its certainty taken away: every score ``s`` becomes
 ``0.1 + 0.8 s`` (0, 0.5 and 1 become 0.1, 0.5 and 0.9), the same ranking without the scores of
-exactly 0 and 1 that put a rule at full strength. It is a diagnostic row (does the oracle lose
-to uniform because its prior is sharp?), fixed before it was run, not a weight fitted to
-anything.
+exactly 0 and 1 that put a rule at full strength. A diagnostic row, fixed before it was run.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from functools import lru_cache
-from typing import TYPE_CHECKING
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
 
-from esc.reasoning.backend import PRIORS, check_kind
+from esc.reasoning.backend import PRIORS, PriorError, check_kind
 
 if TYPE_CHECKING:
     from esc.reasoning.config import ReasoningConfig
@@ -70,15 +79,16 @@ def oracle_scores(goal: str, candidates: Sequence[str], kind: str,
     return out
 
 
-@PRIORS.register("oracle", help="the simulator's own placement weights: an upper bound")
-class OracleBackend:
-    """The ``oracle`` prior backend: :func:`oracle_scores`."""
+@PRIORS.register("oracle-weights", help="the catalogue's placement weights as scores: a "
+                                        "diagnostic (not calibrated to the rules)")
+class WeightsOracleBackend:
+    """The ``oracle-weights`` prior backend: :func:`oracle_scores`."""
 
-    name, model, prompt_version = "oracle", "catalog", "oracle-1"
+    name, model, prompt_version = "oracle-weights", "catalog", "oracle-1"
     cacheable = False  # computed in microseconds from the catalog
 
     @classmethod
-    def from_config(cls, config: ReasoningConfig) -> OracleBackend:
+    def from_config(cls, config: ReasoningConfig) -> WeightsOracleBackend:
         """The backend (it has no settings)."""
         return cls()
 
@@ -97,9 +107,9 @@ def soften(scores: npt.NDArray[np.float64], floor: float = SOFT_FLOOR
     return floor + (1.0 - 2.0 * floor) * np.asarray(scores, np.float64)
 
 
-@PRIORS.register("oracle-soft", help="the oracle's weights mapped onto [0.1, 0.9]: a "
+@PRIORS.register("oracle-soft", help="oracle-weights mapped onto [0.1, 0.9]: a "
                                      "diagnostic of its sharpness")
-class SoftOracleBackend(OracleBackend):
+class SoftOracleBackend(WeightsOracleBackend):
     """The ``oracle-soft`` prior backend: :func:`soften` of :func:`oracle_scores`."""
 
     name, prompt_version = "oracle-soft", "oracle-soft-1"
@@ -108,3 +118,69 @@ class SoftOracleBackend(OracleBackend):
               ) -> npt.NDArray[np.float64]:
         """The catalog's scores, softened (see :func:`soften`)."""
         return soften(oracle_scores(goal, candidates, kind))
+
+
+DEFAULT_TABLE = "oracle-home-v1.json"
+
+
+@lru_cache(maxsize=4)
+def load_oracle_table(path: str = "") -> dict[str, Any]:
+    """The calibrated oracle table (:mod:`esc.sim.cooccurrence`): the packaged one, or the
+    file ``path``; raises PriorError for a missing or malformed file."""
+    import json
+    from importlib import resources
+
+    try:
+        text = (Path(path).read_text() if path else
+                resources.files("esc.reasoning").joinpath(f"data/{DEFAULT_TABLE}").read_text())
+        doc = json.loads(text)
+    except (OSError, ValueError) as exc:
+        raise PriorError(f"oracle table {path or DEFAULT_TABLE} cannot be read: {exc}") from exc
+    if not isinstance(doc, dict) or doc.get("format") != "esc-oracle-table" or \
+            not isinstance(doc.get("scores"), dict):
+        raise PriorError(f"oracle table {path or DEFAULT_TABLE}: not an esc oracle table "
+                         "(esc oracle estimate writes one)")
+    return doc
+
+
+def calibrated_scores(goal: str, candidates: Sequence[str], kind: str, path: str = ""
+                      ) -> npt.NDArray[np.float64]:
+    """The calibrated table's scores; 0.5 for a label it does not know.
+
+    :raises PriorError: when the goal is not in the table (not an object of the houses).
+    """
+    check_kind(kind)
+    doc = load_oracle_table(path)
+    key = goal.replace(" ", "_") if goal.replace(" ", "_") in doc["scores"] else goal
+    table = doc["scores"].get(key)
+    if table is None:
+        known = sorted(doc["scores"])
+        raise PriorError(f"oracle prior: {goal!r} is not an object of the simulated houses "
+                         f"(it knows {len(known)}: {', '.join(known[:6])}, …)")
+    mine = table[kind]
+    return np.array([float(mine.get(c, mine.get(c.replace(" ", "_"), 0.5)))
+                     for c in candidates], np.float64)
+
+
+@PRIORS.register("oracle", help="the houses' measured co-occurrence, calibrated to the rules' "
+                                "neutral 0.5: an upper bound")
+class OracleBackend:
+    """The ``oracle`` prior backend: :func:`calibrated_scores` (``model``: a table file)."""
+
+    name, prompt_version = "oracle", f"oracle-calibrated-{DEFAULT_TABLE}"
+    cacheable = False  # a dictionary look-up
+
+    def __init__(self, path: str = "") -> None:
+        self.path = path
+        self.model = path or DEFAULT_TABLE
+        load_oracle_table(path)  # fail at configuration, not at the first goal
+
+    @classmethod
+    def from_config(cls, config: ReasoningConfig) -> OracleBackend:
+        """The backend reading ``config.model`` (empty: the packaged table)."""
+        return cls(config.model)
+
+    def score(self, goal: str, candidates: Sequence[str], kind: str
+              ) -> npt.NDArray[np.float64]:
+        """The table's calibrated scores (see :func:`calibrated_scores`)."""
+        return calibrated_scores(goal, candidates, kind, self.path)

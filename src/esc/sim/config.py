@@ -18,6 +18,10 @@ class SimConfig:
     """
 
     house_seed: int = param(0, "Seed of the simulated house.", min=0, max=2**31 - 1)
+    house_profile: str = param("small", "House generator profile of house_seed: small (4-9 "
+                               "rooms, the first benchmark's) or home (arranged like real "
+                               "homes, HM3D-sized; docs/sim.md). A benchmark episode brings "
+                               "its own.", choices=("small", "home"))
     robot_radius_m: float = param(0.18, "Robot cylinder radius.", unit="m", min=0.05, max=1.0)
     camera_height_m: float = param(0.88, "Camera height above the floor (published on "
                                    "/tf_static).", unit="m", min=0.1, max=2.4)

@@ -148,6 +148,7 @@ class House:
     version: int = GENERATOR_VERSION
     attempts: int = 1
     meta: dict[str, float] = field(default_factory=dict)
+    profile: str = "small"  # the generator profile (PROFILES); "small" is left out of to_json
 
     def room(self, name: str) -> Room:
         """The room called ``name``."""
@@ -161,6 +162,11 @@ class House:
                 return r
         return None
 
+    def room_count(self) -> int:
+        """Rooms as a person counts them: an L-shaped room's second rectangle (``*_l``) is
+        not a room of its own; hallways count."""
+        return sum(not r.name.endswith("_l") for r in self.rooms)
+
     def categories(self) -> list[str]:
         """Object categories present, sorted."""
         return sorted({o.category for o in self.objects})
@@ -171,7 +177,10 @@ class House:
 
     def to_json(self) -> str:
         """Canonical JSON (sorted keys, rounded floats): identical for identical houses."""
-        return json.dumps(_rounded(asdict(self)), sort_keys=True, separators=(",", ":"))
+        d = asdict(self)
+        if d["profile"] == "small":  # the first profile's houses keep their digests
+            del d["profile"]
+        return json.dumps(_rounded(d), sort_keys=True, separators=(",", ":"))
 
     def digest(self) -> str:
         """SHA-256 of :meth:`to_json`, first 16 hex digits."""
@@ -518,21 +527,47 @@ def _chairs_around(p: _Placer, cat: Catalog, room: Room, table: ObjectInstance, 
     return out
 
 
-def generate_house(seed: int, catalog: Catalog | None = None, max_attempts: int = 20) -> House:
-    """Generate the house of ``seed``.
+PROFILES = {"small": GENERATOR_VERSION, "home": 1}
+"""Generator profiles and their versions: ``small`` (this module: 4-9 rooms in two rows, the
+first benchmark's houses) and ``home`` (:mod:`esc.sim.home`: houses arranged like real homes,
+HM3D-sized)."""
+
+
+def check_profile(profile: str) -> str:
+    """``profile`` if it is a known generator profile; ValueError naming them otherwise."""
+    if profile not in PROFILES:
+        raise ValueError(f"unknown house profile {profile!r} (one of {', '.join(PROFILES)})")
+    return profile
+
+
+def generate_house(seed: int, catalog: Catalog | None = None, max_attempts: int = 20,
+                   profile: str = "small") -> House:
+    """Generate the house of ``seed`` with the generator ``profile`` (:data:`PROFILES`).
 
     A candidate whose free space does not connect every room (furniture in the way) is
     discarded and the next candidate of the same seed's stream is drawn, so the result still
-    depends on ``seed`` alone.
+    depends on ``seed`` and ``profile`` alone.
 
-    :raises ValueError: for a negative seed.
+    :raises ValueError: for a negative seed or an unknown profile.
     :raises RuntimeError: when no connected candidate was found (never seen in practice).
     """
     if seed < 0:
         raise ValueError(f"house seed must be >= 0, got {seed}")
+    check_profile(profile)
     from esc.sim.navgrid import NavGrid  # geometry check; imports this module
 
     cat = catalog or load_catalog()
+    if profile == "home":
+        from esc.sim.home import layout_and_furnish
+
+        rng = np.random.default_rng([PROFILES["home"], seed, 7])
+        for attempt in range(1, max_attempts + 1):
+            rooms, doors, objects, w, h = layout_and_furnish(rng, cat)
+            house = House(seed, rooms, doors, _walls(rooms, doors), objects, (w, h),
+                          version=PROFILES["home"], attempts=attempt, profile="home")
+            if NavGrid.from_house(house).rooms_connected():
+                return house
+        raise RuntimeError(f"no connected home for seed {seed} in {max_attempts} attempts")
     rng = np.random.default_rng([GENERATOR_VERSION, seed])
     for attempt in range(1, max_attempts + 1):
         types = _room_types(rng, cat)
@@ -543,4 +578,3 @@ def generate_house(seed: int, catalog: Catalog | None = None, max_attempts: int 
         if NavGrid.from_house(house).rooms_connected():
             return house
     raise RuntimeError(f"no connected house for seed {seed} in {max_attempts} attempts")
-

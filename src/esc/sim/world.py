@@ -69,7 +69,8 @@ class World:
     def __init__(self, config: SimConfig, house: House | None = None) -> None:
         self.config = config
         self.intrinsics = config.intrinsics()
-        self.house = house if house is not None else generate_house(config.house_seed)
+        self.house = house if house is not None else generate_house(
+            config.house_seed, profile=config.house_profile)
         self.nav = NavGrid.from_house(self.house, robot_radius=config.robot_radius_m)
         self.client = pb.connect(pb.DIRECT)
         self.renderer = self._choose_renderer(config.renderer)

@@ -37,7 +37,7 @@ SIM = "sim_bridge_node"
 
 ARGUMENTS = (
     ("goal", "", "Object to find, latched on /esc/goal (empty: none; send one later)."),
-    ("episode", "", "Benchmark episode SPLIT/ID to run, e.g. val/104-5 (its house, start "
+    ("episode", "", "Benchmark episode SPLIT/ID to run, e.g. val/1000-0 (its house, start "
      "and goal)."),
     ("seed", "", "House seed of the simulator (an integer >= 0; empty: the parameter "
      "file's)."),
