@@ -103,9 +103,17 @@ def test_esc_eval_cli_writes_the_results(tmp_path: Path) -> None:
     # 901-0, the short smoke episode (d0 1.3 m).
     r = esc_cli("eval", "--split", "smoke", "--episodes", "1", "--every", "3", "--offset", "2",
                 "--methods", "gow,esc", "--graph", "inproc", "--out", str(out), "--json",
-                timeout=600)
+                "--ledger", str(tmp_path / "ledger"), timeout=600)
     assert r.returncode == 0, r.stderr[-2000:]
     result = json.loads(r.stdout.strip().splitlines()[-1])
+    # Another machine: no results folder, only the committed ledger; nothing runs again.
+    again = esc_cli("eval", "--split", "smoke", "--episodes", "1", "--every", "3", "--offset",
+                    "2", "--methods", "gow,esc", "--graph", "inproc", "--out",
+                    str(tmp_path / "elsewhere"), "--json", "--no-pictures", "--ledger",
+                    str(tmp_path / "ledger"), timeout=600)
+    assert again.returncode == 0, again.stderr[-2000:]
+    assert "(2 from the ledger" in again.stdout
+    assert json.loads(again.stdout.strip().splitlines()[-1]) == result
     assert set(result) == {"gow", "esc"}
     for m in result.values():
         assert m["episodes"] == 1 and 0.0 <= m["sr"] <= 1.0 and 0.0 <= m["spl"] <= 1.0
@@ -126,3 +134,27 @@ def test_esc_eval_cli_writes_the_results(tmp_path: Path) -> None:
     assert bad.returncode != 0 and "--solver 'magic'" in bad.stderr
     bad = esc_cli("eval", "--split", "nosuchsplit", "--graph", "inproc")
     assert bad.returncode != 0 and "nosuchsplit" in bad.stderr
+
+
+def test_ledger_appends_compact_records_and_survives_a_torn_tail(tmp_path: Path) -> None:
+    """The committed ledger: compact records, one gzip member each; a crash mid-append loses
+    only that record; another configuration is refused."""
+    import gzip
+
+    from esc.eval.store import Ledger, StoreError
+
+    ledger = Ledger(tmp_path / "run", {"split": "smoke"})
+    for i in range(3):
+        ledger.put({"episode_id": f"e{i}", "method": "esc@shuffled", "spl": 1 / 3,
+                    "trajectory": [[0.0, 0.0, 0.0]] * 50, "chosen_frontiers": [{"x": 1}]})
+    path = ledger.path("esc@shuffled")
+    assert path.name == "esc_shuffled.jsonl.gz"
+    lines = gzip.decompress(path.read_bytes()).decode().splitlines()  # plain gzip, whole
+    assert len(lines) == 3 and "trajectory" not in lines[0] and "chosen" not in lines[0]
+    assert json.loads(lines[0])["spl"] == 1 / 3  # exact
+    with open(path, "ab") as f:  # a torn append
+        f.write(gzip.compress(b'{"episode_id": "e9"}\n')[:9])
+    got = Ledger(tmp_path / "run", {"split": "smoke"}).records("esc@shuffled")
+    assert sorted(got) == ["e0", "e1", "e2"]
+    with pytest.raises(StoreError, match="another configuration"):
+        Ledger(tmp_path / "run", {"split": "val"})

@@ -38,6 +38,9 @@ def _add_episode_runs(sp: argparse.ArgumentParser) -> None:
                     "(default: %(default)s)")
     sp.add_argument("--size", default="320x240", help="camera image size (default: "
                     "%(default)s)")
+    sp.add_argument("--ledger", metavar="DIR", help="also keep each record, compact and "
+                    "compressed, in DIR (commit it: a run continues from it on another "
+                    "machine; esc paper adds a folder per run; docs/records/README.md)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -59,7 +62,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help="simulator steps once per planner answer (reproducible); the "
                         "default is live: the simulator steps on its own at 10 Hz")
         sp.add_argument("--episode", metavar="SPLIT/ID",
-                        help="run this benchmark episode (e.g. val/1000-0 or small-val/104-5): its house, start "
+                        help="run this benchmark episode (e.g. val/1000-0 or "
+                        "small-val/104-5): its house, start "
                         "and goal; ends at STOP or the step budget and prints its metrics")
         sp.add_argument("--compression", choices=("none", "zstd"), default="zstd",
                         help="MCAP chunk compression of the recording (default: %(default)s)")
@@ -194,6 +198,9 @@ def build_parser() -> argparse.ArgumentParser:
                     "ray start) or ray://HOST:10001; default: RAY_ADDRESS, else a local Ray")
     sp.add_argument("--size", default="320x240", help="camera image size (default: "
                     "%(default)s; the sim's own default is 640x480)")
+    sp.add_argument("--ledger", metavar="DIR", help="also keep each record, compact and "
+                    "compressed, in DIR (commit it: the same command continues from it on "
+                    "another machine; docs/records/README.md)")
     sp.add_argument("--out", default="results/eval", help="results folder (default: "
                     "%(default)s)")
     sp.add_argument("--no-pictures", action="store_true", help="skip the per-episode pictures")
@@ -338,6 +345,17 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--log", help="write the graph's output here")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="soak:cmd_bench_soak")
+    sp = bsub2.add_parser("eval", help="episode runs per hour of esc eval's in-process "
+                          "runner with its exact reuse against reuse off, in the same run; "
+                          "every record must be the same")
+    sp.add_argument("--split", default="val", help="split (default: %(default)s)")
+    sp.add_argument("--every", type=int, default=40, help="every K-th episode (default: "
+                    "%(default)s)")
+    sp.add_argument("--episodes", type=int, default=3, help="episodes (default: %(default)s)")
+    sp.add_argument("--rows", type=lambda t: [m for m in t.split(",") if m], metavar="ROWS",
+                    help="comma-separated rows (default: esc paper table2's ten)")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func="bench:cmd_bench_eval")
     sp = bsub2.add_parser("render", help="RGB + depth + semantic frames per second")
     sp.add_argument("--frames", type=int, default=50)
     sp.add_argument("--seed", type=int, default=0, help="house seed (default: %(default)s)")

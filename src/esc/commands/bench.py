@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from esc.commands import emit_json
+from esc.commands import UserError, emit_json
 
 
 def cmd_bench_render(args: argparse.Namespace) -> int:
@@ -445,3 +445,68 @@ def cmd_bench_latency(args: argparse.Namespace) -> int:
     if args.json:
         emit_json(res)
     return 0
+
+
+def cmd_bench_eval(args: argparse.Namespace) -> int:
+    """Episode runs per hour of the in-process evaluation, with its exact reuse (frames by
+    camera pose, the driving field) against the same code with reuse off, in the same run;
+    every record must come out the same."""
+    import statistics
+    import time
+
+    from esc.commands.paper import TABLE2_ROWS
+    from esc.eval.inproc import EvalSettings, InprocRunner, cache_friendly
+    from esc.sim.episodes import EpisodeError, load_split
+
+    try:
+        eps = load_split(args.split)[::args.every][:args.episodes]
+    except EpisodeError as exc:
+        raise UserError(str(exc)) from None
+    rows = cache_friendly(list(args.rows or TABLE2_ROWS))
+    settings = EvalSettings()
+    runners = {"reference": InprocRunner(settings, fast=False),
+               "fast": InprocRunner(settings, fast=True)}
+    timing: dict[str, list[float]] = {k: [] for k in runners}
+    steps = {k: 0 for k in runners}
+    same = differ = 0
+    ratios = []
+    print(f"esc bench eval: {len(eps)} episodes of {args.split} x {len(rows)} rows "
+          f"({', '.join(rows)}), reference and fast alternating", flush=True)
+    for n, ep in enumerate(eps):
+        order = ("reference", "fast") if n % 2 == 0 else ("fast", "reference")
+        got: dict[str, list[dict[str, Any]]] = {}
+        spent: dict[str, float] = {}
+        for name in order:
+            t0 = time.perf_counter()
+            got[name] = [runners[name].run(ep, m, args.split) for m in rows]
+            spent[name] = time.perf_counter() - t0
+            timing[name].append(spent[name])
+            steps[name] += sum(int(r["steps"]) for r in got[name])
+        for a, b in zip(got["reference"], got["fast"], strict=True):
+            keep = [k for k in a if k not in ("wall_s", "solve_ms")]
+            if all(a[k] == b.get(k) for k in keep):
+                same += 1
+            else:
+                differ += 1
+                bad = [k for k in keep if a[k] != b.get(k)]
+                print(f"  DIFFERENT: {ep.episode_id} {a['method']}: {', '.join(bad[:5])}")
+        ratios.append(spent["reference"] / spent["fast"])
+        print(f"  {ep.episode_id}: reference {spent['reference']:.0f} s, fast "
+              f"{spent['fast']:.0f} s ({ratios[-1]:.2f}x)", flush=True)
+    for r in runners.values():
+        r.close()
+    runs = len(eps) * len(rows)
+    per_hour = {k: 3600 * runs / sum(v) for k, v in timing.items()}
+    res: dict[str, Any] = {"episodes": len(eps), "rows": rows, "runs": runs, "identical": same,
+           "different": differ, "runs_per_hour": {k: round(v, 1) for k, v in per_hour.items()},
+           "ms_per_step": {k: round(1000 * sum(timing[k]) / max(steps[k], 1), 1)
+                           for k in runners},
+           "speedup_total": round(per_hour["fast"] / per_hour["reference"], 3),
+           "speedup_median_episode": round(statistics.median(ratios), 3)}
+    print(f"runs per hour: reference {res['runs_per_hour']['reference']}, fast "
+          f"{res['runs_per_hour']['fast']} ({res['speedup_total']}x; median over episodes "
+          f"{res['speedup_median_episode']}x); ms per step {res['ms_per_step']}; "
+          f"{same} of {runs} records identical")
+    if args.json:
+        emit_json(res)
+    return 0 if differ == 0 else 1

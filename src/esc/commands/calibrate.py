@@ -41,7 +41,8 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
             every=args.every, offset=0, graph="inproc", realtime=False, workers=args.workers,
             backend="local", ray_address=None, size=args.size, out=str(folder),
             no_pictures=True, prior="embedding", solver="onehot", action_space="discrete",
-            noise=noise, json=False)
+            noise=noise, json=False,
+            ledger=str(Path(args.ledger) / f"x{s:g}") if getattr(args, "ledger", None) else None)
         rc = cmd_eval(ns)
         if rc not in (0, 1):
             raise UserError(f"esc eval stopped (exit {rc}); the same command resumes")

@@ -36,6 +36,23 @@ def _run_job(job: tuple[Any, str, str]) -> dict[str, Any]:
     return record
 
 
+def _run_episode(job: tuple[Any, list[str], str]) -> list[dict[str, Any]]:
+    """All the pending rows of one episode, in one worker, in a cache-friendly order (the
+    world's frame cache then serves the poses the rows share)."""
+    from esc.eval.inproc import cache_friendly
+
+    ep, methods, split = job
+    return [_run_job((ep, m, split)) for m in cache_friendly(list(methods))]
+
+
+def _by_episode(jobs: list[tuple[Any, str, str]]) -> list[tuple[Any, list[str], str]]:
+    """Jobs grouped by episode, in their order."""
+    groups: dict[str, tuple[Any, list[str], str]] = {}
+    for ep, m, split in jobs:
+        groups.setdefault(ep.episode_id, (ep, [], split))[1].append(m)
+    return list(groups.values())
+
+
 def _parse_size(text: str) -> tuple[int, int]:
     try:
         w, h = (int(v) for v in text.lower().split("x"))
@@ -117,22 +134,32 @@ def cmd_eval(args: argparse.Namespace) -> int:
     jobs = [(ep, m, args.split) for ep in sorted(episodes, key=lambda e: e.house_seed)
             for m in methods]
     out = Path(args.out)
-    from esc.eval.store import RecordStore, StoreError
+    from esc.eval.store import Ledger, RecordStore, StoreError
 
+    run_config = {"split": args.split, "graph": args.graph,
+                  "settings": dataclasses.asdict(settings)}
     try:
-        store = RecordStore(out, {"split": args.split, "graph": args.graph,
-                                  "settings": dataclasses.asdict(settings)})
+        store = RecordStore(out, run_config)
+        ledger = Ledger(args.ledger, run_config) if getattr(args, "ledger", None) else None
     except StoreError as exc:
         raise UserError(str(exc)) from None
     records: list[dict[str, Any]] = []
     errors: list[dict[str, Any]] = []
     pending = []
+    kept = {m: ledger.records(m) for m in methods} if ledger is not None else {}
+    restored = 0
     for job in jobs:
         done = store.get(job[1], job[0].episode_id)
+        if done is None and job[0].episode_id in kept.get(job[1], {}):
+            done = kept[job[1]][job[0].episode_id]  # recorded on another machine
+            store.put(done)
+            restored += 1
         if done is None:
             pending.append(job)
         else:
             records.append(done)
+            if ledger is not None and job[0].episode_id not in kept.get(job[1], {}):
+                ledger.put(done)  # a results folder from before the ledger
     backend = args.backend
     where = f"{args.workers} worker(s)" if backend == "local" else \
         f"Ray ({args.ray_address or 'local, ' + str(args.workers) + ' CPUs'})"
@@ -141,13 +168,17 @@ def cmd_eval(args: argparse.Namespace) -> int:
           f"solver {args.solver}, {args.action_space} actions, "
           f"{where} -> {out}", flush=True)
     if records:
-        print(f"resuming: {len(records)} of {len(jobs)} already recorded in {out}", flush=True)
+        print(f"resuming: {len(records)} of {len(jobs)} already recorded in {out}"
+              + (f" ({restored} from the ledger {args.ledger})" if restored else ""),
+              flush=True)
     t0 = time.monotonic()
     resumed = len(records)
 
     def progress(rec: dict[str, Any]) -> None:
         if "error" not in rec:
             store.put(rec)
+            if ledger is not None:
+                ledger.put(rec)
         n = len(records) + len(errors)
         elapsed = time.monotonic() - t0
         eta = elapsed / max(n - resumed, 1) * (len(jobs) - n)
@@ -180,8 +211,9 @@ def cmd_eval(args: argparse.Namespace) -> int:
             global _RUNNER
             _init_worker(settings, args.graph)
             try:
-                for job in pending:
-                    take(_run_job(job))
+                for group in _by_episode(pending):
+                    for rec in _run_episode(group):
+                        take(rec)
             finally:  # stop the graph and its rclpy context before the interpreter exits
                 _RUNNER.close()
                 _RUNNER = None
@@ -189,8 +221,9 @@ def cmd_eval(args: argparse.Namespace) -> int:
             ctx = mp.get_context("spawn")
             with ctx.Pool(args.workers, initializer=_init_worker,
                           initargs=(settings, args.graph)) as pool:
-                for rec in pool.imap_unordered(_run_job, pending):
-                    take(rec)
+                for recs in pool.imap_unordered(_run_episode, _by_episode(pending)):
+                    for rec in recs:
+                        take(rec)
     except KeyboardInterrupt:
         print(f"\ninterrupted: {len(records)} of {len(jobs)} episode runs recorded in {out}; "
               "the same command resumes", file=sys.stderr, flush=True)

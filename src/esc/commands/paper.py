@@ -79,7 +79,8 @@ def _eval(args: argparse.Namespace, methods: tuple[str, ...], solver: str) -> Pa
         split=args.split, methods=",".join(methods), episodes=args.episodes, every=args.every,
         offset=0, graph="inproc", realtime=False, workers=args.workers, backend="local",
         ray_address=None, size=args.size, out=str(out), no_pictures=True, prior="embedding",
-        solver=solver, action_space="discrete", noise=_noise(args), json=False)
+        solver=solver, action_space="discrete", noise=_noise(args), json=False,
+        ledger=(str(Path(args.ledger) / out.name) if getattr(args, "ledger", None) else None))
     rc = cmd_eval(ns)
     if rc not in (0, 1):
         raise UserError(f"esc eval stopped (exit {rc}); the same command resumes")

@@ -62,11 +62,34 @@ def _frontiers(mapper: Mapper, xy: tuple[float, float]) -> list[Frontier]:
     return quantised_frontiers(mapper.frontiers(xy))
 
 
-class InprocRunner:
-    """Runs episodes in this process; keeps one world per house and the models loaded."""
+RENDER_CACHE_FRAMES = 1000  # about 0.85 GB at 320x240 (RGB, depth, ids)
 
-    def __init__(self, settings: EvalSettings) -> None:
+# The order in which an episode's rows run in one worker: rows that tend to drive the same
+# poses next to each other, so the world's frame cache serves them (esc@uniform drives as GoW
+# does). Results do not depend on it; rows not listed run last, in their given order.
+CACHE_FRIENDLY_ORDER = ("gow", "esc@uniform", "esc@constant", "esc", "esc-object", "esc-room",
+                        "esc@shuffled", "esc@oracle", "esc-object@oracle", "esc-room@oracle",
+                        "esc@oracle-weights", "esc@oracle-soft", "random-frontier")
+
+
+def cache_friendly(methods: list[str]) -> list[str]:
+    """``methods`` in :data:`CACHE_FRIENDLY_ORDER` (a stable sort)."""
+    rank = {m: i for i, m in enumerate(CACHE_FRIENDLY_ORDER)}
+    return sorted(methods, key=lambda m: rank.get(m, len(rank)))
+
+
+class InprocRunner:
+    """Runs episodes in this process; keeps one world per house and the models loaded.
+
+    :param fast: reuse exact results between steps and rows: the world's frames by camera
+        pose (:data:`RENDER_CACHE_FRAMES`) and the planner's driving field while its
+        obstacles and target stay the same. False: everything computed afresh (the reference
+        of ``esc bench eval``); the trajectories are the same either way.
+    """
+
+    def __init__(self, settings: EvalSettings, fast: bool = True) -> None:
         self.settings = settings
+        self.fast = fast
         self.embedder = PhraseEmbedder()
         self.detector = SimDetector(self.embedder, settings.noise)
         self.priors = PriorService(settings.reasoning)
@@ -99,7 +122,8 @@ class InprocRunner:
             s = self.settings
             self._world = World(SimConfig(house_seed=seed, house_profile=profile,
                                           image_width=s.width, image_height=s.height),
-                                generate_house(seed, profile=profile))
+                                generate_house(seed, profile=profile),
+                                render_cache_frames=RENDER_CACHE_FRAMES if self.fast else 0)
         return self._world
 
     def run(self, ep: Episode, method: str, split: str = "") -> dict[str, Any]:
@@ -130,6 +154,7 @@ class InprocRunner:
                            dict(zip(obj_prior.candidates, obj_prior.scores, strict=True)),
                            dict(zip(room_prior.candidates, room_prior.scores, strict=True)),
                            odometry_pose(ep.start), counterfactual=True)
+        agent.reuse_field = self.fast
         cats = {i.id: i.category for i in world.instances.values()}
         types = {i.id: i.room_type for i in world.instances.values()}
         rooms = {i.id: i.room for i in world.instances.values()}

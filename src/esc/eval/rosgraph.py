@@ -273,7 +273,8 @@ class RosGraphRunner:
             choices = list(self._choices)
         rec: dict[str, Any] = {
             "episode_id": ep.episode_id, "split": split, "method": method,
-            "house_seed": ep.house_seed, "house_profile": ep.house_profile, "goal": ep.goal, "success": bool(m.success),
+            "house_seed": ep.house_seed, "house_profile": ep.house_profile, "goal": ep.goal,
+            "success": bool(m.success),
             "spl": float(m.spl), "softspl": float(m.softspl), "d0_m": float(m.d0_m),
             "distance_to_goal_m": float(m.distance_to_goal_m),
             "path_length_m": float(m.path_length_m), "steps": int(m.steps),

@@ -94,3 +94,92 @@ def _atomic_write(path: Path, text: str) -> None:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     tmp.write_text(text)
     os.replace(tmp, path)
+
+
+# -- the ledger: compact records kept in the repository ------------------------------------
+LEDGER_FORMAT = 1
+# Left out of a ledger record: what pictures and replays need, not what any table reads.
+BULKY = ("trajectory", "chosen_frontiers")
+
+
+def compact(record: Mapping[str, Any]) -> dict[str, Any]:
+    """The record without its bulky per-step fields (:data:`BULKY`); everything else exact,
+    so a table from a ledger equals the table from the full records."""
+    return {k: v for k, v in record.items() if k not in BULKY}
+
+
+class Ledger:
+    """Compact, compressed episode records of one run, meant to be committed (docs/records).
+
+    ``folder/run.json`` is the run's configuration (as :class:`RecordStore`'s); each row's
+    records are ``folder/<row>.jsonl.gz``, one JSON object per line, each appended as its own
+    gzip member (a multi-member gzip file: ``zcat`` and :mod:`gzip` read it whole), so an append
+    never rewrites what is there and a record cut short by a crash is only the last member. A
+    run that stops on one machine continues on another from the committed ledger: ``esc eval``
+    and ``esc paper`` count its records as done.
+
+    :raises StoreError: ``folder`` holds a ledger of another configuration.
+    """
+
+    def __init__(self, folder: str | Path, config: Mapping[str, Any]) -> None:
+        self.folder = Path(folder)
+        self.config = json.loads(json.dumps({"ledger_format": LEDGER_FORMAT, **dict(config)},
+                                            default=_json_default, sort_keys=True))
+        meta = self.folder / "run.json"
+        if meta.exists():
+            try:
+                old = json.loads(meta.read_text())
+            except (OSError, json.JSONDecodeError) as exc:
+                raise StoreError(f"{meta}: unreadable ({exc})") from None
+            if old != self.config:
+                diff = sorted(k for k in set(old) | set(self.config)
+                              if old.get(k) != self.config.get(k))
+                raise StoreError(f"ledger {self.folder} is of another configuration (differs "
+                                 f"in {', '.join(diff)}); choose another --ledger")
+        else:
+            self.folder.mkdir(parents=True, exist_ok=True)
+            _atomic_write(meta, json.dumps(self.config, indent=1, sort_keys=True) + "\n")
+
+    def path(self, method: str) -> Path:
+        """The file of one row."""
+        return self.folder / f"{_safe_name(method)}.jsonl.gz"
+
+    def put(self, record: Mapping[str, Any]) -> None:
+        """Append one finished record (compacted)."""
+        import gzip
+
+        line = json.dumps(compact(record), sort_keys=True, separators=(",", ":"),
+                          default=_json_default) + "\n"
+        with open(self.path(str(record["method"])), "ab") as f:
+            f.write(gzip.compress(line.encode(), mtime=0))
+
+    def records(self, method: str) -> dict[str, dict[str, Any]]:
+        """The row's records by episode id (a later one wins); a damaged tail is skipped."""
+        return read_ledger(self.path(method), method)
+
+
+def read_ledger(path: Path, method: str | None = None) -> dict[str, dict[str, Any]]:
+    """Records of a ledger file by episode id; members cut short by a crash are skipped."""
+    import zlib
+
+    out: dict[str, dict[str, Any]] = {}
+    if not path.is_file():
+        return out
+    data = path.read_bytes()
+    while data:
+        d = zlib.decompressobj(16 + zlib.MAX_WBITS)
+        try:
+            text = d.decompress(data)
+        except zlib.error:
+            break  # a torn last member
+        if not d.eof:
+            break
+        data = d.unused_data
+        for line in text.decode(errors="replace").splitlines():
+            try:
+                rec = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            if isinstance(rec, dict) and (method is None or rec.get("method") == method):
+                out[str(rec.get("episode_id"))] = rec
+    return out

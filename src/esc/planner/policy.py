@@ -214,6 +214,13 @@ class Agent:
         self._blocked: list[tuple[float, float]] = []
         self.choices: list[FrontierChoice] = []
         self._discrete = config.action_space == "discrete"
+        # The last driving field and what it was solved from: a step whose obstacles, window
+        # and target are those of the previous one (a turn in place, a step through mapped
+        # space) reuses it. The field is a function of exactly these, so reuse is exact.
+        self.reuse_field = True
+        self._field_memo: tuple[tuple[object, ...], npt.NDArray[np.bool_],
+                                npt.NDArray[np.float64]] | None = None
+        self.field_solves = self.field_reuses = 0
 
     # -- the step --------------------------------------------------------------------------
     def step(self, pose: tuple[float, float, float], view: MapView,
@@ -419,10 +426,13 @@ class Agent:
         target and the known cells (cropping keeps fast marching cheap)."""
         grid, res = view.grid, view.resolution_m
         rows, cols = grid.shape
-        known = np.argwhere(grid != UNKNOWN)
+        known = grid != UNKNOWN
+        known_rows = np.flatnonzero(known.any(axis=1))
         pts = [self._cell(view, pose[:2]), self._cell(view, t.xy)]
-        if known.size:
-            pts += [tuple(known.min(axis=0)), tuple(known.max(axis=0))]
+        if known_rows.size:
+            known_cols = np.flatnonzero(known.any(axis=0))
+            pts += [(int(known_rows[0]), int(known_cols[0])),
+                    (int(known_rows[-1]), int(known_cols[-1]))]
         lo, hi = np.min(pts, axis=0), np.max(pts, axis=0)
         pad = int(2.0 / res)
         i0, j0 = max(int(lo[0]) - pad, 0), max(int(lo[1]) - pad, 0)
@@ -434,16 +444,26 @@ class Agent:
             bi, bj = bi - i0, bj - j0
             r = math.ceil(0.1 / res)
             occupied[max(bi - r, 0):bi + r + 1, max(bj - r, 0):bj + r + 1] = True
+        ti, tj = self._cell(view, t.xy)
+        radius = self.config.goal_stop_radius_m if to_goal else 0.2
+        key = (i0, j0, i1, j1, ti, tj, radius, res)
+        memo = self._field_memo
+        if self.reuse_field and memo is not None and memo[0] == key and \
+                np.array_equal(memo[1], occupied):
+            self.field_reuses += 1
+            return memo[2], (i0, j0)
+        self.field_solves += 1
         free = ~inflate(occupied, self.config.robot_radius_m + self.config.inflation_margin_m,
                         res)
-        ti, tj = self._cell(view, t.xy)
         ii, jj = np.mgrid[i0:i1, j0:j1]
-        radius = self.config.goal_stop_radius_m if to_goal else 0.2
         near = np.hypot((ii - ti) * res, (jj - tj) * res) <= radius
         sources = near & free
         if not sources.any():  # the target lies in the inflation band: aim at the band's edge
             sources = near | (np.hypot((ii - ti) * res, (jj - tj) * res) <= radius + 0.3) & free
-        return geodesic_distance(free | sources, sources, res), (i0, j0)
+        field_ = geodesic_distance(free | sources, sources, res)
+        if self.reuse_field:
+            self._field_memo = (key, occupied, field_)
+        return field_, (i0, j0)
 
     def _value_at(self, field_: npt.NDArray[np.float64], window: tuple[int, int],
                   view: MapView, xy: tuple[float, float], radius_m: float = 0.15) -> float:

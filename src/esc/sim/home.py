@@ -196,15 +196,15 @@ def _layout(rng: np.random.Generator, cat: Catalog) -> tuple[list[Room], list[Do
     kitchen = next(r for r in public if r.type == "kitchen")
     dining = next(r for r in public if r.type == "dining room")
     rb.door(kitchen, dining, width=None if open_plan else DOOR_WIDTH_M, full=open_plan)
-    for r in public:  # each north room opens into the living room below it
-        if r.name.endswith("_l"):
+    for room in public:  # each north room opens into the living room below it
+        if room.name.endswith("_l"):
             continue
-        if open_plan and r is dining:
-            rb.door(living, r, full=True)
-        elif open_plan and r is kitchen:
-            rb.door(living, r, width=None)
+        if open_plan and room is dining:
+            rb.door(living, room, full=True)
+        elif open_plan and room is kitchen:
+            rb.door(living, room, width=None)
         else:
-            rb.door(living, r, width=DOOR_WIDTH_M)
+            rb.door(living, room, width=DOOR_WIDTH_M)
     # -- hallway and the private rooms along it
     hall = rb.add("hallway", (x_pub, y_h0, x_pub + wing, y_h1))
     rb.door(living, hall, full=True)  # the spine starts at the public block

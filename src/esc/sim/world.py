@@ -13,8 +13,9 @@ from __future__ import annotations
 import logging
 import math
 import pkgutil
+from collections import OrderedDict
 from dataclasses import dataclass
-from typing import overload
+from typing import Any, overload
 
 import cv2
 import numpy as np
@@ -66,8 +67,16 @@ class World:
     :param house: the house to build; ``generate_house(config.house_seed)`` when None.
     """
 
-    def __init__(self, config: SimConfig, house: House | None = None) -> None:
+    def __init__(self, config: SimConfig, house: House | None = None,
+                 render_cache_frames: int = 0) -> None:
         self.config = config
+        # Frames by camera pose (evaluation: rows of one episode share their first steps and
+        # often more); 0 turns the cache off. A frame is a pure function of the pose and the
+        # tilt (the scene is static and the robot has no visual shape), so a hit is exact.
+        self.render_cache_frames = render_cache_frames
+        self._frames: OrderedDict[tuple[float, ...], tuple[npt.NDArray[Any], ...]] = \
+            OrderedDict()
+        self.render_hits = self.render_misses = 0
         self.intrinsics = config.intrinsics()
         self.house = house if house is not None else generate_house(
             config.house_seed, profile=config.house_profile)
@@ -331,6 +340,26 @@ class World:
             clipped to ``[depth_min_m, depth_max_m]``; instance ids (H, W) int32 (0 for
             nothing; see :attr:`instances`).
         """
+        key = (*self.pose, self.tilt_deg, float(segmentation))
+        if self.render_cache_frames > 0:
+            hit = self._frames.get(key)
+            if hit is not None:
+                self._frames.move_to_end(key)
+                self.render_hits += 1
+                rgb_c, depth_c, inst_c = hit
+                return rgb_c.copy(), depth_c.copy(), (None if inst_c.size == 0 else
+                                                      inst_c.copy())
+            self.render_misses += 1
+        rgb, depth32, inst = self._render(segmentation)
+        if self.render_cache_frames > 0:
+            self._frames[key] = (rgb.copy(), depth32.copy(),
+                                 np.zeros(0, np.int32) if inst is None else inst.copy())
+            while len(self._frames) > self.render_cache_frames:
+                self._frames.popitem(last=False)
+        return rgb, depth32, inst
+
+    def _render(self, segmentation: bool) -> tuple[
+            npt.NDArray[np.uint8], npt.NDArray[np.float32], npt.NDArray[np.int32] | None]:
         k = self.intrinsics
         view, proj, renderer = self._camera()
         # PyBullet's default flags, not 0: with EGL, flags=0 shades the colour image
