@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from helpers import esc_cli, next_domain_id
 
@@ -158,3 +159,25 @@ def test_ledger_appends_compact_records_and_survives_a_torn_tail(tmp_path: Path)
     assert sorted(got) == ["e0", "e1", "e2"]
     with pytest.raises(StoreError, match="another configuration"):
         Ledger(tmp_path / "run", {"split": "val"})
+
+
+def test_truth_rooms_row_runs_and_labels_only_mapped_cells() -> None:
+    """The +truth-rooms diagnostic: the house's own room types, on mapped cells only."""
+    from esc.eval.inproc import TruthRooms
+    from esc.mapping.grid import FREE, UNKNOWN
+    from esc.mapping.semantic import SemanticMap
+
+    ep = load_split("smoke")[0]
+    house = ep.house()
+    sem = SemanticMap((200, 200), 0.1, (-5.0, -5.0))
+    truth = TruthRooms(house, sem, ("bedroom", "bathroom", "kitchen", "living room"))
+    grid = np.full((200, 200), UNKNOWN, np.int8)
+    assert not truth.seen(grid).ids.any()
+    grid[:] = FREE
+    layer = truth.seen(grid)
+    room = next(r for r in house.rooms if r.type == "kitchen")
+    x0, y0, x1, y1 = room.rect
+    i, j = int(((y0 + y1) / 2 + 5.0) / 0.1), int(((x0 + x1) / 2 + 5.0) / 0.1)
+    assert layer.labels[layer.ids[i, j] - 1] == "kitchen" and layer.confidence[i, j] == 1.0
+    rec = InprocRunner(EvalSettings()).run(ep, "esc+truth-rooms", "smoke")
+    assert rec["method"] == "esc+truth-rooms" and rec["steps"] > 0

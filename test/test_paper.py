@@ -16,6 +16,10 @@ def test_rows_name_a_method_and_optionally_a_prior() -> None:
     assert parse_row("gow") == Row("gow")
     assert parse_row("esc@uniform") == Row("esc", "uniform")
     assert parse_row(" esc-room@oracle ").name == "esc-room@oracle"
+    truth = parse_row("esc+truth-rooms@oracle")
+    assert truth.truth_rooms and truth.method == "esc" and truth.name == "esc+truth-rooms@oracle"
+    with pytest.raises(ValueError, match="reads rooms"):
+        parse_row("gow+truth-rooms")
     with pytest.raises(ValueError, match="unknown method 'magic'"):
         parse_row("magic")
     with pytest.raises(ValueError, match="random-frontier reads no prior"):

@@ -163,3 +163,30 @@ def test_render_gives_the_reference_images(size: tuple[int, int]) -> None:
             assert np.array_equal(rgb_n, rgb)
     finally:
         world.close()
+
+
+def test_exact_fast_paths_equal_their_references() -> None:
+    """The evaluation's sort-free uniques and the windowed back-projection give exactly what
+    np.unique and masking gave (the benchmark's trajectories depend on it)."""
+    from esc.camera import CameraIntrinsics
+    from esc.mapping.projection import back_project
+    from esc.mapping.semantic import _unique_cells
+    from esc.perception.sim_detector import _unique_inverse
+
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        ids = rng.choice([0, 3, 1000, 1004, 2003, 77], size=(24, 32)).astype(np.int64)
+        keys, inv = np.unique(ids, return_inverse=True)
+        k2, inv2 = _unique_inverse(ids)
+        assert np.array_equal(keys, k2) and np.array_equal(inv.ravel(), inv2)
+        flat = rng.integers(0, 10_000, size=500)
+        assert np.array_equal(np.unique(flat), _unique_cells(flat))
+    k = CameraIntrinsics.from_hfov(32, 24, 79.0)
+    depth = rng.uniform(0.2, 6.0, size=(24, 32)).astype(np.float32)
+    depth[3, 4] = np.nan
+    t = np.eye(4)
+    t[:3, 3] = (1.0, 2.0, 0.9)
+    masked = np.full_like(depth, np.nan)
+    masked[5:20, 7:30] = depth[5:20, 7:30]
+    assert np.array_equal(back_project(masked, k, t, 5.0),
+                          back_project(depth, k, t, 5.0, window=(7, 30, 5, 20)))

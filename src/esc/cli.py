@@ -230,7 +230,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="table2: only these of its rows (comma-separated), e.g. to run the "
                     "test split's fixed subset")
     sp.add_argument("--diagnostics", action="store_true", help="table2: also the diagnostic "
-                    "rows esc-object@oracle and esc-room@oracle")
+                    "rows esc-object@oracle, esc-room@oracle, esc+truth-rooms and "
+                    "esc+truth-rooms@oracle")
     _add_episode_runs(sp)
     sp.add_argument("--out", default="results/paper", help="results folder: runs/ holds the "
                     "episode records (an interrupted run resumes), TABLE-SPLIT-NOISE.md the "

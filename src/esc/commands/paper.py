@@ -31,7 +31,8 @@ PAPER_TABLE5_MP3D = {  # table 5, object reasoning: SPL, SR, SoftSPL, inference 
 TABLE2_ROWS = ("gow", "random-frontier", "esc-object", "esc-room", "esc", "esc@uniform",
                "esc@constant", "esc@shuffled", "esc@oracle", "esc@oracle-weights")
 # Diagnostic rows (--diagnostics): which level holds a good prior back.
-DIAGNOSTIC_ROWS = ("esc-object@oracle", "esc-room@oracle")
+DIAGNOSTIC_ROWS = ("esc-object@oracle", "esc-room@oracle", "esc+truth-rooms",
+                   "esc+truth-rooms@oracle")
 ROW_NAMES = {"gow": "GoW (no commonsense, closest frontier)",
              "random-frontier": "random frontier (no commonsense, not greedy)",
              "esc-object": "ESC w/o room", "esc-room": "ESC w/o object", "esc": "ESC",
@@ -41,7 +42,9 @@ ROW_NAMES = {"gow": "GoW (no commonsense, closest frontier)",
              "esc@oracle": "ESC, calibrated oracle (measured co-occurrence)",
              "esc@oracle-weights": "ESC, placement-weight oracle (diagnostic)",
              "esc-object@oracle": "ESC w/o room, calibrated oracle (diagnostic)",
-             "esc-room@oracle": "ESC w/o object, calibrated oracle (diagnostic)"}
+             "esc-room@oracle": "ESC w/o object, calibrated oracle (diagnostic)",
+             "esc+truth-rooms": "ESC, true room layer (diagnostic)",
+             "esc+truth-rooms@oracle": "ESC, true room layer, calibrated oracle (diagnostic)"}
 # The paired comparisons of table 2: (row, over row, what it measures).
 TABLE2_PAIRS = (
     ("esc", "gow", "ESC against the closest frontier"),

@@ -12,7 +12,10 @@ import dataclasses
 import time
 from dataclasses import dataclass, field
 from functools import partial
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import numpy.typing as npt
 
 from esc.eval.failures import classify
 from esc.eval.rows import Row, parse_row
@@ -44,6 +47,9 @@ from esc.sim.metrics import EpisodeMeter, StepInfo, goal_pixel_fraction
 from esc.sim.world import World
 from esc.text import PhraseEmbedder
 
+if TYPE_CHECKING:
+    from esc.planner.groundings import RoomLayer
+
 
 @dataclass(frozen=True)
 class EvalSettings:
@@ -68,7 +74,8 @@ RENDER_CACHE_FRAMES = 1000  # about 0.85 GB at 320x240 (RGB, depth, ids)
 # poses next to each other, so the world's frame cache serves them (esc@uniform drives as GoW
 # does). Results do not depend on it; rows not listed run last, in their given order.
 CACHE_FRIENDLY_ORDER = ("gow", "esc@uniform", "esc@constant", "esc", "esc-object", "esc-room",
-                        "esc@shuffled", "esc@oracle", "esc-object@oracle", "esc-room@oracle",
+                        "esc@shuffled", "esc@oracle", "esc+truth-rooms@oracle",
+                        "esc+truth-rooms", "esc-object@oracle", "esc-room@oracle",
                         "esc@oracle-weights", "esc@oracle-soft", "random-frontier")
 
 
@@ -76,6 +83,43 @@ def cache_friendly(methods: list[str]) -> list[str]:
     """``methods`` in :data:`CACHE_FRIENDLY_ORDER` (a stable sort)."""
     rank = {m: i for i, m in enumerate(CACHE_FRIENDLY_ORDER)}
     return sorted(methods, key=lambda m: rank.get(m, len(rank)))
+
+
+def rcfg_rooms(reasoning: ReasoningConfig) -> tuple[str, ...]:
+    """The room labels the prior scores (the room prompt)."""
+    return tuple(with_goal(reasoning.room_candidates, ""))
+
+
+class TruthRooms:
+    """The ``+truth-rooms`` diagnostic's room layer: on the semantic map's grid, each cell's
+    true room type (by the room rectangle its centre lies in; hallways and types outside the
+    prompt are no room), shown only where the robot has mapped the cell."""
+
+    def __init__(self, house: House, semantic: SemanticMap, labels: tuple[str, ...]) -> None:
+        from esc.gridcells import GridGeometry
+        from esc.planner.groundings import RoomLayer
+
+        geo = GridGeometry(semantic.origin, semantic.resolution_m, semantic.room_ids.shape)
+        ii, jj = np.indices(semantic.room_ids.shape)
+        xs, ys = geo.centres(ii, jj)
+        ids = np.zeros(semantic.room_ids.shape, np.uint8)
+        for r in house.rooms:
+            if r.type not in labels:
+                continue
+            x0, y0, x1, y1 = r.rect
+            ids[(xs >= x0) & (xs <= x1) & (ys >= y0) & (ys <= y1)] = labels.index(r.type) + 1
+        self.ids, self.labels = ids, labels
+        self._layer = RoomLayer
+        self.resolution = message_resolution(semantic.resolution_m)
+        self.origin = semantic.origin
+
+    def seen(self, grid: npt.NDArray[np.integer]) -> RoomLayer:
+        """The layer on the cells ``grid`` (the navigation map) knows."""
+        from esc.mapping.grid import UNKNOWN
+
+        ids = np.where(grid != UNKNOWN, self.ids, 0).astype(np.uint8)
+        return self._layer(ids, (ids > 0).astype(np.float32), self.labels, self.resolution,
+                           self.origin)
 
 
 class InprocRunner:
@@ -142,6 +186,8 @@ class InprocRunner:
         mapper = Mapper(mcfg)
         semantic = SemanticMap((mcfg.cells, mcfg.cells), mcfg.resolution_m,
                                (mcfg.origin_x_m, mcfg.origin_y_m))
+        truth = TruthRooms(house, semantic, rcfg_rooms(s.reasoning)) if row.truth_rooms \
+            else None
         goal = ep.goal
         pcfg = PerceptionConfig()  # the node's defaults: prompts and threshold
         rcfg = s.reasoning
@@ -180,10 +226,13 @@ class InprocRunner:
                 mcfg, camera_pitch_deg=world.mount().pitch_deg), pose)
             mapper.update(depth, k, pose, map_t_camera=cam)
             fuse_frame(semantic, dets_o, dets_r, depth, k, cam, mcfg.depth_max_m)
-            view = MapView(mapper.grid(), message_resolution(mcfg.resolution_m),
+            grid = mapper.grid()
+            rooms_layer = (truth.seen(grid) if truth is not None else
+                           quantised_rooms(semantic))
+            view = MapView(grid, message_resolution(mcfg.resolution_m),
                            (mcfg.origin_x_m, mcfg.origin_y_m),
                            partial(_frontiers, mapper, pose[:2]),
-                           quantised_objects(semantic), quantised_rooms(semantic))
+                           quantised_objects(semantic), rooms_layer)
             bearing = far_goal_bearing(dets_o, goal, k.fx, k.cx)
             action = agent.step(pose, view, bearing)
             if action.choice is not None:

@@ -15,17 +15,25 @@ from esc.planner.config import METHODS
 PRIOR_METHODS = ("esc", "esc-object", "esc-room")  # the methods that read a prior
 
 
+TRUTH_ROOMS = "+truth-rooms"  # a diagnostic: the planner's room layer from the house itself
+
+
 @dataclass(frozen=True)
 class Row:
-    """One row: the planner's method and the prior backend it uses (None: the run's)."""
+    """One row: the planner's method, the prior backend it uses (None: the run's), and
+    whether its room layer is the ground truth (``METHOD+truth-rooms``: every cell the robot
+    has mapped, labelled with the true type of the room it lies in, confidence 1; a
+    diagnostic of what the paper's room boxes cost, inproc only)."""
 
     method: str
     prior: str | None = None
+    truth_rooms: bool = False
 
     @property
     def name(self) -> str:
-        """``method`` or ``method@prior``: the row's name in records and tables."""
-        return self.method if self.prior is None else f"{self.method}@{self.prior}"
+        """``method[+truth-rooms][@prior]``: the row's name in records and tables."""
+        base = self.method + (TRUTH_ROOMS if self.truth_rooms else "")
+        return base if self.prior is None else f"{base}@{self.prior}"
 
 
 def parse_row(spec: str) -> Row:
@@ -40,14 +48,20 @@ def parse_row(spec: str) -> Row:
     from esc.reasoning.backend import PRIORS
 
     method, at, prior = spec.strip().partition("@")
+    truth = method.endswith(TRUTH_ROOMS)
+    if truth:
+        method = method[:-len(TRUTH_ROOMS)]
+        if method not in PRIOR_METHODS or method == "esc-object":
+            raise ValueError(f"{spec!r}: {TRUTH_ROOMS} applies to a method that reads rooms "
+                             "(esc, esc-room)")
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r} (one of {', '.join(METHODS)})")
     if not at:
-        return Row(method)
+        return Row(method, truth_rooms=truth)
     if method not in PRIOR_METHODS:
         raise ValueError(f"{spec!r}: {method} reads no prior (a prior applies to "
                          f"{', '.join(PRIOR_METHODS)})")
     if prior not in PRIORS:
         raise ValueError(f"{spec!r}: unknown prior backend {prior!r} (one of "
                          f"{', '.join(PRIORS)})")
-    return Row(method, prior)
+    return Row(method, prior, truth)

@@ -37,7 +37,8 @@ def map_T_camera(x: float, y: float, yaw: float, camera_height_m: float,  # noqa
 
 def back_project(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
                  map_t_camera: npt.NDArray[np.float64], max_depth_m: float,
-                 stride: int = 1) -> npt.NDArray[np.float32]:
+                 stride: int = 1, window: tuple[int, int, int, int] | None = None
+                 ) -> npt.NDArray[np.float32]:
     """Points of the valid depth pixels in the ``map`` frame.
 
     Valid: finite, > 0 and below ``max_depth_m`` (a reading at the range limit means "nothing
@@ -46,18 +47,30 @@ def back_project(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
 
     :param depth_m: (H, W) z-depth along the optical axis, metres.
     :param stride: use every ``stride``-th pixel in both directions.
+    :param window: only the pixels of ``(u0, u1, v0, v1)`` (columns u0..u1-1, rows v0..v1-1;
+        with ``stride`` 1): the same points, in the same order, as masking every other pixel
+        out, from the same arithmetic.
     :return: (N, 3) float32 points, metres.
     :raises ValueError: when the image does not match the intrinsics.
     """
     if depth_m.shape != (k.height, k.width):
         raise ValueError(f"depth is {depth_m.shape[1]}x{depth_m.shape[0]}, camera_info says "
                          f"{k.width}x{k.height}")
-    d = depth_m[::stride, ::stride].astype(np.float32, copy=False)
     vs = np.arange(0, k.height, stride, dtype=np.float32)
     us = np.arange(0, k.width, stride, dtype=np.float32)
+    if window is not None:
+        if stride != 1:
+            raise ValueError("window needs stride 1")
+        u0, u1, v0, v1 = window
+        d = depth_m[v0:v1, u0:u1].astype(np.float32, copy=False)
+    else:
+        u0 = v0 = 0
+        d = depth_m[::stride, ::stride].astype(np.float32, copy=False)
     valid = np.isfinite(d) & (d > 0.0) & (d < max_depth_m - 1e-3)
     z = d[valid]
     vi, ui = np.nonzero(valid)
+    if window is not None:
+        vi, ui = vi + v0, ui + u0
     xo = (us[ui] - np.float32(k.cx)) * (z / np.float32(k.fx))
     yo = (vs[vi] - np.float32(k.cy)) * (z / np.float32(k.fy))
     r = map_t_camera[:3, :3].astype(np.float32)

@@ -120,7 +120,7 @@ class SemanticMap:
         i, j = geometry.cells(xy[:, 0], xy[:, 1])
         cols = self.cells[1]
         ok = geometry.contains(i, j)
-        flat = np.unique(i[ok] * cols + j[ok])
+        flat = _unique_cells(i[ok] * cols + j[ok])
         if not flat.size:
             return 0
         i, j = flat // cols, flat % cols
@@ -147,10 +147,20 @@ class SemanticMap:
         v0, v1 = max(int(cy - sy / 2), 0), min(math.ceil(cy + sy / 2), h)
         if u0 >= u1 or v0 >= v1:
             return 0
-        masked = np.full_like(depth_m, np.nan, dtype=np.float32)
-        masked[v0:v1, u0:u1] = depth_m[v0:v1, u0:u1]
-        pts = back_project(masked, k, map_t_camera, max_depth_m)
+        pts = back_project(depth_m, k, map_t_camera, max_depth_m, window=(u0, u1, v0, v1))
         return self.add_room(label, score, pts[:, :2])
+
+
+def _unique_cells(flat: npt.NDArray[np.integer]) -> npt.NDArray[np.int64]:
+    """``np.unique(flat)`` of non-negative cell indices, by marking a window of the index
+    range instead of sorting (the same sorted values; many times faster for a frame's
+    points)."""
+    if flat.size == 0:
+        return np.zeros(0, np.int64)
+    lo, hi = int(flat.min()), int(flat.max())
+    mark = np.zeros(hi - lo + 1, bool)
+    mark[flat - lo] = True
+    return np.flatnonzero(mark).astype(np.int64) + lo
 
 
 def fuse_detections(semantic: SemanticMap, detections: Sequence[Detection], rooms: bool,

@@ -163,6 +163,21 @@ class _Region:
     distance_m: float
 
 
+def _unique_inverse(ids: npt.NDArray[np.int64]) -> tuple[npt.NDArray[np.int64],
+                                                         npt.NDArray[np.int64]]:
+    """``np.unique(ids, return_inverse=True)`` for instance ids (small non-negative
+    integers) by a look-up table instead of a sort: the same keys and inverse."""
+    flat = ids.ravel()
+    if flat.size == 0 or int(flat.min()) < 0 or int(flat.max()) > 1 << 22:
+        keys, inv = np.unique(ids, return_inverse=True)
+        return keys.astype(np.int64), inv.ravel().astype(np.int64)
+    present = np.zeros(int(flat.max()) + 1, bool)
+    present[flat] = True
+    keys = np.flatnonzero(present).astype(np.int64)
+    lut = np.cumsum(present, dtype=np.int64) - 1
+    return keys, lut[flat]
+
+
 @DETECTORS.register("sim", help="reads the simulator's semantic sensor")
 class SimDetector:
     """Grounding from the semantic sensor with a seeded GLIP-like noise model.
@@ -252,7 +267,7 @@ class SimDetector:
     def _objects(self, phrases: list[str], sem: SemanticFrame) -> list[Detection]:
         ids = np.asarray(sem.instance_ids).astype(np.int64)
         depth = np.asarray(sem.depth_m, np.float32)
-        keys, inv = np.unique(ids, return_inverse=True)
+        keys, inv = _unique_inverse(ids)
         labels = (inv.reshape(ids.shape) + 1).astype(np.int64)
         object_key = np.array([k != 0 and sem.categories.get(int(k), "") not in STRUCTURE
                                and int(k) in sem.categories for k in keys])
