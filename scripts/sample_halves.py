@@ -2,6 +2,9 @@
 
     python scripts/sample_halves.py results/paper/runs/val-paper-onehot val
 
+(the `small` benchmark's runs: its split is `small-val` now, and its oracle row `esc@oracle`
+was the placement-weight oracle.)
+
 The halves are every 4th episode of the split from the 1st and from the 3rd; printed with the
 whole ``--every 2`` sample, to show how much a 50-episode figure moves between samples. A
 pair whose rows are not recorded for every episode of a sample is named and skipped.
@@ -15,8 +18,9 @@ from esc.eval.report import paired_bootstrap_ratio
 from esc.eval.store import read_records
 from esc.sim.episodes import load_split
 
-PAIRS = (("esc", "gow"), ("esc", "random-frontier"), ("esc@oracle", "esc@uniform"),
-         ("esc@oracle-soft", "esc@uniform"), ("esc@oracle-soft", "esc@oracle"))
+PAIRS = (("esc", "gow"), ("esc", "random-frontier"), ("esc", "esc@shuffled"),
+         ("esc", "esc@constant"), ("esc@oracle", "esc@uniform"),
+         ("esc@oracle-weights", "esc@uniform"))
 
 
 def main(folder: str, split: str) -> int:

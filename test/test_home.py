@@ -175,3 +175,19 @@ def test_packaged_oracle_table_and_backends() -> None:
     assert oracle.score("toilet", ["bathroom", "kitchen"], "room")[0] > 0.7
     weights = PRIORS.get("oracle-weights").from_config(ReasoningConfig())
     assert weights.score("toilet", ["sink"], "object")[0] == 1.0
+
+
+def test_every_split_house_fits_its_profiles_map_window() -> None:
+    """The evaluators' 40 m map window per profile (MAP_ORIGIN_M) holds every house of every
+    split: nothing of a house lies off the map (home: 2 m to spare; the small profile's
+    houses reach 19.4 m, within the default window's 20)."""
+    from esc.sim.episodes import load_split
+    from esc.sim.house import MAP_ORIGIN_M, MAP_SIZE_M, generate_house
+
+    for name, spec in SPLITS.items():
+        ox, oy = MAP_ORIGIN_M[spec.profile]
+        margin = 2.0 if spec.profile == "home" else 0.5
+        for seed in sorted({e.house_seed for e in load_split(name)}):
+            w, h = generate_house(seed, profile=spec.profile).size_m
+            assert ox + margin <= 0 and oy + margin <= 0, name
+            assert w + margin <= ox + MAP_SIZE_M and h + margin <= oy + MAP_SIZE_M, (name, seed)

@@ -103,6 +103,13 @@ def graph_overrides(spec: NodeSpec, *, seed: int | None = None, lockstep: bool =
         out["lockstep"] = True
     if goal and spec.executable == "planner_node":
         out["goal"] = goal
+    if episode is not None and spec.executable == "mapping_node":
+        from esc.sim.episodes import SPLITS
+        from esc.sim.house import MAP_ORIGIN_M
+
+        profile = SPLITS[episode[0]].profile if episode[0] in SPLITS else "small"
+        if profile != "small":  # the profile's map window (esc.sim.house.MAP_ORIGIN_M)
+            out["origin_x_m"], out["origin_y_m"] = MAP_ORIGIN_M[profile]
     if episode is not None and spec.executable == "planner_node":
         out["action_space"] = "discrete"
     return out

@@ -14,7 +14,7 @@ from esc.commands import UserError, emit_json
 _RUNNER: Any = None
 
 
-def _init_worker(settings: Any, graph: str) -> None:
+def _init_worker(settings: Any, graph: str, profile: str = "small") -> None:
     global _RUNNER
     if graph == "inproc":
         from esc.eval.inproc import InprocRunner
@@ -23,7 +23,8 @@ def _init_worker(settings: Any, graph: str) -> None:
     else:
         from esc.eval.rosgraph import RosGraphRunner
 
-        _RUNNER = RosGraphRunner(settings, realtime=graph == "ros-realtime")
+        _RUNNER = RosGraphRunner(settings, realtime=graph == "ros-realtime",
+                                 house_profile=profile)
 
 
 def _run_job(job: tuple[Any, str, str]) -> dict[str, Any]:
@@ -95,6 +96,9 @@ def cmd_eval(args: argparse.Namespace) -> int:
         raise UserError("--every must be at least 1")
     if not 0 <= args.offset < args.every:
         raise UserError("--offset must be in [0, --every)")
+    from esc.sim.episodes import SPLITS
+
+    profile = SPLITS[args.split].profile if args.split in SPLITS else "small"
     episodes = episodes[args.offset::args.every]
     if args.episodes is not None:
         if args.episodes < 1:
@@ -209,7 +213,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
                                 "pip install ray") from None
         elif args.workers == 1:
             global _RUNNER
-            _init_worker(settings, args.graph)
+            _init_worker(settings, args.graph, profile)
             try:
                 for group in _by_episode(pending):
                     for rec in _run_episode(group):
@@ -220,7 +224,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
         else:
             ctx = mp.get_context("spawn")
             with ctx.Pool(args.workers, initializer=_init_worker,
-                          initargs=(settings, args.graph)) as pool:
+                          initargs=(settings, args.graph, profile)) as pool:
                 for recs in pool.imap_unordered(_run_episode, _by_episode(pending)):
                     for rec in recs:
                         take(rec)

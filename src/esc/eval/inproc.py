@@ -42,7 +42,7 @@ from esc.reasoning.controls import CONTROLS
 from esc.reasoning.service import PriorService
 from esc.sim.config import SimConfig
 from esc.sim.episodes import Episode, check_episode
-from esc.sim.house import House, generate_house
+from esc.sim.house import MAP_ORIGIN_M, House, generate_house
 from esc.sim.metrics import EpisodeMeter, StepInfo, goal_pixel_fraction
 from esc.sim.world import World
 from esc.text import PhraseEmbedder
@@ -182,7 +182,8 @@ class InprocRunner:
         world.place(ep.start)
         goal_field = check_episode(ep, house, world.nav)
         meter = EpisodeMeter(goal_field, ep.d0_m, ep.start[:2], s.planner.max_steps)
-        mcfg = mapping_for_sim(MappingConfig(), world.config)
+        ox, oy = MAP_ORIGIN_M[ep.house_profile]
+        mcfg = mapping_for_sim(MappingConfig(origin_x_m=ox, origin_y_m=oy), world.config)
         mapper = Mapper(mcfg)
         semantic = SemanticMap((mcfg.cells, mcfg.cells), mcfg.resolution_m,
                                (mcfg.origin_x_m, mcfg.origin_y_m))

@@ -54,10 +54,10 @@ def ray_records(jobs: Sequence[tuple[Any, str, str]], settings: Any, graph: str,
 class EpisodeWorker:
     """A Ray actor's state: one episode runner, as a pool process of ``--workers`` has."""
 
-    def __init__(self, settings: Any, graph: str) -> None:
+    def __init__(self, settings: Any, graph: str, profile: str = "small") -> None:
         from esc.commands.evaluate import _init_worker
 
-        _init_worker(settings, graph)
+        _init_worker(settings, graph, profile)
 
     def run(self, job: tuple[Any, str, str]) -> dict[str, Any]:
         """One (episode, method, split): its record, or ``{..., "error": ...}``."""

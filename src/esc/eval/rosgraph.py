@@ -49,7 +49,8 @@ class RosGraphRunner:
     """Runs episodes through the node graph started here."""
 
     def __init__(self, settings: EvalSettings, domain_id: int | None = None,
-                 log: Any = None, realtime: bool = False) -> None:
+                 log: Any = None, realtime: bool = False, house_profile: str = "small"
+                 ) -> None:
         import rclpy
         from nav_msgs.msg import Odometry
         from rclpy.action import ActionClient
@@ -68,6 +69,7 @@ class RosGraphRunner:
 
         self.settings = settings
         self.realtime = realtime
+        self.house_profile = house_profile
         self.domain = domain_id if domain_id is not None else 20 + os.getpid() % 150
         self._scratch = tempfile.TemporaryDirectory(prefix="esc-eval-")
         self._params = _default_params()
@@ -132,6 +134,11 @@ class RosGraphRunner:
             overrides = {**overrides, "lockstep": True}
         if not self.realtime and spec.executable == "mapping_node":
             overrides = {**overrides, "detection_timeout_s": 60.0}  # however slow perception
+        if spec.executable == "mapping_node" and self.house_profile != "small":
+            from esc.sim.house import MAP_ORIGIN_M  # the profile's map window
+
+            ox, oy = MAP_ORIGIN_M[self.house_profile]
+            overrides = {**overrides, "origin_x_m": ox, "origin_y_m": oy}
         files = [self._params]
         if overrides:
             files.append(self._launch.write_overrides(spec, overrides,

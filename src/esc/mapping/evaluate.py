@@ -83,8 +83,8 @@ def sweep_points(house: object, truth: NavGrid, spacing_m: float) -> list[tuple[
 def sweep_house(seed: int, sim: SimConfig | None = None, mapping: MappingConfig | None = None,
                 spacing_m: float = 1.5, semantic: bool = False) -> SweepResult:
     """Map house ``seed`` with the scripted sweep; score its free space (and semantics)."""
-    house = generate_house(seed)
     sim = sim or SimConfig(house_seed=seed)
+    house = generate_house(seed, profile=sim.house_profile)
     truth = NavGrid.from_house(house, robot_radius=sim.robot_radius_m)
     rows, cols = truth.inside.shape
     base = mapping or MappingConfig()

@@ -533,6 +533,15 @@ first benchmark's houses) and ``home`` (:mod:`esc.sim.home`: houses arranged lik
 HM3D-sized)."""
 
 
+# Where the evaluators and launchers put the mapping node's 40 m map window (its corner cell's
+# map-frame x, y; the map frame is the house's frame in the simulator) for a profile's houses.
+# One window per profile, never per house: `small` houses (at most 16 m) fit the node's default
+# [-20, 20] m; `home` houses (up to 27 m long) need it moved east and north. Whole metres, so
+# the cells stay on the default lattice.
+MAP_ORIGIN_M: dict[str, tuple[float, float]] = {"small": (-20.0, -20.0), "home": (-6.0, -14.0)}
+MAP_SIZE_M = 40.0
+
+
 def check_profile(profile: str) -> str:
     """``profile`` if it is a known generator profile; ValueError naming them otherwise."""
     if profile not in PROFILES:
