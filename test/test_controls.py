@@ -74,3 +74,15 @@ def test_rows_and_command_line(tmp_path: Path) -> None:
     assert obj["backend"] == "shuffled" and obj["model"] == "oracle"
     oracle = PriorService(_cfg(tmp_path, backend="oracle")).table("toilet", list(ROOMS), "room")
     assert sorted(obj["scores"].values()) == pytest.approx(sorted(oracle.scores))
+
+
+def test_oracle_estimate_command(tmp_path: Path) -> None:
+    out = tmp_path / "t.json"
+    proc = esc_cli("oracle", "estimate", "--houses", "3", "--out", str(out), "--json")
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(out.read_text())
+    assert doc["format"] == "esc-oracle-table" and doc["houses"] == 3
+    assert doc["seeds"] == [50_000, 50_002] and "toilet" in doc["scores"]
+    bad = esc_cli("oracle", "estimate", "--houses", "3", "--first-seed", "1000", "--out",
+                  str(out))
+    assert bad.returncode == 2 and "overlap a split" in bad.stderr
