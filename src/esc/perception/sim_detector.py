@@ -114,8 +114,9 @@ class SimNoise:
 # 2026-12-18, 30 episodes per scale, share 0% at 1, 57% (4 of 7) at 2, 85% (11 of 13) at 3,
 # interpolated to 2.359. The re-fit on the home profile's calib houses (2026-12-18) reached
 # no bracket up to scale 4 (shares 12-47%: exploration and planning failures dominate there),
-# so the detector keeps this scale (docs/perception.md). ``harsh`` is 1.5 times ``paper`` (twice would leave 11% per-frame
-# recall: a detector that sees almost nothing). The score jitter is not scaled.
+# so the detector keeps this scale (docs/perception.md). ``harsh`` is 1.5 times ``paper``
+# (twice would leave 11% per-frame recall: a detector that sees almost nothing). The score
+# jitter is not scaled.
 BASE_NOISE = SimNoise(level="base")
 PAPER_SCALE = 2.36
 HARSH_FACTOR = 1.5
