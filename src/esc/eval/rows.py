@@ -40,7 +40,7 @@ def parse_row(spec: str) -> Row:
     """A row from ``METHOD[@PRIOR]``.
 
     >>> parse_row("esc@oracle")
-    Row(method='esc', prior='oracle')
+    Row(method='esc', prior='oracle', truth_rooms=False)
 
     :raises ValueError: for an unknown method or prior backend, or a prior on a method that
         reads none (one line, naming the valid choices).
