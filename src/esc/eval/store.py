@@ -34,24 +34,9 @@ class RecordStore:
 
     def __init__(self, folder: str | Path, config: Mapping[str, Any]) -> None:
         self.folder = Path(folder)
-        # As it reads back from run.json (tuples become lists), so the two compare.
-        self.config = json.loads(json.dumps({"format": FORMAT, **dict(config)},
-                                            default=_json_default, sort_keys=True))
-        meta = self.folder / "run.json"
-        if meta.exists():
-            try:
-                old = json.loads(meta.read_text())
-            except (OSError, json.JSONDecodeError) as exc:
-                raise StoreError(f"{meta}: unreadable ({exc})") from None
-            if old != self.config:
-                diff = sorted(k for k in set(old) | set(self.config)
-                              if old.get(k) != self.config.get(k))
-                raise StoreError(
-                    f"{self.folder} holds records of another configuration (differs in "
-                    f"{', '.join(diff)}); choose another --out, or delete it to start over")
-        else:
-            self.folder.mkdir(parents=True, exist_ok=True)
-            _atomic_write(meta, json.dumps(self.config, indent=1, sort_keys=True) + "\n")
+        self.config = _claim(self.folder, {"format": FORMAT, **dict(config)},
+                             "holds records of another configuration",
+                             "choose another --out, or delete it to start over")
 
     def path(self, method: str, episode_id: str) -> Path:
         """Where the record of ``(method, episode_id)`` lives."""
@@ -90,6 +75,27 @@ def read_records(folder: str | Path, method: str) -> list[dict[str, Any]]:
     return out
 
 
+def _claim(folder: Path, config: Mapping[str, Any], other: str, advice: str
+           ) -> dict[str, Any]:
+    """``config`` as it reads back from ``folder/run.json`` (tuples become lists), written
+    there when the folder is new; StoreError when the folder holds another configuration."""
+    mine: dict[str, Any] = json.loads(json.dumps(dict(config), default=_json_default,
+                                                 sort_keys=True))
+    meta = folder / "run.json"
+    if not meta.exists():
+        folder.mkdir(parents=True, exist_ok=True)
+        _atomic_write(meta, json.dumps(mine, indent=1, sort_keys=True) + "\n")
+        return mine
+    try:
+        old = json.loads(meta.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise StoreError(f"{meta}: unreadable ({exc})") from None
+    if old != mine:
+        diff = sorted(k for k in set(old) | set(mine) if old.get(k) != mine.get(k))
+        raise StoreError(f"{folder} {other} (differs in {', '.join(diff)}); {advice}")
+    return mine
+
+
 def _atomic_write(path: Path, text: str) -> None:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     tmp.write_text(text)
@@ -123,22 +129,8 @@ class Ledger:
 
     def __init__(self, folder: str | Path, config: Mapping[str, Any]) -> None:
         self.folder = Path(folder)
-        self.config = json.loads(json.dumps({"ledger_format": LEDGER_FORMAT, **dict(config)},
-                                            default=_json_default, sort_keys=True))
-        meta = self.folder / "run.json"
-        if meta.exists():
-            try:
-                old = json.loads(meta.read_text())
-            except (OSError, json.JSONDecodeError) as exc:
-                raise StoreError(f"{meta}: unreadable ({exc})") from None
-            if old != self.config:
-                diff = sorted(k for k in set(old) | set(self.config)
-                              if old.get(k) != self.config.get(k))
-                raise StoreError(f"ledger {self.folder} is of another configuration (differs "
-                                 f"in {', '.join(diff)}); choose another --ledger")
-        else:
-            self.folder.mkdir(parents=True, exist_ok=True)
-            _atomic_write(meta, json.dumps(self.config, indent=1, sort_keys=True) + "\n")
+        self.config = _claim(self.folder, {"ledger_format": LEDGER_FORMAT, **dict(config)},
+                             "is a ledger of another configuration", "choose another --ledger")
 
     def path(self, method: str) -> Path:
         """The file of one row."""
