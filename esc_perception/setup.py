@@ -18,7 +18,7 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "perception_node = esc_perception.perception_node:main",
+            "perception_node = esc_perception:perception_node",
         ],
     },
 )

@@ -18,7 +18,7 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "planner_node = esc_planner.planner_node:main",
+            "planner_node = esc_planner:planner_node",
         ],
     },
 )

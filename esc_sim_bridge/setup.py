@@ -20,7 +20,7 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "sim_bridge_node = esc_sim_bridge.sim_bridge_node:main",
+            "sim_bridge_node = esc_sim_bridge:sim_bridge_node",
         ],
     },
 )

@@ -313,6 +313,34 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--log-dir", help="write each run's output here")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="faults:cmd_bench_faults")
+    sp = bsub2.add_parser("stop", help="launch the graph and stop it at a random moment, "
+                          "N times (esc launch and ros2 launch, SIGINT and SIGTERM in turn): "
+                          "hangs, non-zero exits, stop time p50/p95/max")
+    sp.add_argument("--runs", type=int, default=20, help="(default: %(default)s)")
+    sp.add_argument("--episode", default="smoke/901-1", metavar="SPLIT/ID",
+                    help="episode the graph runs (default: %(default)s)")
+    sp.add_argument("--launchers", default="esc,ros2",
+                    help="esc, ros2 or both, in turn (default: %(default)s)")
+    sp.add_argument("--min-s", type=float, default=1.0,
+                    help="earliest stop, seconds after the start (default: %(default)s)")
+    sp.add_argument("--max-s", type=float, default=12.0,
+                    help="latest stop, seconds after the start (default: %(default)s)")
+    sp.add_argument("--hang-s", type=float, default=4.5,
+                    help="a stop longer than this is a hang (the launchers escalate to "
+                    "SIGTERM at 5 s; default: %(default)s)")
+    sp.add_argument("--dump-s", type=float, default=3.0,
+                    help="native stacks (gdb) of every process still alive this long after "
+                    "the signal (default: %(default)s)")
+    sp.add_argument("--seed", type=int, default=0, help="seed of the stop moments "
+                    "(default: %(default)s)")
+    sp.add_argument("--width", type=int, default=160)
+    sp.add_argument("--height", type=int, default=120)
+    sp.add_argument("--domain-id", type=int, default=100, help="ROS domain of the first run "
+                    "(each run takes the next of 40; default: %(default)s)")
+    sp.add_argument("--out", default="results/bench/stop",
+                    help="logs and native stacks of bad runs (default: %(default)s)")
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    sp.set_defaults(func="stopbench:cmd_bench_stop")
     sp = bsub2.add_parser("fuzz", help="malformed messages on every subscribed topic of a live "
                           "graph: per node alive, errors logged, recovered")
     sp.add_argument("--episode", default="smoke/901-1", metavar="SPLIT/ID",

@@ -151,10 +151,12 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
         reason, child = launch.supervise(sup, stop, args.duration, done=finished)
         if reason == "done":
             reason = "the episode ended" if goal_pub.metrics else "the planner stopped"
-        # The agent's STOP (or the end of a cut-short run) goes to the simulator.
-        if episode is not None and child is None and not goal_pub.stop_episode():
+        # The agent's STOP (or the end of a cut-short run) goes to the simulator. On a
+        # stop signal the metrics are worth 1 s at most: the user asked for a quick stop.
+        wait_s = 1.0 if reason == "signal" else 10.0
+        if episode is not None and child is None and not goal_pub.stop_episode(wait_s):
             print("esc launch: the simulator sent no episode metrics", file=sys.stderr)
-        if reason == "done" or goal_pub.metrics:
+        if args.record and (reason == "done" or goal_pub.metrics):
             time.sleep(1.0)  # let the recorder take the last messages
         if goal_pub.metrics:
             summary["episode"] = _metrics_dict(goal_pub.metrics[-1])

@@ -11,13 +11,14 @@ quaternion of 1e308, found by fuzzing) ends the node, and the launcher then stop
 
 from __future__ import annotations
 
-import sys
 import traceback
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from rclpy.node import Node
+
+from esc.ros.entry import say
 
 
 class GuardedNode(Node):
@@ -54,7 +55,7 @@ class GuardedNode(Node):
             if self.context.ok():
                 self.get_logger().info(line)
             else:  # shut down by a signal: the logger could not reach /rosout any more
-                print(f"[INFO] [{self.get_name()}]: {line}", file=sys.stderr, flush=True)
+                say(f"[INFO] [{self.get_name()}]: {line}")
         super().destroy_node()
 
     def _guard(self, fn: Callable[..., Any], where: str, service: bool = False

@@ -11,11 +11,11 @@ import time
 from collections.abc import Callable, Sequence
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
-CLEANUP_DUMP_S = 4.0  # s: a clean-up longer than this prints the threads' stacks (launch
-# escalates to SIGTERM after 5 s)
+from esc.ros import entry
+
 SIGNAL_SETTLE_S = 0.3  # s: how long a stray RuntimeError waits for a signal's shutdown
 
 
@@ -30,13 +30,23 @@ def run(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     """
     # `kill -USR1 <pid>` prints every thread's Python stack to stderr (a node that hangs).
     faulthandler.register(signal.SIGUSR1, all_threads=True)
-    rclpy.init(args=list(args) if args is not None else sys.argv)
+    entry.started()  # the start phase's quiet stop ends; rclpy's handlers take over
+    try:
+        rclpy.init(args=list(args) if args is not None else sys.argv)
+    except KeyboardInterrupt:  # Ctrl-C in the instant between the two
+        return 0
     node: Node | None = None
+    executor: SingleThreadedExecutor | None = None
     status = 0
     try:
         try:
             node = node_factory()
-            rclpy.spin(node)
+            # An executor of our own, not rclpy.spin's global one: shut down below, it lets
+            # go of the context, so the context (and the DDS participant with its
+            # shared-memory segments) can be destroyed before the process exits.
+            executor = SingleThreadedExecutor()
+            executor.add_node(node)
+            executor.spin()
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         except (ValueError, RuntimeError) as exc:
@@ -52,20 +62,24 @@ def run(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
                 pass
             else:  # configuration errors: one clear line
                 name = node.get_name() if node is not None else _node_name(node_factory)
-                print(f"[{name}] fatal: {exc}", file=sys.stderr)
+                entry.say(f"[{name}] fatal: {exc}")
                 status = 1
     except KeyboardInterrupt:  # the signal's KeyboardInterrupt, raised while handling the above
         pass
     finally:
         _quiet_signals()
-        # A clean-up that hangs (seen rarely under load: a node that ignored SIGINT and SIGTERM
-        # until launch killed it) prints every thread's stack once, to say where.
-        faulthandler.dump_traceback_later(CLEANUP_DUMP_S, exit=False)
+        # A node executable's clean-up is bounded (esc.ros.entry.bound_cleanup): past
+        # STOP_BOUND_S it says where it is in one line and exits on its own.
+        name = node.get_name() if node is not None else _node_name(node_factory)
+        entry.bound_cleanup(name)
+        if executor is not None:
+            entry.set_phase("shutting the executor down")
+            executor.shutdown(timeout_sec=1.0)
         if node is not None:
+            entry.set_phase("destroying the node")
             node.destroy_node()
+        entry.set_phase("shutting rclpy down")
         _shutdown()
-        # Re-armed, not cancelled: the interpreter's exit that follows is covered too.
-        faulthandler.dump_traceback_later(CLEANUP_DUMP_S, exit=False)
     return status
 
 

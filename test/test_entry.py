@@ -1,0 +1,169 @@
+"""A node executable's first and last moments (esc.ros.entry): a stop while it imports, a
+launcher that dies, a clean-up that overruns. Real processes, real signals; no ROS needed."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+from esc.commands.stopbench import StopRun, _parse_status, summarize
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _node_module(tmp_path: Path, body: str) -> Path:
+    """A fake node package whose module runs ``body`` while it is imported."""
+    (tmp_path / "fake_node.py").write_text(textwrap.dedent(body))
+    return tmp_path
+
+
+def _start(tmp_path: Path, **kw: object) -> subprocess.Popen[str]:
+    env = dict(os.environ, PYTHONPATH=f"{tmp_path}:{ROOT / 'src'}", PYTHONUNBUFFERED="1")
+    code = ("import sys; from esc.ros.entry import start; "
+            "sys.exit(start('fake_node', 'fake_node'))")
+    return subprocess.Popen([sys.executable, "-c", code], env=env, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, **kw)  # type: ignore[call-overload]
+
+
+def _wait_for_file(path: Path, timeout_s: float = 20.0) -> str:
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if path.exists() and path.read_text():
+            return path.read_text()
+        time.sleep(0.02)
+    raise AssertionError(f"{path} was not written")
+
+
+def test_a_stop_while_the_node_imports_exits_zero_in_one_line(tmp_path: Path) -> None:
+    flag = tmp_path / "importing"
+    _node_module(tmp_path, f"""
+        import pathlib, time
+        pathlib.Path({str(flag)!r}).write_text("yes")
+        time.sleep(30)  # a long import (torch, PyBullet)
+        def main():
+            raise AssertionError("main must not run")
+    """)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        flag.unlink(missing_ok=True)
+        proc = _start(tmp_path)
+        _wait_for_file(flag)
+        proc.send_signal(sig)
+        time.sleep(0.2)
+        proc.send_signal(signal.SIGINT)  # the second Ctrl-C of ros2 launch changes nothing
+        out, _ = proc.communicate(timeout=10)
+        assert proc.returncode == 0, out
+        assert out.strip() == f"[fake_node] stopped by {signal.Signals(sig).name} while starting"
+
+
+def test_a_node_stops_when_its_launcher_dies(tmp_path: Path) -> None:
+    pidfile = tmp_path / "pid"
+    done = tmp_path / "done"
+    _node_module(tmp_path, f"""
+        import os, pathlib, time
+        pathlib.Path({str(pidfile)!r}).write_text(str(os.getpid()))
+        from esc.ros import entry
+        def main():
+            entry.started()  # as esc.ros.node.run does before rclpy.init
+            try:
+                time.sleep(30)
+            except KeyboardInterrupt:  # the SIGINT its launcher's death sends
+                pathlib.Path({str(done)!r}).write_text("stopped")
+            return 0
+    """)
+    env = dict(os.environ, PYTHONPATH=f"{tmp_path}:{ROOT / 'src'}")
+    # A "launcher" that starts the node and is then killed without a chance to stop it.
+    launcher = subprocess.Popen([sys.executable, "-c", textwrap.dedent("""
+        import subprocess, sys, time
+        subprocess.Popen([sys.executable, "-c", "import sys; from esc.ros.entry import start; "
+                          "sys.exit(start('fake_node', 'fake_node'))"])
+        time.sleep(60)
+    """)], env=env)
+    try:
+        pid = int(_wait_for_file(pidfile))
+        time.sleep(0.5)  # the node is in main() now
+        launcher.kill()
+        launcher.wait()
+        assert _wait_for_file(done, 10.0) == "stopped"
+        end = time.monotonic() + 10.0
+        while time.monotonic() < end:
+            try:
+                os.kill(pid, 0)
+            except ProcessLookupError:
+                break
+            time.sleep(0.05)
+        else:
+            raise AssertionError("the orphaned node did not exit")
+    finally:
+        launcher.kill()
+
+
+def test_a_clean_up_that_overruns_says_so_and_exits_non_zero(tmp_path: Path) -> None:
+    _node_module(tmp_path, """
+        import time
+        from esc.ros import entry
+        def main():
+            entry.STOP_BOUND_S = 0.5
+            entry.bound_cleanup("fake_node")
+            entry.set_phase("destroying the node")
+            time.sleep(30)  # a destroy that never returns
+    """)
+    t0 = time.monotonic()
+    proc = _start(tmp_path)
+    out, _ = proc.communicate(timeout=20)
+    assert proc.returncode == 3, out
+    assert out.splitlines()[0] == ("[fake_node] clean-up did not finish in 0.5 s (destroying "
+                                   "the node); exiting with status 3")
+    assert "Thread" in out  # every thread's stack follows, to say where
+    assert time.monotonic() - t0 < 15
+
+
+def test_a_clean_up_stuck_with_the_gil_held_is_ended_by_faulthandler(tmp_path: Path) -> None:
+    _node_module(tmp_path, """
+        import ctypes
+        from esc.ros import entry
+        def main():
+            entry.STOP_BOUND_S = 0.5
+            entry.bound_cleanup("fake_node")
+            ctypes.PyDLL(None).sleep(30)  # C code that keeps the GIL: no Python thread runs
+    """)
+    proc = _start(tmp_path)
+    out, _ = proc.communicate(timeout=20)
+    assert proc.returncode == 1, out
+    assert "Timeout (0:00:01.500000)!" in out
+
+
+def test_a_node_that_returns_exits_with_its_status(tmp_path: Path) -> None:
+    _node_module(tmp_path, """
+        def main():
+            print("[fake_node] fatal: bad parameter", flush=True)
+            return 1
+    """)
+    proc = _start(tmp_path)
+    out, _ = proc.communicate(timeout=20)
+    assert (proc.returncode, out.strip()) == (1, "[fake_node] fatal: bad parameter")
+
+
+def test_stop_bench_reads_both_launchers_reports() -> None:
+    esc = "esc launch: stopped: sim_bridge_node=0, mapping_node=-15, planner_node=0\n"
+    assert _parse_status("esc", esc) == {"sim_bridge_node": 0, "mapping_node": -15,
+                                         "planner_node": 0}
+    ros2 = ("[INFO] [planner_node-5]: process has finished cleanly [pid 12488]\n"
+            "[ERROR] [mapping_node-3]: process has died [pid 9888, exit code -2, cmd 'x'].\n")
+    assert _parse_status("ros2", ros2) == {"planner_node": 0, "mapping_node": -2}
+
+
+def test_stop_bench_summary() -> None:
+    def run(stop_s: float, **kw: object) -> StopRun:
+        return StopRun(launcher="esc", signal="SIGINT", delay_s=1.0, stop_s=stop_s,
+                       launcher_status=0, **kw)  # type: ignore[arg-type]
+
+    runs = [run(0.5), run(1.0), run(2.0, hang=True), run(0.2, nonzero=True),
+            run(float("nan"), ended_early=True)]
+    s = summarize(runs)
+    assert s["runs"] == 4 and s["clean"] == 2 and s["hangs"] == 1 and s["nonzero_exits"] == 1
+    assert s["stop_s_p50"] == 0.75 and s["stop_s_max"] == 2.0
