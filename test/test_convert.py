@@ -127,3 +127,40 @@ def test_a_map_without_a_positive_resolution_is_refused(resolution: float) -> No
     semantic.header.frame_id = frontiers.header.frame_id = grid.header.frame_id
     with pytest.raises(convert.ConversionError, match="resolution"):
         convert.planner_view(grid, semantic, frontiers)
+
+
+def test_semantic_markers_draw_objects_and_rooms_in_the_map_frame() -> None:
+    from std_msgs.msg import Header
+    from visualization_msgs.msg import Marker
+
+    from esc.mapping.semantic import SemanticMap
+
+    sem = SemanticMap((8, 8), 0.5, (-2.0, -2.0))
+    sem.add_object("toilet", 0.9, (1.0, 0.5, 0.4))
+    sem.add_object("sink", 0.8, (-1.0, 1.5, 0.9))
+    sem.room_labels = ["bathroom", "hallway"]
+    sem.room_ids[:4, :] = 1  # rows 0-3 (y -2 .. 0): bathroom
+    sem.room_ids[4:, :2] = 2  # rows 4-7, columns 0-1: hallway
+    header = Header(frame_id="map")
+    arr = convert.semantic_markers(sem, header, stride=2)
+    assert arr.markers[0].action == Marker.DELETEALL
+    by_ns: dict[str, list[Marker]] = {}
+    for m in arr.markers[1:]:
+        by_ns.setdefault(m.ns, []).append(m)
+        assert m.header.frame_id == "map"
+    assert [m.text for m in by_ns["object_labels"]] == ["toilet (1)", "sink (1)"]
+    toilet = by_ns["objects"][0]
+    assert (toilet.pose.position.x, toilet.pose.position.y) == (1.0, 0.5)
+    assert by_ns["object_labels"][0].pose.position.z == pytest.approx(0.75)
+    assert toilet.pose.position.z == pytest.approx(0.4)  # the label's pose is its own
+    rooms = {m.id: m for m in by_ns["rooms"]}
+    # One cube per 2 x 2 block: bathroom 2 block rows x 4 block columns, hallway 2 x 1.
+    assert len(rooms[1].points) == 8 and len(rooms[2].points) == 2
+    assert rooms[1].scale.x == pytest.approx(1.0)
+    # Block (0, 0) covers cells 0-1: its centre is the corner + 1 cell side (0.5 m).
+    assert (rooms[1].points[0].x, rooms[1].points[0].y) == (pytest.approx(-1.5),
+                                                           pytest.approx(-1.5))
+    assert all(p.y < 0 for p in rooms[1].points) and all(p.x < -1 for p in rooms[2].points)
+    labels = {m.text: m for m in by_ns["room_labels"]}
+    assert set(labels) == {"bathroom", "hallway"}
+    assert rooms[1].color.r == labels["bathroom"].color.r  # one colour per label

@@ -56,7 +56,7 @@ NODES: dict[str, tuple[type, type, dict[str, list[str]], dict[str, list[str]]]] 
                 "/sim/semantic/instances", "/sim/semantic/instance_table"]}, {}),
     "mapping_node": (MappingNode, MappingConfig, {
         "pub": ["/esc/map", "/esc/semantic_map", "/esc/frontiers", "/esc/frontiers/markers",
-                "/esc/status"],
+                "/esc/semantic_map/markers", "/esc/status"],
         "sub": ["/camera/depth/image_raw", "/camera/camera_info", "/odom", "/esc/goal",
                 "/esc/detections/objects", "/esc/detections/rooms", *TF_TOPICS]}, {}),
     "reasoning_node": (ReasoningNode, ReasoningConfig, {

@@ -96,3 +96,42 @@ def test_foxglove_layout_names_only_graph_topics_and_frames() -> None:
     three_d = panels["3D!esc-map"]
     assert three_d["followTf"] == BASE_FRAME and three_d["layers"]["grid"]["frameId"] == \
         MAP_FRAME
+
+
+RVIZ_TYPES = {  # the message type each RViz display class subscribes to
+    "rviz_default_plugins/Map": "nav_msgs/msg/OccupancyGrid",
+    "rviz_default_plugins/MarkerArray": "visualization_msgs/msg/MarkerArray",
+    "rviz_default_plugins/Pose": "geometry_msgs/msg/PoseStamped",
+    "rviz_default_plugins/Odometry": "nav_msgs/msg/Odometry",
+    "rviz_default_plugins/Image": "sensor_msgs/msg/Image",
+}
+
+
+def test_rviz_config_names_graph_topics_with_their_types_and_a_matching_qos() -> None:
+    import yaml
+
+    from esc.frames import BASE_FRAME, MAP_FRAME
+
+    cfg = yaml.safe_load((ROOT / "src/esc_bringup/config/esc.rviz").read_text())
+    manager = cfg["Visualization Manager"]
+    assert manager["Global Options"]["Fixed Frame"] == MAP_FRAME
+    assert manager["Views"]["Current"]["Target Frame"] == BASE_FRAME
+    shown: dict[str, str] = {}
+    for display in manager["Displays"]:
+        if "Topic" not in display:
+            assert display["Class"] in ("rviz_default_plugins/Grid", "rviz_default_plugins/TF")
+            continue
+        name, cls = display["Topic"]["Value"], display["Class"]
+        spec = topics.topic(name)  # a KeyError names a topic that is not the graph's
+        assert RVIZ_TYPES[cls] == spec.type, (name, cls)
+        # A reliable or transient-local reader matches only a writer that offers as much.
+        qos = display["Topic"]
+        if qos["Reliability Policy"] == "Reliable":
+            assert spec.publisher.reliability is Reliability.RELIABLE, name
+        if qos["Durability Policy"] == "Transient Local":
+            assert spec.publisher.durability is Durability.TRANSIENT_LOCAL, name
+        shown[name] = cls
+    assert {"/esc/map", "/esc/semantic_map/markers", "/esc/frontiers/markers",
+            "/esc/frontiers/scored/markers", "/esc/frontier",
+            "/camera/color/image_raw"} <= set(shown)
+    assert any(d["Class"] == "rviz_default_plugins/TF" for d in manager["Displays"])

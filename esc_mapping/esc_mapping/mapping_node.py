@@ -118,6 +118,8 @@ class MappingNode(GuardedNode):
                                               pub_qos("/esc/semantic_map"))
         self._pub_front = self.create_publisher(FrontierArray, "/esc/frontiers",
                                                 pub_qos("/esc/frontiers"))
+        self._pub_sem_markers = self.create_publisher(
+            MarkerArray, "/esc/semantic_map/markers", pub_qos("/esc/semantic_map/markers"))
         self._pub_markers = self.create_publisher(MarkerArray, "/esc/frontiers/markers",
                                                   pub_qos("/esc/frontiers/markers"))
         self.create_subscription(Image, "/camera/depth/image_raw", self._on_depth,
@@ -499,6 +501,9 @@ class MappingNode(GuardedNode):
                                        stamp, c.map_frame)
         self._pub_map.publish(grid_msg)
         self._pub_sem.publish(self._semantic_msg(grid_msg))
+        if self._pub_sem_markers.get_subscription_count():  # RViz's view, when someone looks
+            self._pub_sem_markers.publish(convert.semantic_markers(self.semantic,
+                                                                   grid_msg.header))
         fronts = self.mapper.frontiers(pose[:2])
         out = FrontierArray()
         out.header = grid_msg.header

@@ -178,6 +178,9 @@ TOPICS: tuple[TopicSpec, ...] = (
        "Latest frontiers with their path distances, for the planner and late subscribers."),
     _t("/esc/frontiers/markers", "visualization_msgs/msg/MarkerArray", LATCHED,
        ("mapping_node",), "RViz view of the latest frontiers (namespace frontiers)."),
+    _t("/esc/semantic_map/markers", "visualization_msgs/msg/MarkerArray", LATCHED,
+       ("mapping_node",), "RViz view of the latest semantic map (namespaces objects, "
+       "object_labels, rooms, room_labels)."),
     _t("/esc/frontiers/scored", "esc_interfaces/msg/FrontierArray", LATCHED, ("planner_node",),
        "The candidates of the last frontier choice with each one's total loss and the "
        "contribution of each rule."),

@@ -353,3 +353,94 @@ def planner_view(grid_msg: Any, semantic_msg: Any, frontiers_msg: Any) -> Any:
         fronts.append(Frontier(int(f.id), (x, y), int(f.size_cells), float(f.path_distance_m),
                                (i, j)))
     return MapView(grid, res, origin, fronts, objects, rooms)
+
+
+SEMANTIC_MARKER_STRIDE = 4  # room cells drawn: one in 4 x 4 (0.2 m at 5 cm cells)
+
+
+def _label_colour(label: str) -> tuple[float, float, float]:
+    """A fixed colour per label (the same in every run: a hash, not Python's salted one)."""
+    h = 0
+    for ch in label:
+        h = (h * 131 + ord(ch)) % 1_000_003
+    hue = (h % 360) / 360.0
+    i = int(hue * 6) % 6
+    f = hue * 6 - int(hue * 6)
+    v, s = 0.95, 0.65
+    p, q, t = v * (1 - s), v * (1 - s * f), v * (1 - s * (1 - f))
+    return [(v, t, p), (q, v, p), (p, v, t), (p, q, v), (t, p, v), (v, p, q)][i]
+
+
+def semantic_markers(semantic: Any, header: Any, stride: int = SEMANTIC_MARKER_STRIDE) -> Any:
+    """An RViz view of a semantic map (``/esc/semantic_map/markers``).
+
+    Namespaces: ``objects`` (a sphere per object instance at its map-frame position, 0.25 m),
+    ``object_labels`` (its label and observation count above it), ``rooms`` (one cube list per
+    room label over the cells it holds, one cell in ``stride`` x ``stride``, at z = 0) and
+    ``room_labels`` (each room label at the centroid of its cells). The first marker deletes
+    the previous view. Colours are fixed per label.
+
+    :param semantic: an :class:`esc.mapping.semantic.SemanticMap`.
+    :param header: the header of the navigation map it belongs to (frame ``map``).
+    """
+    from visualization_msgs.msg import Marker, MarkerArray
+
+    arr = MarkerArray()
+    clear = Marker()
+    clear.header, clear.action = header, Marker.DELETEALL
+    arr.markers.append(clear)
+    for inst in semantic.instances:
+        r, g, b = _label_colour(inst.label)
+        m = Marker()
+        m.header, m.ns, m.id = header, "objects", int(inst.id)
+        m.type, m.action = Marker.SPHERE, Marker.ADD
+        m.pose.position.x, m.pose.position.y = float(inst.position[0]), float(inst.position[1])
+        m.pose.position.z = float(inst.position[2])
+        m.pose.orientation.w = 1.0
+        m.scale.x = m.scale.y = m.scale.z = 0.25
+        m.color.r, m.color.g, m.color.b, m.color.a = r, g, b, 0.9
+        arr.markers.append(m)
+        t = Marker()
+        t.header, t.ns, t.id = header, "object_labels", int(inst.id)
+        t.type, t.action = Marker.TEXT_VIEW_FACING, Marker.ADD
+        t.pose.position.x, t.pose.position.y = m.pose.position.x, m.pose.position.y
+        t.pose.position.z = m.pose.position.z + 0.35
+        t.pose.orientation.w = 1.0
+        t.scale.z = 0.25
+        t.color.r = t.color.g = t.color.b = t.color.a = 1.0
+        t.text = f"{inst.label} ({inst.observations})"
+        arr.markers.append(t)
+    geom = GridGeometry(semantic.origin, semantic.resolution_m)
+    ids = np.asarray(semantic.room_ids)
+    sub = ids[::stride, ::stride]
+    from geometry_msgs.msg import Point
+
+    for k, label in enumerate(semantic.room_labels, start=1):
+        i, j = np.nonzero(sub == k)
+        if i.size == 0:
+            continue
+        x, y = geom.centres(i * stride, j * stride)
+        half = 0.5 * (stride - 1) * semantic.resolution_m  # the centre of the stride block
+        x, y = x + half, y + half
+        r, g, b = _label_colour(label)
+        m = Marker()
+        m.header, m.ns, m.id = header, "rooms", k
+        m.type, m.action = Marker.CUBE_LIST, Marker.ADD
+        m.pose.orientation.w = 1.0
+        side = semantic.resolution_m * stride
+        m.scale.x = m.scale.y = side
+        m.scale.z = 0.02
+        m.color.r, m.color.g, m.color.b, m.color.a = r, g, b, 0.35
+        m.points = [Point(x=float(a), y=float(c), z=0.0) for a, c in zip(x, y, strict=True)]
+        arr.markers.append(m)
+        t = Marker()
+        t.header, t.ns, t.id = header, "room_labels", k
+        t.type, t.action = Marker.TEXT_VIEW_FACING, Marker.ADD
+        t.pose.position.x, t.pose.position.y = float(np.mean(x)), float(np.mean(y))
+        t.pose.position.z = 0.5
+        t.pose.orientation.w = 1.0
+        t.scale.z = 0.4
+        t.color.r, t.color.g, t.color.b, t.color.a = r, g, b, 1.0
+        t.text = label
+        arr.markers.append(t)
+    return arr
