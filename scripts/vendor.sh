@@ -63,3 +63,56 @@ for name in rcl_interfaces-jazzy-composition geometry2-jazzy-tf2 vision_msgs-ros
     echo "$h" > ".stamps/vendor-src/$name.hash"
   fi
 done
+
+# nav2_msgs' NavigateToPose action, for the planner's `drive: navigate_to_pose`. The whole
+# nav2_msgs (about 30 interfaces and nav2_common's CMake macros) takes 5-7 min of colcon here;
+# the planner needs one action. The action file is taken unmodified from the vendored
+# navigation2 archive and generated in a package of the same name with only that action: the
+# type (and its RIHS01 type hash, which depends only on the action's own definition and the
+# types it uses) is the real nav2_msgs/action/NavigateToPose, so a real Nav2's bt_navigator
+# serves it. A full ROS 2 install's nav2_msgs is used instead when there is one (above).
+a="$VENDOR/navigation2-jazzy-nav2_msgs.tar.gz"
+if [ -f "$a" ]; then
+  h=$(hash_of "$a" "${BASH_SOURCE[0]}")
+  d=".stamps/vendor-src/nav2_msgs-navigate_to_pose/nav2_msgs"
+  if [ "$(cat ".stamps/vendor-src/nav2_msgs-navigate_to_pose.hash" 2>/dev/null)" != "$h" ]; then
+    log "unpacking nav2_msgs/action/NavigateToPose for the colcon build"
+    rm -rf ".stamps/vendor-src/nav2_msgs-navigate_to_pose"
+    mkdir -p "$d/action"
+    tar xzf "$a" -O navigation2/nav2_msgs/action/NavigateToPose.action > "$d/action/NavigateToPose.action"
+    version=$(tar xzf "$a" -O navigation2/nav2_msgs/package.xml | sed -n 's:.*<version>\(.*\)</version>.*:\1:p')
+    cat > "$d/package.xml" <<XML
+<?xml version="1.0"?>
+<package format="3">
+  <name>nav2_msgs</name>
+  <version>${version:-1.3.0}</version>
+  <description>nav2_msgs/action/NavigateToPose only, generated from the vendored navigation2
+    source by esc-ros's scripts/vendor.sh (a full ROS 2 install's nav2_msgs replaces it).</description>
+  <maintainer email="esc-ros@example.org">esc-ros developers</maintainer>
+  <license>Apache-2.0</license>
+  <buildtool_depend>ament_cmake</buildtool_depend>
+  <buildtool_depend>rosidl_default_generators</buildtool_depend>
+  <depend>builtin_interfaces</depend>
+  <depend>geometry_msgs</depend>
+  <depend>action_msgs</depend>
+  <exec_depend>rosidl_default_runtime</exec_depend>
+  <member_of_group>rosidl_interface_packages</member_of_group>
+  <export><build_type>ament_cmake</build_type></export>
+</package>
+XML
+    cat > "$d/CMakeLists.txt" <<'CMAKE'
+cmake_minimum_required(VERSION 3.8)
+project(nav2_msgs)
+find_package(ament_cmake REQUIRED)
+find_package(rosidl_default_generators REQUIRED)
+find_package(builtin_interfaces REQUIRED)
+find_package(geometry_msgs REQUIRED)
+find_package(action_msgs REQUIRED)
+rosidl_generate_interfaces(${PROJECT_NAME} "action/NavigateToPose.action"
+  DEPENDENCIES builtin_interfaces geometry_msgs action_msgs)
+ament_export_dependencies(rosidl_default_runtime)
+ament_package()
+CMAKE
+    echo "$h" > ".stamps/vendor-src/nav2_msgs-navigate_to_pose.hash"
+  fi
+fi

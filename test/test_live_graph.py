@@ -148,3 +148,203 @@ def test_goal_pose_mode_with_an_independent_follower(tmp_path: Path, ros_env: di
     assert len(twists) <= follower.commands
     assert not _messages(tmp_path / "bag", "/esc/action")  # nor a discrete action
     assert not any(t.linear.x == 0.0 and t.angular.z == 0.0 for t in twists)
+
+
+class Nav2StandIn:
+    """A ``NavigateToPose`` server standing in for bt_navigator: it drives the simulated robot
+    over ``/cmd_vel`` to each goal pose (turn towards it, go straight, turn to its heading) and
+    succeeds there; a goal it cannot reach within ``give_up_s`` is aborted. ``mode="abort"``
+    aborts every goal at once; a goal canceled through the action's cancel service (by the
+    planner or anyone else) is canceled."""
+
+    def __init__(self, domain_id: int, mode: str = "drive", give_up_s: float = 12.0) -> None:
+        import rclpy
+        from geometry_msgs.msg import Twist
+        from nav2_msgs.action import NavigateToPose
+        from nav_msgs.msg import Odometry
+        from rclpy.action import ActionServer, CancelResponse, GoalResponse
+        from rclpy.callback_groups import ReentrantCallbackGroup
+        from rclpy.context import Context
+        from rclpy.executors import MultiThreadedExecutor
+        from rclpy.signals import SignalHandlerOptions
+
+        from esc.ros import convert
+        from esc.ros.qos import pub_qos, sub_qos
+
+        self.ctx = Context()
+        rclpy.init(context=self.ctx, domain_id=domain_id,
+                   signal_handler_options=SignalHandlerOptions.NO)
+        self.node = Node("bt_navigator_stand_in", context=self.ctx)
+        self.mode, self.give_up_s = mode, give_up_s
+        self.pose: tuple[float, float, float] | None = None
+        self.goals: list[tuple[float, float, float]] = []
+        self.outcomes: list[str] = []
+        self.accepted = threading.Event()
+        self._convert, self._twist, self._type = convert, Twist, NavigateToPose
+        group = ReentrantCallbackGroup()
+        self._pub = self.node.create_publisher(Twist, "/cmd_vel", pub_qos("/cmd_vel"))
+
+        self.moved_m = 0.0  # the farthest the robot got from its first pose
+
+        def on_odom(m: Odometry) -> None:
+            self.pose = convert.odometry_to_pose2d(m)
+            self._first = getattr(self, "_first", None) or self.pose
+            self.moved_m = max(self.moved_m, math.dist(self.pose[:2], self._first[:2]))
+
+        self.node.create_subscription(Odometry, "/odom", on_odom, sub_qos("/odom"),
+                                      callback_group=group)
+        self.server = ActionServer(
+            self.node, NavigateToPose, "navigate_to_pose", self._execute,
+            goal_callback=lambda _g: GoalResponse.ACCEPT,
+            cancel_callback=lambda _h: CancelResponse.ACCEPT, callback_group=group)
+        self.ex = MultiThreadedExecutor(num_threads=4, context=self.ctx)
+        self.ex.add_node(self.node)
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _spin(self) -> None:
+        while self.ctx.ok():
+            try:
+                self.ex.spin_once(timeout_sec=0.05)
+            except Exception:
+                return
+
+    def _execute(self, handle: Any) -> Any:
+        import time
+
+        p = handle.request.pose.pose
+        goal = (p.position.x, p.position.y, self._convert.quaternion_to_yaw(p.orientation))
+        self.goals.append(goal)
+        self.accepted.set()
+        result = self._type.Result()
+        end = time.monotonic() + (0.3 if self.mode == "abort" else self.give_up_s)
+        while time.monotonic() < end and self.ctx.ok():
+            if self.mode == "closed":
+                return result
+            if handle.is_cancel_requested:
+                self._pub.publish(self._twist())
+                handle.canceled()
+                self.outcomes.append("canceled")
+                return result
+            if not handle.is_active:  # replaced by a newer goal
+                self.outcomes.append("replaced")
+                return result
+            if self.mode == "drive" and self.pose is not None:
+                cmd, done, dist = self._control(goal)
+                if done:
+                    self._pub.publish(self._twist())
+                    handle.succeed()
+                    self.outcomes.append("succeeded")
+                    return result
+                self._pub.publish(cmd)
+                fb = self._type.Feedback()
+                fb.distance_remaining = float(dist)
+                handle.publish_feedback(fb)
+            time.sleep(0.1)
+        self._pub.publish(self._twist())
+        handle.abort()
+        result.error_code, result.error_msg = 1, "stand-in: did not get there"
+        self.outcomes.append("aborted")
+        return result
+
+    def _control(self, goal: tuple[float, float, float]) -> tuple[Any, bool, float]:
+        assert self.pose is not None
+        gx, gy, gyaw = goal
+        x, y, yaw = self.pose
+        cmd = self._twist()
+        dist = math.hypot(gx - x, gy - y)
+        want = math.atan2(gy - y, gx - x) if dist > 0.2 else gyaw
+        err = math.remainder(want - yaw, math.tau)
+        if dist <= 0.2 and abs(err) < 0.2:
+            return cmd, True, dist
+        cmd.angular.z = max(-1.5, min(1.5, 2.0 * err))
+        if dist > 0.2 and abs(err) < 0.35:
+            cmd.linear.x = min(0.6, dist)
+        return cmd, False, dist
+
+    def cancel_all_from_another_client(self) -> None:
+        """What a second client (an operator's `ros2 action` call, a mission executive) does:
+        cancel every goal through the action's cancel service."""
+        from action_msgs.srv import CancelGoal
+
+        cli = self.node.create_client(CancelGoal, "/navigate_to_pose/_action/cancel_goal")
+        assert cli.wait_for_service(timeout_sec=10.0)
+        cli.call_async(CancelGoal.Request())  # zero goal id and stamp: cancel all goals
+
+    def close(self) -> None:
+        self.mode = "closed"  # an execute callback still running ends without publishing
+        import time
+
+        time.sleep(0.3)
+        self.ctx.try_shutdown()
+        self._thread.join(timeout=2.0)
+        self.ex.shutdown()
+        self.node.destroy_node()
+
+
+def _status_lines(bag: Path, node: str) -> list[str]:
+    return [m.message for m in _messages(bag, "/esc/status") if m.node.endswith(node)]
+
+
+def test_navigate_to_pose_drives_a_smoke_episode_through_the_action(
+        tmp_path: Path, ros_env: dict[str, str], domain_id: int) -> None:
+    nav2 = Nav2StandIn(domain_id)
+    try:
+        summary = _launch(tmp_path, ros_env, "--episode", "smoke/901-0",
+                          "--set", "planner_node.drive=navigate_to_pose")
+    finally:
+        nav2.close()
+    ep = summary["episode"]
+    assert ep["episode_id"] == "901-0" and ep["steps"] > 0
+    assert summary["status"]["/planner_node"]["phase"] in ("done", "goal", "explore")
+    assert nav2.goals and nav2.moved_m > 0.5, (nav2.goals, nav2.moved_m)  # it drove the robot
+    # The planner acted on the action's results (which ones depends on the live run: the
+    # look-around's in-place turns succeed unless the goal is seen at once).
+    lines = _status_lines(tmp_path / "bag", "planner_node")
+    results = [ln for ln in lines if ln.startswith(("NavigateToPose succeeded: the next "
+                                                    "decision", "NavigateToPose aborted"))]
+    # (A result that comes after the planner replaced its goal is dropped: at most as many.)
+    assert results and len(results) <= sum(o in ("succeeded", "aborted")
+                                           for o in nav2.outcomes), (results, nav2.outcomes)
+    assert not _messages(tmp_path / "bag", "/esc/action")  # Nav2 drove, not the planner
+    # Replaced goals were canceled by the planner itself, never reported as the search's end.
+    assert not any("canceled by another client" in ln for ln in lines)
+
+
+def test_navigate_to_pose_marks_an_aborted_frontier_unreachable(
+        tmp_path: Path, ros_env: dict[str, str], domain_id: int) -> None:
+    nav2 = Nav2StandIn(domain_id, mode="abort")
+    try:
+        summary = _launch(tmp_path, ros_env, "--episode", "smoke/901-0",
+                          "--set", "planner_node.drive=navigate_to_pose")
+    finally:
+        nav2.close()
+    lines = _status_lines(tmp_path / "bag", "planner_node")
+    aborted = [ln for ln in lines if ln.startswith("NavigateToPose aborted")]
+    assert aborted and all(ln.endswith(("the in-place turn is skipped", "marked unreachable",
+                                        "the search ends near it")) for ln in aborted), aborted
+    assert all("(error 1: stand-in: did not get there)" in ln for ln in aborted)
+    marked = [ln for ln in aborted if "marked unreachable" in ln]
+    # Every frontier it tried was new: an aborted one is never sent again.
+    frontiers = [ln.split("frontier (")[1].split(")")[0] for ln in marked]
+    assert len(frontiers) == len(set(frontiers)), frontiers
+    assert summary["episode"]["episode_id"] == "901-0"
+
+
+def test_navigate_to_pose_canceled_by_another_client_ends_the_search(
+        tmp_path: Path, ros_env: dict[str, str], domain_id: int) -> None:
+    nav2 = Nav2StandIn(domain_id, give_up_s=60.0)
+    canceller = threading.Thread(
+        target=lambda: nav2.accepted.wait(120) and (__import__("time").sleep(2.0) or
+                                                    nav2.cancel_all_from_another_client()),
+        daemon=True)
+    canceller.start()
+    try:
+        summary = _launch(tmp_path, ros_env, "--episode", "smoke/901-0",
+                          "--set", "planner_node.drive=navigate_to_pose")
+    finally:
+        nav2.close()
+    status = summary["status"]["/planner_node"]
+    assert status["phase"] == "done"
+    assert status["message"] == "STOP: navigation canceled by another client", status
+    assert "canceled" in nav2.outcomes

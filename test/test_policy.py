@@ -244,3 +244,48 @@ def test_discrete_actions_reach_the_goal_with_whole_steps() -> None:
     kinds = {a.discrete for a in actions}
     assert NavAction.MOVE_FORWARD in kinds
     assert not kinds & {NavAction.LOOK_UP, NavAction.LOOK_DOWN}  # the policy never tilts
+
+
+def test_goal_pose_driver_takes_the_navigation_stacks_results() -> None:
+    """NavigateToPose's outcome steers the search: succeeded ends the target, aborted
+    blacklists it (another frontier follows), an unreachable approach pose ends the search."""
+    from esc.planner.goalpose import LOOK_AROUND_GOALS, GoalPoseDriver
+    from esc.planner.policy import make_agent
+
+    grid = room(8.0, 4.0)
+    grid[20:-20, -20:] = -1  # two unknown patches: two frontiers, east and west
+    grid[20:-20, -21] = 0
+    grid[20:-20, :20] = -1
+    grid[20:-20, 20] = 0
+    cfg = dataclasses.replace(PlannerConfig(), method="gow")
+    pose = (4.0, 2.0, 0.0)
+    driver = GoalPoseDriver(make_agent(cfg, "bed", {}, {}, pose))
+    first = driver.step(pose, view(grid, pose[:2]))
+    assert first.phase == "look_around"
+    driver.reached()  # the stack turned the robot: the next heading, sent even if equal
+    second = driver.step(pose, view(grid, pose[:2]))
+    assert second.phase == "look_around" and second.new_target
+    assert second.target != first.target
+    assert driver.unreachable() == "the in-place turn is skipped"
+    for _ in range(LOOK_AROUND_GOALS):
+        nav = driver.step(pose, view(grid, pose[:2]))
+        if nav.phase != "look_around":
+            break
+        driver.reached()
+    assert nav.phase == "explore" and nav.choice is not None and nav.target is not None
+    chosen = nav.target[:2]
+    said = driver.unreachable()  # Nav2 aborted: blacklisted, the other frontier next
+    assert said == f"frontier ({chosen[0]:.2f}, {chosen[1]:.2f}) marked unreachable"
+    assert driver.agent.state.blacklist == [chosen]
+    other = driver.step(pose, view(grid, pose[:2]))
+    assert other.phase == "explore" and other.new_target and other.target is not None
+    assert math.dist(other.target[:2], chosen) > 2.0
+    driver.reached()  # succeeded: a new choice at once, even away from frontier_reached_m
+    assert driver.agent.state.target is None
+    # The goal's approach pose is unreachable: the search ends near it, with that reason.
+    bed = SemanticObject("bed", 0.9, 6.0, 2.0)
+    nav = driver.step(pose, view(grid, pose[:2], [bed]))
+    assert nav.phase == "goal" and nav.new_target
+    assert driver.unreachable().startswith("the goal's approach pose is unreachable")
+    stop = driver.step(pose, view(grid, pose[:2], [bed]))
+    assert stop.stop and stop.reason == "goal not reachable; stopping near it"

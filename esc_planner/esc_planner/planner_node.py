@@ -60,6 +60,7 @@ from esc.planner.view import far_goal_bearing
 from esc.ros import convert
 from esc.ros.guard import GuardedNode
 from esc.ros.msgtypes import detection_classes
+from esc.ros.nav2 import Nav2Client
 from esc.ros.node import run
 from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
@@ -84,9 +85,12 @@ class PlannerNode(GuardedNode):
         super().__init__("planner_node", **kwargs)
         self.config = declare_config(self, PlannerConfig)
         c = self.config
-        if c.lockstep and c.drive == "goal_pose":
-            raise ValueError("drive goal_pose needs lockstep false: another stack drives, "
+        if c.lockstep and c.drive in ("goal_pose", "navigate_to_pose"):
+            raise ValueError(f"drive {c.drive} needs lockstep false: another stack drives, "
                              "nothing answers the simulator's lockstep")
+        self._nav: Nav2Client | None = None
+        if c.drive == "navigate_to_pose":
+            self._nav = Nav2Client(self, c.nav2_action, c.nav2_behavior_tree, c.map_frame)
         self.status = StatusReporter(self)
         self.goal = GoalState()
         self.priors: dict[str, PriorTable] = {}
@@ -323,8 +327,9 @@ class PlannerNode(GuardedNode):
                                 dict(zip(obj.labels, obj.scores, strict=True)) if obj else {},
                                 dict(zip(room.labels, room.scores, strict=True)) if room else {},
                                 pose)
-        if c.drive == "goal_pose":
-            self.driver = GoalPoseDriver(self.agent)
+        if c.drive in ("goal_pose", "navigate_to_pose"):
+            self.driver = GoalPoseDriver(self.agent,
+                                         stack_reports_arrival=c.drive == "navigate_to_pose")
         return True
 
     def _say_waiting(self, line: str, phase: str) -> None:
@@ -420,6 +425,8 @@ class PlannerNode(GuardedNode):
             return False
         try:
             if self.driver is not None:
+                if self._nav is not None and self._nav_outcome():
+                    return True  # canceled by another client: the search has ended
                 nav = self.driver.step(pose, view, bearing)
                 self._apply_nav(nav, stamp)
             else:
@@ -441,6 +448,8 @@ class PlannerNode(GuardedNode):
     def _finish(self, action: Action) -> None:
         self.goal.end()
         self._hold()
+        if self._nav is not None:
+            self._nav.cancel()  # the search is over: Nav2 stops driving
         self.status.ok(f"STOP: {action.reason}", phase="done")
         if self._result is not None and not self._result.done():
             self._result.set_result(action)
@@ -506,11 +515,36 @@ class PlannerNode(GuardedNode):
             pose.pose.position.x, pose.pose.position.y = float(x), float(y)
             pose.pose.orientation = convert.yaw_to_quaternion(yaw)
             self._pub_frontier.publish(pose)
+            if self._nav is not None:
+                self._nav.send(pose, nav.phase)
+            where = "NavigateToPose" if self._nav is not None else "the navigation stack"
             self.status.ok(f"goal pose ({x:.2f}, {y:.2f}, {math.degrees(yaw):.0f} deg) for "
-                           f"the navigation stack [{nav.phase}]", phase=nav.phase)
+                           f"{where} [{nav.phase}]", phase=nav.phase)
         if self.pose is not None and self._last_xy is not None:
             self.path_length_m += math.dist(self.pose[:2], self._last_xy)
         self._last_xy = self.pose[:2] if self.pose is not None else None
+
+    def _nav_outcome(self) -> bool:
+        """Act on the result NavigateToPose gave the current target, if one came; True when
+        that ended the search."""
+        assert self._nav is not None and self.driver is not None
+        outcome = self._nav.take_outcome()
+        if outcome is None:
+            return False
+        kind, detail = outcome
+        if kind == "succeeded":
+            self.driver.reached()
+            self.status.ok(f"NavigateToPose succeeded{detail}: the next decision")
+        elif kind == "aborted":
+            what = self.driver.unreachable()
+            self.status.warn(f"NavigateToPose aborted{detail}: {what}")
+        elif kind == "canceled":
+            reason = "navigation canceled by another client"
+            self.status.warn(f"NavigateToPose canceled by another client{detail}: the search "
+                             "ends")
+            self._finish(Action(stop=True, phase="done", reason=reason))
+            return True
+        return False
 
     def _publish_choice(self, choice: FrontierChoice, stamp: int,
                         publish_pose: bool = True) -> None:
@@ -589,6 +623,8 @@ class PlannerNode(GuardedNode):
             fb.steps = self.agent.state.steps if self.agent else 0
             target = self.agent.state.target if self.agent else None
             fb.has_frontier = target is not None
+            fb.distance_remaining_m = (self._nav.distance_remaining_m if self._nav is not None
+                                       else math.nan)
             if target is not None:
                 fb.current_frontier.header.frame_id = self.config.map_frame
                 fb.current_frontier.pose.position.x = float(target.xy[0])

@@ -99,8 +99,17 @@ class PlannerConfig:
                               choices=ACTION_SPACES)
     drive: str = param("cmd_vel", "cmd_vel: drive the robot with /cmd_vel; goal_pose: publish "
                        "each target (frontier, then the approach pose by the goal) on "
-                       "/esc/frontier for another stack (Nav2) to drive to, and no /cmd_vel.",
-                       choices=("cmd_vel", "goal_pose"))
+                       "/esc/frontier for another stack (Nav2) to drive to, and no /cmd_vel; "
+                       "navigate_to_pose: send each target to Nav2's NavigateToPose action "
+                       "(nav2_action) and act on its result (succeeded: the next decision; "
+                       "aborted: that frontier is unreachable; canceled by another client: "
+                       "the search ends).",
+                       choices=("cmd_vel", "goal_pose", "navigate_to_pose"))
+    nav2_action: str = param("navigate_to_pose", "drive navigate_to_pose: the NavigateToPose "
+                             "action server (bt_navigator's default name; remap or set for a "
+                             "namespaced robot).")
+    nav2_behavior_tree: str = param("", "drive navigate_to_pose: the behavior tree file each "
+                                    "goal asks for (empty: bt_navigator's default).")
     odom_timeout_s: float = param(0.5, "Live: odometry older than this is stale; the robot "
                                   "holds still until it returns.", unit="s", min=0.05,
                                   max=60.0)

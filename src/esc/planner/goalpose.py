@@ -54,13 +54,18 @@ class GoalPoseDriver:
     """The agent's decisions as goal poses for another navigation stack.
 
     :param agent: the search (its config gives ``goal_stop_radius_m`` and ``max_steps``).
+    :param stack_reports_arrival: the other stack says when a target is reached
+        (NavigateToPose's result: :meth:`reached`, :meth:`unreachable`); an in-place heading
+        is then not dropped by its own heading check, only by the result or its timeout.
     """
 
-    def __init__(self, agent: Agent) -> None:
+    def __init__(self, agent: Agent, stack_reports_arrival: bool = False) -> None:
         self.agent = agent
+        self.stack_reports_arrival = stack_reports_arrival
         self._look: list[float] | None = None  # remaining in-place headings
         self._look_since = 0
         self._target: tuple[float, float, float] | None = None
+        self._give_up = False  # the other stack cannot reach the goal's approach pose
 
     def _emit(self, target: tuple[float, float, float], phase: str,
               choice: FrontierChoice | None = None) -> NavStep:
@@ -86,7 +91,8 @@ class GoalPoseDriver:
             a.update_goal(view)
             if s.goal_xy is None:
                 err = abs(math.remainder(self._look[0] - pose[2], math.tau))
-                if err < YAW_REACHED or s.steps - self._look_since > LOOK_TIMEOUT_STEPS:
+                reached = err < YAW_REACHED and not self.stack_reports_arrival
+                if reached or s.steps - self._look_since > LOOK_TIMEOUT_STEPS:
                     self._look.pop(0)
                     self._look_since = s.steps
                 if self._look:
@@ -101,7 +107,7 @@ class GoalPoseDriver:
         if t.kind == "goal":
             if math.dist(pose[:2], t.xy) <= c.goal_stop_radius_m:
                 return NavStep(None, False, True, "at the goal", "goal")
-            if s.steps - t.since_step > t.budget:
+            if s.steps - t.since_step > t.budget or self._give_up:
                 return NavStep(None, False, True, "goal not reachable; stopping near it",
                                "goal")
             x, y = approach_point(view, t.xy, pose[:2], c.goal_stop_radius_m)
@@ -112,6 +118,47 @@ class GoalPoseDriver:
             yaw = math.atan2(t.xy[1] - pose[1], t.xy[0] - pose[0])
         phase = "far_goal" if t.kind == "far_goal" else "explore"
         return self._emit((t.xy[0], t.xy[1], yaw), phase, choice)
+
+    def reached(self) -> None:
+        """The other stack reports the current target reached (NavigateToPose succeeded).
+
+        An in-place heading is done; a frontier or far-goal target is done, and the next step
+        chooses anew (the pose may still be outside ``frontier_reached_m``, where the agent
+        alone would have kept the target). The goal's approach pose needs nothing: the next
+        step stops when the robot is within ``goal_stop_radius_m``.
+        """
+        s = self.agent.state
+        if self._look:
+            self._look.pop(0)
+            self._look_since = s.steps
+        elif s.target is not None and s.target.kind != "goal":
+            s.target = None
+        self._target = None  # the next target is sent, even when it is the same pose
+
+    def unreachable(self) -> str:
+        """The other stack could not reach the current target (NavigateToPose aborted).
+
+        An in-place heading is dropped; a frontier or far-goal target is blacklisted (the
+        agent's own rule for a target that took too long) and the next step chooses another.
+        An approach pose the stack cannot reach ends the search near the goal.
+
+        :return: what was done, for the status line.
+        """
+        s = self.agent.state
+        self._target = None
+        if self._look:
+            self._look.pop(0)
+            self._look_since = s.steps
+            return "the in-place turn is skipped"
+        t = s.target
+        if t is None:
+            return "no target was active"
+        if t.kind == "goal":
+            self._give_up = True
+            return "the goal's approach pose is unreachable: the search ends near it"
+        s.blacklist.append(t.xy)
+        s.target = None
+        return f"frontier ({t.xy[0]:.2f}, {t.xy[1]:.2f}) marked unreachable"
 
     def as_action(self, nav: NavStep) -> Action:
         """The step as the policy's :class:`Action` (for feedback and results)."""
