@@ -41,7 +41,7 @@ from esc.frames import Matrix, pose2d
 from esc.goals import GoalError, GoalState
 from esc.mapping.config import MappingConfig
 from esc.mapping.frontiers import Frontier
-from esc.mapping.mapper import Mapper, camera_pose, depth_from_16uc1
+from esc.mapping.mapper import Mapper, camera_pose
 from esc.mapping.semantic import SemanticMap as SemanticGrid
 from esc.mapping.semantic import fuse_frame
 from esc.planner.view import room_percent
@@ -246,12 +246,11 @@ class MappingNode(GuardedNode):
     def _on_depth(self, msg: Image) -> None:
         self._last_depth = time.monotonic()
         try:
-            raw = convert.image_to_array(msg, expected=("32FC1", "16UC1"))
+            depth = convert.depth_to_metres(msg)
         except convert.ConversionError as exc:
             self.status.stats.drop("bad_input")
             self.status.error(f"dropped a depth frame: {exc}")
             return
-        depth = depth_from_16uc1(raw) if msg.encoding == "16UC1" else raw
         if self.intrinsics is None:
             self.status.stats.drop("no_camera_info")
             self.status.warn("dropped a depth frame: no camera_info yet")

@@ -172,7 +172,7 @@ class PerceptionNode(GuardedNode):
 
     def _on_depth(self, msg: Image) -> None:
         try:
-            depth = convert.image_to_array(msg, expected=("32FC1",))
+            depth = convert.depth_to_metres(msg)
         except convert.ConversionError as exc:
             self.status.stats.drop("bad_input")
             self.status.error(f"dropped a depth frame: {exc}")

@@ -78,6 +78,10 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--nodes", default="all",
                     help="nodes to start: all, robot (every node but the simulator), or a "
                     "comma-separated list (default: %(default)s)")
+    sp.add_argument("--camera", default="sim", choices=("sim", "realsense"),
+                    help="camera topics: sim (the graph's own names) or realsense "
+                    "(realsense2_camera's /camera/camera/... with depth aligned to colour, "
+                    "remapped for every node but the simulator; docs/live.md)")
     sp.add_argument("--respawn", action="store_true",
                     help="restart a node that dies (after 1, 2, 4 ... 30 s; launch_ros's "
                     "respawn) instead of stopping the graph")

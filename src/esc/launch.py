@@ -55,6 +55,30 @@ SIM_NODE = "sim_bridge_node"
 ROBOT = tuple(spec.name for spec in GRAPH if spec.name != SIM_NODE)  # a robot: no simulator
 
 
+# The camera topics of a driver, as the graph's names remapped to the driver's (``esc launch
+# --camera NAME``, ``camera:=NAME``): applied to every node but the simulator.
+CAMERAS: dict[str, dict[str, str]] = {
+    "sim": {},
+    # realsense2_camera (ROS 2 wrapper 4.x, `align_depth.enable: true`): namespace and node
+    # both "camera"; depth aligned to colour, 16UC1 millimetres, with the colour intrinsics.
+    "realsense": {
+        "/camera/color/image_raw": "/camera/camera/color/image_raw",
+        "/camera/depth/image_raw": "/camera/camera/aligned_depth_to_color/image_raw",
+        "/camera/camera_info": "/camera/camera/aligned_depth_to_color/camera_info",
+    },
+}
+
+
+def camera_remaps(camera: str) -> list[tuple[str, str]]:
+    """The ``(graph topic, driver topic)`` remaps of a camera driver.
+
+    :raises ValueError: an unknown camera (the message lists the known ones).
+    """
+    if camera not in CAMERAS:
+        raise ValueError(f"camera {camera!r}: expected one of {', '.join(CAMERAS)}")
+    return sorted(CAMERAS[camera].items())
+
+
 def select_nodes(text: str) -> list[str]:
     """The node names of ``all``, ``robot`` (every node but the simulator) or a
     comma-separated list, in graph order.
@@ -298,14 +322,18 @@ def write_overrides(spec: NodeSpec, overrides: dict[str, object], folder: Path) 
 
 
 def node_argv(spec: NodeSpec, params_files: Sequence[Path],
-              env: dict[str, str] | None = None) -> list[str]:
+              env: dict[str, str] | None = None,
+              remaps: Sequence[tuple[str, str]] = ()) -> list[str]:
     """The command line that starts one node, as ``ros2 run`` would; later files win.
 
+    :param remaps: ``(from, to)`` topic remaps (``-r from:=to``).
     :raises ament.NotInstalledError: when the executable is not installed.
     """
     argv = [str(ament.executable(spec.package, spec.executable, env)), "--ros-args"]
     for f in params_files:
         argv += ["--params-file", str(f)]
+    for src, dst in remaps:
+        argv += ["-r", f"{src}:={dst}"]
     return argv
 
 

@@ -103,6 +103,10 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
         chosen = launch.select_nodes(getattr(args, "nodes", None) or "all")
     except ValueError as exc:
         raise UserError(f"--nodes: {exc}") from None
+    try:
+        remaps = launch.camera_remaps(getattr(args, "camera", None) or "sim")
+    except ValueError as exc:
+        raise UserError(f"--camera: {exc}") from None
     for spec in launch.GRAPH:
         if spec.name not in chosen:
             continue
@@ -112,7 +116,8 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
         files = [params]
         if overrides:
             files.append(launch.write_overrides(spec, overrides, Path(scratch.name)))
-        argvs.append((spec.name, launch.node_argv(spec, files, env)))
+        argvs.append((spec.name, launch.node_argv(
+            spec, files, env, remaps if spec.name != launch.SIM_NODE else ())))
     if args.record:
         from esc.bag.io import check_new_bag_dir
 

@@ -105,6 +105,20 @@ def array_to_image(arr: npt.NDArray, encoding: str, stamp: Time, frame_id: str) 
     return msg
 
 
+def depth_to_metres(msg: Image) -> npt.NDArray[np.float32]:
+    """A depth image in metres (NaN = no reading): 32FC1 metres, or 16UC1 millimetres with 0 for
+    no reading (what RealSense, Kinect-style and OAK drivers publish, REP 118).
+
+    :raises ConversionError: another encoding, or a size that does not match its fields.
+    """
+    from esc.mapping.mapper import depth_from_16uc1
+
+    raw = image_to_array(msg, expected=("32FC1", "16UC1"))
+    if msg.encoding == "16UC1":
+        return depth_from_16uc1(raw)
+    return raw
+
+
 def camera_info_msg(k: CameraIntrinsics, stamp: Time, frame_id: str) -> CameraInfo:
     """A ``CameraInfo`` for an undistorted pinhole camera (plumb_bob, zero distortion)."""
     msg = CameraInfo()

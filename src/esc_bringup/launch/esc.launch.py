@@ -31,7 +31,16 @@ from launch.actions import DeclareLaunchArgument, ExecuteProcess, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from esc.launch import GRAPH, NOT_RESPAWNED, ROBOT, graph_overrides, select_nodes, write_overrides
+from esc.launch import (
+    GRAPH,
+    NOT_RESPAWNED,
+    ROBOT,
+    SIM_NODE,
+    camera_remaps,
+    graph_overrides,
+    select_nodes,
+    write_overrides,
+)
 
 SIM = "sim_bridge_node"
 
@@ -48,6 +57,9 @@ ARGUMENTS = (
     ("nodes", "all", f"Nodes to start: all, robot ({', '.join(ROBOT)}), or a comma-separated "
      "list."),
     ("record", "", "Record every graph topic to this new bag folder (empty: no recording)."),
+    ("camera", "sim", "Camera topics: sim (the graph's names) or realsense "
+     "(realsense2_camera's /camera/camera/..., depth aligned to colour), remapped for every "
+     "node but the simulator."),
     ("respawn", "false", "true: restart a node that dies (launch_ros respawn)."),
     ("respawn_delay", "1.0", "Seconds before a dead node restarts (0 to 60)."),
 )
@@ -100,6 +112,10 @@ def _setup(context: object) -> list[object]:
         lockstep = _bool("lockstep", arg("lockstep"))
         sim_time = _bool("use_sim_time", arg("use_sim_time")) if arg("use_sim_time") else None
         nodes = _nodes(arg("nodes"))
+        try:
+            remaps = camera_remaps(arg("camera"))
+        except ValueError as exc:
+            raise LaunchArgumentError(f"camera:={arg('camera')!r}: {exc}") from None
         params = Path(arg("params_file") or Path(get_package_share_directory("esc_bringup"))
                       / "params" / "esc.yaml")
         if not params.is_file():
@@ -137,6 +153,7 @@ def _setup(context: object) -> list[object]:
             files.append(str(write_overrides(spec, overrides, scratch)))
         actions.append(Node(package=spec.package, executable=spec.executable, name=spec.name,
                             parameters=files, output="screen",
+                            remappings=remaps if spec.name != SIM_NODE else [],
                             respawn=respawn and spec.name not in NOT_RESPAWNED,
                             respawn_delay=delay))
     return actions
