@@ -348,3 +348,37 @@ def test_navigate_to_pose_canceled_by_another_client_ends_the_search(
     assert status["phase"] == "done"
     assert status["message"] == "STOP: navigation canceled by another client", status
     assert "canceled" in nav2.outcomes
+
+
+def _lockstep(tmp_path: Path, env: dict[str, str], *extra: str) -> dict[str, Any]:
+    r = subprocess.run(
+        [sys.executable, "-m", "esc.cli", "launch", "--params", str(small_params(tmp_path)),
+         "--lockstep", "--episode", "smoke/901-0", "--json", *extra],
+        env=env, text=True, capture_output=True, timeout=300, check=False)
+    assert r.returncode == 0, (r.stdout[-3000:], r.stderr[-3000:])
+    summary: dict[str, Any] = json.loads(r.stdout.strip().splitlines()[-1])
+    return summary
+
+
+def test_one_process_takes_the_same_decisions_as_separate_processes(
+        tmp_path: Path, ros_env: dict[str, str]) -> None:
+    one = _lockstep(tmp_path, ros_env, "--one-process")
+    assert one["nodes"] == {"sim_bridge_node": 0, "graph_node": 0}, one["nodes"]
+    # Every robot node kept its name and reported on /esc/status from the shared process.
+    assert {"/perception_node", "/mapping_node", "/reasoning_node",
+            "/planner_node"} <= set(one["status"])
+    many = _lockstep(tmp_path, ros_env)
+    assert set(many["nodes"]) == {"sim_bridge_node", "perception_node", "mapping_node",
+                                  "reasoning_node", "planner_node"}
+    for key in ("success", "steps", "reason"):
+        assert one["episode"][key] == many["episode"][key], key
+    assert one["episode"]["spl"] == pytest.approx(many["episode"]["spl"], abs=1e-6)
+    assert one["episode"]["path_length_m"] == pytest.approx(many["episode"]["path_length_m"],
+                                                            abs=1e-6)
+
+
+def test_one_process_refuses_respawn(tmp_path: Path, ros_env: dict[str, str]) -> None:
+    r = subprocess.run([sys.executable, "-m", "esc.cli", "launch", "--one-process", "--respawn",
+                        "--duration", "1"], env=ros_env, text=True, capture_output=True,
+                       timeout=60, check=False)
+    assert r.returncode != 0 and "use one of them" in r.stderr, r.stderr

@@ -78,6 +78,10 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--nodes", default="all",
                     help="nodes to start: all, robot (every node but the simulator), or a "
                     "comma-separated list (default: %(default)s)")
+    sp.add_argument("--one-process", action="store_true",
+                    help="run the robot's nodes in one process (esc_bringup's graph_node: one "
+                    "rclpy context, a multi-threaded executor) instead of one each; the "
+                    "simulator keeps its own")
     sp.add_argument("--camera", default="sim", choices=("sim", "realsense"),
                     help="camera topics: sim (the graph's own names) or realsense "
                     "(realsense2_camera's /camera/camera/... with depth aligned to colour, "
@@ -296,6 +300,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--domain-id", type=int, default=198, help="ROS domain (default: "
                     "%(default)s)")
     sp.add_argument("--log", help="write the nodes' output here (default: a temporary file)")
+    sp.add_argument("--one-process", action="store_true",
+                    help="also run the robot's nodes in one process, after the separate "
+                    "run, and compare the two")
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
     sp.set_defaults(func="bench:cmd_bench_latency")
     sp = bsub2.add_parser("faults", help="kill each node with SIGKILL mid-episode under esc "

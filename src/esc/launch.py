@@ -337,6 +337,38 @@ def node_argv(spec: NodeSpec, params_files: Sequence[Path],
     return argv
 
 
+ONE_PROCESS = NodeSpec("esc_bringup", "graph_node")
+
+
+def one_process_argv(argvs: Sequence[tuple[str, Sequence[str]]],
+                     env: dict[str, str] | None = None) -> list[str]:
+    """One ``graph_node`` command line for the nodes of ``argvs`` (their :func:`node_argv`):
+    the node names, then every parameter file and remap once, in order (each file's sections
+    are keyed by node name, so one node's overrides never reach another).
+
+    :raises ValueError: two nodes remap one topic differently (one process has one set).
+    """
+    files: list[str] = []
+    remaps: dict[str, str] = {}
+    for _name, argv in argvs:
+        rest = list(argv[argv.index("--ros-args") + 1:])
+        for flag, value in zip(rest[::2], rest[1::2], strict=True):
+            if flag == "--params-file" and value not in files:
+                files.append(value)
+            elif flag == "-r":
+                src, _, dst = value.partition(":=")
+                if remaps.setdefault(src, dst) != dst:
+                    raise ValueError(f"one process cannot remap {src} to both "
+                                     f"{remaps[src]} and {dst}")
+    out = [str(ament.executable(ONE_PROCESS.package, ONE_PROCESS.executable, env)),
+           *(name for name, _ in argvs), "--ros-args"]
+    for f in files:
+        out += ["--params-file", f]
+    for src, dst in remaps.items():
+        out += ["-r", f"{src}:={dst}"]
+    return out
+
+
 class StopRequested:
     """Turns SIGINT/SIGTERM into a flag for the supervising loop."""
 

@@ -21,4 +21,9 @@ setup(
     maintainer_email="esc-ros@example.org",
     description="Parameter files, the FastDDS profile and the node graph of esc-ros.",
     license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "graph_node = esc_bringup:graph_node",
+        ],
+    },
 )

@@ -118,6 +118,16 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
             files.append(launch.write_overrides(spec, overrides, Path(scratch.name)))
         argvs.append((spec.name, launch.node_argv(
             spec, files, env, remaps if spec.name != launch.SIM_NODE else ())))
+    if getattr(args, "one_process", False) and getattr(args, "respawn", False):
+        raise UserError("--respawn restarts a dead node's process; with --one-process every "
+                        "node shares one: use one of them")
+    if getattr(args, "one_process", False):
+        # The robot's nodes share a process; the simulator, which stands in for the robot's
+        # camera driver and base, keeps its own (its EGL renderer is bound to its main thread).
+        robot = [(n, a) for n, a in argvs if n != launch.SIM_NODE]
+        if robot:
+            argvs = [(n, a) for n, a in argvs if n == launch.SIM_NODE] + [
+                ("graph_node", launch.one_process_argv(robot, env))]
     if args.record:
         from esc.bag.io import check_new_bag_dir
 
@@ -139,7 +149,9 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
         respawn = bool(getattr(args, "respawn", False))
         for name, argv in argvs:  # the simulator is the world: never restarted mid-episode
             sup.start(name, argv, env, respawn=respawn and name not in launch.NOT_RESPAWNED)
-        print(f"esc launch: started {len(argvs)} nodes"
+        nodes_text = (f"{len(argvs)} processes (the robot's nodes in one)"
+                      if any(n == "graph_node" for n, _ in argvs) else f"{len(argvs)} nodes")
+        print(f"esc launch: started {nodes_text}"
               f"{' and a recorder' if args.record else ''} (Ctrl-C to stop)", flush=True)
         from esc.ros.goal import GoalPublisher
 

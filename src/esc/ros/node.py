@@ -11,7 +11,11 @@ import time
 from collections.abc import Callable, Sequence
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import (
+    ExternalShutdownException,
+    MultiThreadedExecutor,
+    SingleThreadedExecutor,
+)
 from rclpy.node import Node
 
 from esc.ros import entry
@@ -28,6 +32,20 @@ def run(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
     :param args: command line (``sys.argv`` when None), ``--ros-args`` included.
     :return: process exit status.
     """
+    return run_many([node_factory], args)
+
+
+def run_many(node_factories: Sequence[Callable[[], Node]],
+             args: Sequence[str] | None = None) -> int:
+    """:func:`run` for several nodes in one process (``esc launch --one-process``): one rclpy
+    context, a ``MultiThreadedExecutor`` with a thread per node (each node's callbacks stay
+    in its own mutually exclusive group, as in its own process), one clean-up for all.
+
+    :param node_factories: build the nodes after ``rclpy.init``, in this order.
+    :param args: command line, ``--ros-args`` included: its parameter files and remaps apply
+        to every node (the files' sections are keyed by node name).
+    :return: process exit status (1 when a constructor failed: the others are destroyed).
+    """
     # `kill -USR1 <pid>` prints every thread's Python stack to stderr (a node that hangs).
     faulthandler.register(signal.SIGUSR1, all_threads=True)
     entry.started()  # the start phase's quiet stop ends; rclpy's handlers take over
@@ -35,17 +53,22 @@ def run(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         rclpy.init(args=list(args) if args is not None else sys.argv)
     except KeyboardInterrupt:  # Ctrl-C in the instant between the two
         return 0
-    node: Node | None = None
-    executor: SingleThreadedExecutor | None = None
+    nodes: list[Node] = []
+    executor: SingleThreadedExecutor | MultiThreadedExecutor | None = None
     status = 0
+    building: Callable[[], Node] | None = None
     try:
         try:
-            node = node_factory()
-            # An executor of our own, not rclpy.spin's global one: shut down below, it lets
-            # go of the context, so the context (and the DDS participant with its
-            # shared-memory segments) can be destroyed before the process exits.
-            executor = SingleThreadedExecutor()
-            executor.add_node(node)
+            for building in node_factories:
+                nodes.append(building())
+            building = None
+            # Executors of our own, not rclpy.spin's global one: shut down below, they let go
+            # of the context, so the context (and the DDS participant with its shared-memory
+            # segments) can be destroyed before the process exits.
+            executor = (SingleThreadedExecutor() if len(nodes) == 1
+                        else MultiThreadedExecutor(num_threads=len(nodes) + 1))
+            for node in nodes:
+                executor.add_node(node)
             executor.spin()
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
@@ -57,11 +80,12 @@ def run(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
                 # live run): give the handler a moment, then decide.
                 time.sleep(SIGNAL_SETTLE_S)
             if not rclpy.ok():
-                # A signal shut the context down inside spin, or while the constructor was
+                # A signal shut the context down inside spin, or while a constructor was
                 # still publishing (RCLError: context invalid): a normal stop.
                 pass
             else:  # configuration errors: one clear line
-                name = node.get_name() if node is not None else _node_name(node_factory)
+                name = (_node_name(building) if building is not None
+                        else ", ".join(n.get_name() for n in nodes))
                 entry.say(f"[{name}] fatal: {exc}")
                 status = 1
     except KeyboardInterrupt:  # the signal's KeyboardInterrupt, raised while handling the above
@@ -70,13 +94,13 @@ def run(node_factory: Callable[[], Node], args: Sequence[str] | None = None) -> 
         _quiet_signals()
         # A node executable's clean-up is bounded (esc.ros.entry.bound_cleanup): past
         # STOP_BOUND_S it says where it is in one line and exits on its own.
-        name = node.get_name() if node is not None else _node_name(node_factory)
-        entry.bound_cleanup(name)
+        names = [n.get_name() for n in nodes] or [_node_name(f) for f in node_factories[:1]]
+        entry.bound_cleanup(", ".join(names))
         if executor is not None:
             entry.set_phase("shutting the executor down")
             executor.shutdown(timeout_sec=1.0)
-        if node is not None:
-            entry.set_phase("destroying the node")
+        for node in nodes:
+            entry.set_phase(f"destroying {node.get_name()}")
             node.destroy_node()
         entry.set_phase("shutting rclpy down")
         _shutdown()

@@ -60,6 +60,8 @@ ARGUMENTS = (
     ("camera", "sim", "Camera topics: sim (the graph's names) or realsense "
      "(realsense2_camera's /camera/camera/..., depth aligned to colour), remapped for every "
      "node but the simulator."),
+    ("one_process", "false", "true: the robot's nodes in one process (esc_bringup graph_node, "
+     "a multi-threaded executor) instead of one each; the simulator keeps its own."),
     ("respawn", "false", "true: restart a node that dies (launch_ros respawn)."),
     ("respawn_delay", "1.0", "Seconds before a dead node restarts (0 to 60)."),
 )
@@ -128,6 +130,7 @@ def _setup(context: object) -> list[object]:
     record = arg("record")
     try:
         respawn = _bool("respawn", arg("respawn"))
+        one_process = _bool("one_process", arg("one_process"))
         delay_text = arg("respawn_delay")
         try:
             delay = float(delay_text)
@@ -143,6 +146,7 @@ def _setup(context: object) -> list[object]:
         actions.append(ExecuteProcess(
             cmd=[sys.executable, "-m", "esc.cli", "bag", "record", record], output="screen",
             name="recorder", sigterm_timeout="10"))
+    shared_files: list[str] = [str(params)]
     for spec in GRAPH:
         if spec.name not in nodes:
             continue
@@ -151,11 +155,18 @@ def _setup(context: object) -> list[object]:
         files = [str(params)]
         if overrides:
             files.append(str(write_overrides(spec, overrides, scratch)))
+        if one_process and spec.name != SIM_NODE:  # the simulator keeps its own process
+            shared_files += files[1:]  # each file's sections are keyed by node name
+            continue
         actions.append(Node(package=spec.package, executable=spec.executable, name=spec.name,
                             parameters=files, output="screen",
                             remappings=remaps if spec.name != SIM_NODE else [],
                             respawn=respawn and spec.name not in NOT_RESPAWNED,
                             respawn_delay=delay))
+    robot = [s.name for s in GRAPH if s.name in nodes and s.name != SIM_NODE]
+    if one_process and robot:
+        actions.append(Node(package="esc_bringup", executable="graph_node", arguments=robot,
+                            parameters=shared_files, output="screen", remappings=remaps))
     return actions
 
 
