@@ -72,6 +72,7 @@ TRANSITIVE = {"ament_index_python", "builtin_interfaces", "rcl_interfaces", "ros
               "charset_normalizer", "tf2_py"}
 
 
+@pytest.mark.ros  # imports the node modules (rclpy, the messages)
 @pytest.mark.parametrize("package", ["esc_perception", "esc_mapping", "esc_reasoning",
                                      "esc_planner", "esc_sim_bridge"])
 def test_package_xml_declares_what_the_node_imports(package: str) -> None:
