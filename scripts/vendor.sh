@@ -34,7 +34,7 @@ hash_of() { cat "$@" | sha256sum | cut -c1-16; }
 tools=(ros2cli-jazzy launch-jazzy launch_ros-jazzy rosidl_runtime_py-jazzy)
 archives=()
 for t in "${tools[@]}"; do archives+=("$VENDOR/$t.tar.gz"); done
-h=$(hash_of "${archives[@]}")
+h=$(hash_of "${archives[@]}" "${BASH_SOURCE[0]}")
 if [ "$(cat .stamps/vendor-tools 2>/dev/null)" != "$h" ] || [ ! -x .venv/bin/ros2 ]; then
   log "installing ros2cli, launch and launch_ros from $VENDOR into the venv"
   tmp=$(mktemp -d)
@@ -43,7 +43,7 @@ if [ "$(cat .stamps/vendor-tools 2>/dev/null)" != "$h" ] || [ ! -x .venv/bin/ros
   # under other distribution names; what they import from PyPI is in requirements.txt.
   "$PY" -m pip install --quiet --disable-pip-version-check --no-deps --no-build-isolation \
     "$tmp"/rosidl_runtime_py \
-    "$tmp"/ros2cli/{ros2cli,ros2pkg,ros2run,ros2topic,ros2node,ros2param,ros2service,ros2action,ros2interface} \
+    "$tmp"/ros2cli/{ros2cli,ros2pkg,ros2run,ros2topic,ros2node,ros2param,ros2service,ros2action,ros2interface,ros2lifecycle} \
     "$tmp"/launch/{launch,launch_xml,launch_yaml} "$tmp"/launch_ros/{launch_ros,ros2launch} \
     2> >(grep -v "is ignored: it is neither a file nor a directory" >&2)
   rm -rf "$tmp"

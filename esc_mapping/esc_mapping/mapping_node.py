@@ -46,7 +46,7 @@ from esc.mapping.semantic import SemanticMap as SemanticGrid
 from esc.mapping.semantic import fuse_frame
 from esc.planner.view import room_percent
 from esc.ros import convert
-from esc.ros.guard import GuardedNode
+from esc.ros.lifecycle import ManagedNode
 from esc.ros.msgtypes import detection_classes
 from esc.ros.node import run
 from esc.ros.params import declare_config
@@ -74,12 +74,21 @@ NO_POSE = {
 }
 
 
-class MappingNode(GuardedNode):
-    """Maps of the explored house."""
+class MappingNode(ManagedNode):
+    """Maps of the explored house. A lifecycle node (:mod:`esc.ros.lifecycle`)."""
 
     def __init__(self, **kwargs: Any) -> None:
-        """Build the node; ``kwargs`` go to ``rclpy.node.Node`` (context, overrides)."""
+        """Build the node; ``kwargs`` go to ``rclpy.node.Node`` (context, overrides). With
+        ``autostart`` (the default) it configures and activates itself."""
         super().__init__("mapping_node", **kwargs)
+
+    def teardown(self) -> None:
+        """Cleaned up: the model and the state go."""
+        self.mapper = None  # type: ignore[assignment]
+        self.__dict__.pop("status", None)  # its publisher is gone: errors go to the log
+
+    def setup(self) -> None:
+        """Configure: parameters, the maps, publishers and subscriptions."""
         self.config = declare_config(self, MappingConfig)
         self.status = StatusReporter(self)
         self.mapper = Mapper(self.config)

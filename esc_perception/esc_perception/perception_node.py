@@ -37,7 +37,7 @@ from esc.perception.detection import (
 )
 from esc.perception.prompts import with_goal
 from esc.ros import convert
-from esc.ros.guard import GuardedNode
+from esc.ros.lifecycle import ManagedNode
 from esc.ros.msgtypes import detection_classes
 from esc.ros.node import run
 from esc.ros.params import declare_config
@@ -50,12 +50,22 @@ FRAMES_KEPT = 4  # colour/depth/semantic frames kept per stream while their part
 CAMERA_STALE_S = 2.0  # the colour stream is reported stale after this long without a frame
 
 
-class PerceptionNode(GuardedNode):
-    """Prompt-based grounding of objects and rooms."""
+class PerceptionNode(ManagedNode):
+    """Prompt-based grounding of objects and rooms. A lifecycle node (:mod:`esc.ros.lifecycle`)."""
 
     def __init__(self, **kwargs: Any) -> None:
-        """Build the node; ``kwargs`` go to ``rclpy.node.Node`` (context, overrides)."""
+        """Build the node; ``kwargs`` go to ``rclpy.node.Node`` (context, overrides). With
+        ``autostart`` (the default) it configures and activates itself."""
         super().__init__("perception_node", **kwargs)
+
+    def teardown(self) -> None:
+        """Cleaned up: the model and the state go."""
+        self.detector = None
+        self.__dict__.pop("status", None)  # its publisher is gone: errors go to the log
+
+    def setup(self) -> None:
+        """Configure: parameters, the detector (its model loads here), publishers and
+        subscriptions."""
         self.config = declare_config(self, PerceptionConfig)
         self.status = StatusReporter(self)
         self.goal = GoalState()

@@ -58,7 +58,7 @@ from esc.planner.goalpose import GoalPoseDriver, NavStep
 from esc.planner.policy import NO_FRONTIER_REASON, Action, Agent, FrontierChoice, make_agent
 from esc.planner.view import far_goal_bearing
 from esc.ros import convert
-from esc.ros.guard import GuardedNode
+from esc.ros.lifecycle import ManagedNode
 from esc.ros.msgtypes import detection_classes
 from esc.ros.nav2 import Nav2Client
 from esc.ros.node import run
@@ -77,12 +77,17 @@ MAPS = ("map", "semantic", "frontiers")
 NO_FRONTIER_MAPS = 3  # live: maps that must agree on it before the search ends
 
 
-class PlannerNode(GuardedNode):
-    """The navigation policy."""
+class PlannerNode(ManagedNode):
+    """The navigation policy, a lifecycle node (:mod:`esc.ros.lifecycle`): configure builds
+    what follows, activate starts deciding, deactivate stops the robot."""
 
     def __init__(self, **kwargs: Any) -> None:
-        """Build the node; ``kwargs`` go to ``rclpy.node.Node`` (context, overrides)."""
+        """Build the node; ``kwargs`` go to ``rclpy.node.Node`` (context, overrides). With
+        ``autostart`` (the default) it configures and activates itself."""
         super().__init__("planner_node", **kwargs)
+
+    def setup(self) -> None:
+        """Configure: parameters, publishers, subscriptions, the find_object action."""
         self.config = declare_config(self, PlannerConfig)
         c = self.config
         if c.lockstep and c.drive in ("goal_pose", "navigate_to_pose"):
@@ -162,6 +167,28 @@ class PlannerNode(GuardedNode):
         mode = "lockstep" if c.lockstep else f"live at {1.0 / c.control_period_s:g} Hz"
         self.status.ok(f"method {c.method}, solver {c.solver}, {mode}, drive {c.drive}; "
                        "waiting for a goal", phase="idle")
+
+    def stop_acting(self) -> None:
+        """Deactivated: the robot stops (a zero Twist, or STOP in the discrete action space)
+        and a NavigateToPose goal is canceled; the search state stays for the next
+        activation."""
+        c = self.config
+        if c.drive == "cmd_vel" and c.action_space == "continuous":
+            self._pub_cmd.publish(Twist())
+        elif c.drive == "cmd_vel":
+            self._pub_action.publish(NavAction(action=NavAction.STOP))
+        if self._nav is not None:
+            self._nav.cancel()
+        self.status.ok("deactivated: the robot is stopped", phase="inactive")
+
+    def teardown(self) -> None:
+        """Cleaned up: the action server and the Nav2 client go, the search is forgotten."""
+        self._action.destroy()
+        if self._nav is not None:
+            self._nav.destroy()
+        self._nav = None
+        self.agent = self.driver = self.last_action = None
+        self.__dict__.pop("status", None)  # its publisher is gone: errors go to the log
 
     # -- goal and priors -------------------------------------------------------------------
     def _now_ns(self) -> int:

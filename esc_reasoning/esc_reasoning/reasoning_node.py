@@ -20,7 +20,7 @@ from esc.perception.prompts import with_goal
 from esc.reasoning.backend import PriorError
 from esc.reasoning.config import ReasoningConfig
 from esc.reasoning.service import PriorResult, PriorService, check_goal, non_english
-from esc.ros.guard import GuardedNode
+from esc.ros.lifecycle import ManagedNode
 from esc.ros.node import run
 from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
@@ -36,12 +36,22 @@ def top_entries(result: PriorResult, n: int = TOP_LOGGED) -> str:
     return ", ".join(f"{c} {s:.2f}" for c, s in pairs[:n])
 
 
-class ReasoningNode(GuardedNode):
-    """Scores how likely the goal is near each object and in each room."""
+class ReasoningNode(ManagedNode):
+    """Scores how likely the goal is near each object and in each room. A lifecycle node
+    (:mod:`esc.ros.lifecycle`)."""
 
     def __init__(self, **kwargs: Any) -> None:
-        """Build the node; ``kwargs`` go to ``rclpy.node.Node`` (context, overrides)."""
+        """Build the node; ``kwargs`` go to ``rclpy.node.Node`` (context, overrides). With
+        ``autostart`` (the default) it configures and activates itself."""
         super().__init__("reasoning_node", **kwargs)
+
+    def teardown(self) -> None:
+        """Cleaned up: the model and the state go."""
+        self.service = None  # type: ignore[assignment]
+        self.__dict__.pop("status", None)  # its publisher is gone: errors go to the log
+
+    def setup(self) -> None:
+        """Configure: parameters, the prior backend (its model loads here), the publisher."""
         self.config = declare_config(self, ReasoningConfig)
         self.status = StatusReporter(self)
         self.service = PriorService(self.config)

@@ -153,3 +153,8 @@ class Nav2Client:
     def active(self) -> bool:
         """A goal is on its way or being driven."""
         return self._handle is not None or self._pending is not None
+
+    def destroy(self) -> None:
+        """Cancel the active goal and destroy the action client (a lifecycle cleanup)."""
+        self.cancel()
+        self._client.destroy()

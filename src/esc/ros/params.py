@@ -63,7 +63,8 @@ def _descriptor(default: Any, meta: Any) -> ParameterDescriptor:
 
 
 def declare_config(node: Node, cls: type[T], prefix: str = "") -> T:
-    """Declare one parameter per field of ``cls`` on ``node`` and return the filled config.
+    """Declare one parameter per field of ``cls`` on ``node`` and return the filled config
+    (a parameter already declared keeps its current value: a lifecycle node's re-configure).
 
     :param node: the node that owns the parameters.
     :param cls: a config dataclass declared with :func:`esc.config.param`.
@@ -73,9 +74,12 @@ def declare_config(node: Node, cls: type[T], prefix: str = "") -> T:
     values: dict[str, Any] = {}
     for name, default, meta, _type in fields_of(cls):
         value = list(default) if isinstance(default, tuple) else default
-        try:
-            param = node.declare_parameter(prefix + name, value, _descriptor(default, meta))
-        except ParameterException as exc:
-            raise ValueError(f"parameter {prefix + name}: {exc}") from None
+        if node.has_parameter(prefix + name):  # a lifecycle node configured again: the
+            param = node.get_parameter(prefix + name)  # values set since
+        else:
+            try:
+                param = node.declare_parameter(prefix + name, value, _descriptor(default, meta))
+            except ParameterException as exc:
+                raise ValueError(f"parameter {prefix + name}: {exc}") from None
         values[name] = param.value
     return from_mapping(cls, values)
