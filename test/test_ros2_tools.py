@@ -90,9 +90,11 @@ def test_ros2_launch_runs_the_graph_for_topic_echo_and_the_action(
         env=ros_env, text=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
         start_new_session=True)
     try:
+        # --no-daemon: a ros2 daemon would outlive the test in its domain, and a later test
+        # given the same domain would count it as a process the graph left behind.
         echo = ros2("topic", "echo", "--once", "/esc/frontier", "geometry_msgs/msg/PoseStamped",
                     "--qos-durability", "transient_local", "--qos-reliability", "reliable",
-                    env=ros_env, timeout=120.0)
+                    "--no-daemon", env=ros_env, timeout=120.0)
         assert echo.returncode == 0, echo.stderr
         assert "frame_id: map" in echo.stdout and "position:" in echo.stdout
         # The action attaches to the running search of the same goal and returns its result.
