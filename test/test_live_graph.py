@@ -59,6 +59,15 @@ def test_live_graph_moves_publishes_frontiers_and_ends_the_episode(
         assert lines and lines[-1]["processed"] > 0 and lines[-1]["rate_hz"] >= 0.0, node
 
 
+def _spin(ctx: Any, ex: Any) -> None:
+    """Spin a test's helper node in its thread until its context is shut down."""
+    while ctx.ok():
+        try:
+            ex.spin_once(timeout_sec=0.05)
+        except Exception:
+            return
+
+
 class Follower:
     """Drives the simulated robot to each pose the planner publishes on /esc/frontier (what
     Nav2 does with /goal_pose): turn towards it, go straight, then turn to its heading."""
@@ -96,15 +105,8 @@ class Follower:
         self.node.create_timer(0.1, self._control)
         self.ex = SingleThreadedExecutor(context=self.ctx)
         self.ex.add_node(self.node)
-        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread = threading.Thread(target=_spin, args=(self.ctx, self.ex), daemon=True)
         self._thread.start()
-
-    def _spin(self) -> None:
-        while self.ctx.ok():
-            try:
-                self.ex.spin_once(timeout_sec=0.05)
-            except Exception:
-                return
 
     def _control(self) -> None:
         if not self.goals or self.pose is None:
@@ -199,15 +201,8 @@ class Nav2StandIn:
             cancel_callback=lambda _h: CancelResponse.ACCEPT, callback_group=group)
         self.ex = MultiThreadedExecutor(num_threads=4, context=self.ctx)
         self.ex.add_node(self.node)
-        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread = threading.Thread(target=_spin, args=(self.ctx, self.ex), daemon=True)
         self._thread.start()
-
-    def _spin(self) -> None:
-        while self.ctx.ok():
-            try:
-                self.ex.spin_once(timeout_sec=0.05)
-            except Exception:
-                return
 
     def _execute(self, handle: Any) -> Any:
         import time
