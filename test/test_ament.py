@@ -73,14 +73,15 @@ TRANSITIVE = {"ament_index_python", "builtin_interfaces", "rcl_interfaces", "ros
 
 
 @pytest.mark.ros  # imports the node modules (rclpy, the messages)
-@pytest.mark.parametrize("package", ["esc_perception", "esc_mapping", "esc_reasoning",
-                                     "esc_planner", "esc_sim_bridge"])
-def test_package_xml_declares_what_the_node_imports(package: str) -> None:
+@pytest.mark.parametrize(("package", "module"), [
+    *((p, f"{p}.{p.removeprefix('esc_')}_node") for p in (
+        "esc_perception", "esc_mapping", "esc_reasoning", "esc_planner", "esc_sim_bridge")),
+    ("esc_bringup", "esc.ros.lifecycle_manager")])  # what lifecycle_manager runs
+def test_package_xml_declares_what_the_node_imports(package: str, module: str) -> None:
     import re
     import subprocess
     import sys
 
-    module = f"{package}.{package.removeprefix('esc_')}_node"
     code = ("import importlib, json, sys; importlib.import_module(sys.argv[1]); "
             "print(json.dumps(sorted({n.split('.')[0] for n in sys.modules})))")
     r = subprocess.run([sys.executable, "-c", code, module], capture_output=True, text=True,
@@ -90,7 +91,8 @@ def test_package_xml_declares_what_the_node_imports(package: str) -> None:
     imported = set(json.loads(r.stdout.strip().splitlines()[-1]))
     imported -= set(sys.stdlib_module_names) | {"esc", package} | WITH_THE_CORE | TRANSITIVE
     imported = {m for m in imported if not m.startswith("_")}
-    xml = (ROOT / package / "package.xml").read_text()
+    xml = ((ROOT / package) if (ROOT / package).is_dir() else (ROOT / "src" / package)
+           ).joinpath("package.xml").read_text()
     declared = set(re.findall(r"<exec_depend>([\w-]+)</exec_depend>", xml))
     missing = {m: ROSDEP_KEY.get(m, m) for m in imported if ROSDEP_KEY.get(m, m) not in declared}
     assert not missing, f"{package}/package.xml lacks exec_depend for {missing}"

@@ -109,9 +109,11 @@ def test_ros2_launch_runs_the_graph_for_topic_echo_and_the_action(
         out, _ = launch.communicate(timeout=60)
     assert "Traceback" not in out, out[-3000:]
     for name in ("sim_bridge_node", "perception_node", "mapping_node", "reasoning_node",
-                 "planner_node", "recorder"):
+                 "planner_node", "recorder", "lifecycle_manager"):
         assert f"[INFO] [{name}-" in out and "process has finished cleanly" in out, name
     assert "process has died" not in out, out[-3000:]
+    # The nodes came up through their lifecycle transitions, driven by the manager.
+    assert "[lifecycle_manager]: all active in" in out, out[-3000:]
     from esc.bag import BagReader, bag_info
 
     counts = {t.name: t.count for t in bag_info(tmp_path / "bag").topics}
@@ -122,6 +124,32 @@ def test_ros2_launch_runs_the_graph_for_topic_echo_and_the_action(
     assert decoded["/tf"] > 10 and decoded["/tf_static"] == 1
     with BagReader(tmp_path / "bag") as r:
         assert r.topics["/esc/detections/objects"] == "vision_msgs/msg/Detection2DArray"
+
+
+def test_ros2_launch_autostart_false_waits_for_the_managers_startup(
+        tmp_path: Path, ros_env: dict[str, str]) -> None:
+    launch = subprocess.Popen(
+        ["ros2", "launch", "esc_bringup", "esc.launch.py", "nodes:=planner_node",
+         "autostart:=false", "use_sim_time:=false", f"params_file:={small_params(tmp_path)}"],
+        env=ros_env, text=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+        start_new_session=True)
+
+    def get() -> str:
+        return ros2("lifecycle", "get", "/planner_node", "--no-daemon", "--spin-time", "3",
+                    env=ros_env).stdout.strip()
+
+    try:
+        assert _until(lambda: get() == "unconfigured [1]", 60.0), get()
+        time.sleep(2.0)
+        assert get() == "unconfigured [1]"  # autostart false: it waits
+        call = ros2("service", "call", "/lifecycle_manager/startup", "std_srvs/srv/Trigger",
+                    "{}", env=ros_env, timeout=120.0)
+        assert call.returncode == 0 and "success=True" in call.stdout, call.stdout + call.stderr
+        assert get() == "active [3]"
+    finally:
+        os.killpg(launch.pid, signal.SIGINT)
+        out, _ = launch.communicate(timeout=60)
+    assert "call ~/startup" in out and "process has died" not in out, out[-3000:]
 
 
 def test_ros2_launch_refuses_a_bad_argument_in_one_line(ros_env: dict[str, str]) -> None:

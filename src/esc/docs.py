@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from esc.config import fields_of
+from esc.lifecycle_plan import ManagerConfig
 from esc.mapping.config import MappingConfig
 from esc.perception.config import PerceptionConfig
 from esc.planner.config import PlannerConfig
@@ -17,6 +18,7 @@ NODE_CONFIGS: dict[str, type] = {
     "mapping_node": MappingConfig,
     "reasoning_node": ReasoningConfig,
     "planner_node": PlannerConfig,
+    "lifecycle_manager": ManagerConfig,
 }
 
 

@@ -25,6 +25,7 @@ from typing import IO
 import yaml
 
 from esc import ament
+from esc.lifecycle_plan import GRAPH_NODES
 
 
 @dataclass(frozen=True)
@@ -53,6 +54,9 @@ GRAPH: tuple[NodeSpec, ...] = (
 LOCKSTEP_NODES = ("mapping_node", "planner_node")
 SIM_NODE = "sim_bridge_node"
 ROBOT = tuple(spec.name for spec in GRAPH if spec.name != SIM_NODE)  # a robot: no simulator
+# The lifecycle nodes, in bring-up order (esc.lifecycle_plan.GRAPH_NODES): the planner last.
+MANAGED = GRAPH_NODES
+MANAGER = NodeSpec("esc_bringup", "lifecycle_manager")
 
 
 # The camera topics of a driver, as the graph's names remapped to the driver's (``esc launch
@@ -99,7 +103,8 @@ def select_nodes(text: str) -> list[str]:
 
 def graph_overrides(spec: NodeSpec, *, seed: int | None = None, lockstep: bool = False,
                     episode: tuple[str, str, int] | None = None,
-                    use_sim_time: bool | None = None, goal: str = "") -> dict[str, object]:
+                    use_sim_time: bool | None = None, goal: str = "",
+                    managed: bool = False) -> dict[str, object]:
     """The parameters ``esc launch`` and ``ros2 launch esc_bringup esc.launch.py`` give one
     node on top of the parameter file (the one place both take them from).
 
@@ -112,8 +117,12 @@ def graph_overrides(spec: NodeSpec, *, seed: int | None = None, lockstep: bool =
         (which is the clock); None keeps the parameter file's.
     :param goal: the planner's start goal, which it latches on ``/esc/goal`` (``ros2
         launch``; ``esc launch`` latches the goal itself).
+    :param managed: a lifecycle manager brings the managed nodes up: they start with
+        ``autostart`` false and wait unconfigured.
     """
     out: dict[str, object] = {}
+    if managed and spec.name in MANAGED:
+        out["autostart"] = False
     if spec.executable == "sim_bridge_node":
         if seed is not None:
             out["house_seed"] = int(seed)

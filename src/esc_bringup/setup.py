@@ -24,6 +24,7 @@ setup(
     entry_points={
         "console_scripts": [
             "graph_node = esc_bringup:graph_node",
+            "lifecycle_manager = esc_bringup:lifecycle_manager",
         ],
     },
 )

@@ -111,7 +111,7 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
         if spec.name not in chosen:
             continue
         overrides = launch.graph_overrides(spec, seed=args.seed, lockstep=args.lockstep,
-                                           episode=ep)
+                                           episode=ep, managed=True)
         overrides.update(sets.get(spec.name, {}))
         files = [params]
         if overrides:
@@ -156,7 +156,18 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
         from esc.ros.goal import GoalPublisher
 
         # perception, reasoning and planner subscribe to the goal, and the recorder if any
-        goal_pub = GoalPublisher(args.goal or "", wait_for=3 + bool(args.record))
+        managed = [n for n in launch.MANAGED if n in chosen]
+        goal_pub = GoalPublisher(args.goal or "", wait_for=3 + bool(args.record),
+                                 held=bool(managed))
+        up = _bring_up(goal_pub.node, managed, sup, stop) if managed else None
+        goal_pub.release()  # the goal once the nodes are active
+        if up is not None and up.error:
+            print(f"esc launch: error: {up.error}; stopping the graph", file=sys.stderr,
+                  flush=True)
+            summary["lifecycle_error"] = up.error
+        if up is not None:
+            summary["lifecycle"] = up.timings()
+
         def planner_done() -> bool:
             s = goal_pub.last_status.get("/planner_node")
             return s is not None and s.phase == "done" and (
@@ -165,13 +176,19 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
         def finished() -> bool:  # the simulator ended the episode, or the planner stopped
             return bool(goal_pub.metrics) or planner_done()
 
-        reason, child = launch.supervise(sup, stop, args.duration, done=finished)
+        watch = _RespawnWatch(up.driver if up is not None else None, sup)
+        if "lifecycle_error" in summary:
+            reason, child = "lifecycle_error", None
+        else:
+            reason, child = launch.supervise(sup, stop, args.duration, done=finished,
+                                             on_tick=watch.tick)
         if reason == "done":
             reason = "the episode ended" if goal_pub.metrics else "the planner stopped"
         # The agent's STOP (or the end of a cut-short run) goes to the simulator. On a
         # stop signal the metrics are worth 1 s at most: the user asked for a quick stop.
         wait_s = 1.0 if reason == "signal" else 10.0
-        if episode is not None and child is None and not goal_pub.stop_episode(wait_s):
+        if episode is not None and child is None and reason != "lifecycle_error" and \
+                not goal_pub.stop_episode(wait_s):
             print("esc launch: the simulator sent no episode metrics", file=sys.stderr)
         if args.record and (reason == "done" or goal_pub.metrics):
             time.sleep(1.0)  # let the recorder take the last messages
@@ -205,6 +222,75 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
     return summary
 
 
+class _BringUp:
+    """The lifecycle bring-up's result and the driver that did it (for respawned nodes)."""
+
+    def __init__(self, driver: Any, result: Any) -> None:
+        self.driver, self.result = driver, result
+        self.ok, self.error = result.ok, result.error
+
+    def timings(self) -> dict[str, dict[str, float]]:
+        return dict(self.result.timings())
+
+
+SERVICE_WAIT_S = 120.0  # s: a node's lifecycle services appear once it has imported and started
+TRANSITION_TIMEOUT_S = 120.0  # s: configure loads the detector and the language model
+
+
+def _bring_up(node: Any, names: list[str], sup: Any, stop: Any) -> _BringUp:
+    """Configure every managed node, then activate each (esc.lifecycle_plan's order), over
+    their lifecycle services; wait on the transitions and say how long each took."""
+    from esc.ros.lifecycle_manager import LifecycleDriver
+
+    driver = LifecycleDriver(node, names)
+    start = time.monotonic()
+    res = driver.drive("active", service_wait_s=SERVICE_WAIT_S,
+                       transition_timeout_s=TRANSITION_TIMEOUT_S,
+                       stop=lambda: bool(stop) or sup.first_exited() is not None)
+    if res.ok:
+        took = ", ".join(f"{n.removesuffix('_node')} {t.get('configure', 0.0):.1f} s"
+                         for n, t in res.timings().items())
+        print(f"esc launch: {len(names)} managed nodes active in "
+              f"{time.monotonic() - start:.1f} s (configure: {took})", flush=True)
+    elif res.error == "stopped":
+        res.error = ""  # a stop signal, or a node that died: the supervising loop says so
+    return _BringUp(driver, res)
+
+
+class _RespawnWatch:
+    """Brings a node that ``--respawn`` restarted (it starts unconfigured) back to active."""
+
+    RETRY_S = 2.0  # s: between two tries on a restarted node that did not come up
+
+    def __init__(self, driver: Any, sup: Any) -> None:
+        self.driver, self.sup = driver, sup
+        self.seen = {c.name: c.restarts for c in sup.children}
+        self.next_try: dict[str, float] = {}
+        self.said: set[tuple[str, int]] = set()
+
+    def tick(self) -> None:
+        if self.driver is None:
+            return
+        now = time.monotonic()
+        for c in self.sup.children:
+            if c.restarts == self.seen.get(c.name, 0) or c.name not in self.driver.names:
+                continue
+            if c.proc.poll() is not None or now < self.next_try.get(c.name, 0.0) or \
+                    self.driver.wait_for_services([c.name], 0.0):
+                continue  # dead again, or not up yet: a later tick
+            res = self.driver.drive("active", [c.name], service_wait_s=1.0,
+                                    transition_timeout_s=TRANSITION_TIMEOUT_S)
+            if res.ok:
+                self.seen[c.name] = c.restarts
+                print(f"esc launch: {c.name} restarted and active again", flush=True)
+            else:  # (its old process may still be in the graph for a moment): try again
+                self.next_try[c.name] = time.monotonic() + self.RETRY_S
+                if (c.name, c.restarts) not in self.said:
+                    self.said.add((c.name, c.restarts))
+                    print(f"esc launch: {c.name} restarted but not active yet: {res.error}",
+                          file=sys.stderr, flush=True)
+
+
 def stats_dict(m: Any) -> dict[str, Any]:
     """One statistics line of ``/esc/status`` as plain values."""
     def ms(v: float) -> float | None:
@@ -222,7 +308,7 @@ def cmd_launch(args: argparse.Namespace) -> int:
     print("esc launch: stopped:", ", ".join(f"{k}={v}" for k, v in summary["nodes"].items()))
     if args.json:
         emit_json(summary)
-    return 1 if "crashed" in summary else 0
+    return 1 if "crashed" in summary or "lifecycle_error" in summary else 0
 
 
 def cmd_demo(args: argparse.Namespace) -> int:

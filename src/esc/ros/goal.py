@@ -26,10 +26,13 @@ class GoalPublisher:
     :param wait_for: publish only once this many subscribers of ``/esc/goal`` are matched
         (plus ``settle_s`` for the rest of the graph to match), so a fast lockstep run does not
         start before the nodes and the recorder see each other; at most ``timeout_s``.
+    :param held: publish nothing until :meth:`release` (the managed nodes are still being
+        brought up); ``timeout_s`` counts from then.
     """
 
     def __init__(self, goal: str, on_status: Callable[[Status], None] | None = None,
-                 wait_for: int = 0, settle_s: float = 2.0, timeout_s: float = 30.0) -> None:
+                 wait_for: int = 0, settle_s: float = 2.0, timeout_s: float = 30.0,
+                 held: bool = False) -> None:
         self.context = Context()
         rclpy.init(context=self.context, signal_handler_options=SignalHandlerOptions.NO)
         self.node = Node("esc_launch", context=self.context)
@@ -58,14 +61,23 @@ class GoalPublisher:
         self._executor = SingleThreadedExecutor(context=self.context)
         self._executor.add_node(self.node)
         self._goal, self._wait_for = goal, wait_for
-        self._settle_s, self._deadline = settle_s, time.monotonic() + timeout_s
+        self._settle_s, self._timeout_s = settle_s, timeout_s
+        self._deadline = time.monotonic() + timeout_s
+        self._released = threading.Event()
+        if not held:
+            self._released.set()
         self._ready_at: float | None = None
         self.published = threading.Event()
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
 
+    def release(self) -> None:
+        """Start publishing (the goal of a ``held`` publisher)."""
+        self._deadline = time.monotonic() + self._timeout_s
+        self._released.set()
+
     def _maybe_publish(self) -> None:
-        if self.published.is_set() or not self._goal:
+        if self.published.is_set() or not self._goal or not self._released.is_set():
             return
         now = time.monotonic()
         if self._ready_at is None and (self._pub.get_subscription_count() >= self._wait_for

@@ -9,7 +9,8 @@ inactive → active``, driven by a lifecycle manager or ``ros2 lifecycle set``).
   subscriptions, timers and services. A ``ValueError`` (a bad parameter, a missing model)
   fails the transition with that reason and leaves the node unconfigured;
 * **activate** opens the gate: the subscription and timer callbacks created in ``setup`` run
-  from now on (before, messages are dropped);
+  from now on; before, each subscription keeps its newest messages (as many as its history
+  depth), and those are delivered first, in the order they arrived;
 * **deactivate** closes it and calls :meth:`~ManagedNode.stop_acting` (the planner stops the
   robot);
 * **cleanup** destroys what ``setup`` created and calls :meth:`~ManagedNode.teardown` (models
@@ -23,6 +24,7 @@ raises the ``ValueError``: the executable prints its one fatal line and exits 1.
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Callable
 from typing import Any
 
@@ -45,8 +47,11 @@ class ManagedNode(GuardedNode, LifecycleNode):
         self._configure_exc: ValueError | None = None  # its type too (a FrameError)
         self._recording = False
         self._configured: list[Any] = []
-        self._held_order: list[int] = []  # gated subscriptions, in creation order
-        self._held: dict[int, tuple[Callable[..., Any], tuple[Any, ...]]] = {}
+        self._subscriptions_gated = 0
+        # Per gated subscription: (arrival number, callback, arguments) of its newest messages,
+        # as many as its history depth.
+        self._held: dict[int, deque[tuple[int, Callable[..., Any], tuple[Any, ...]]]] = {}
+        self._arrivals = 0
         super().__init__(node_name, **kwargs)
         autostart = self.declare_parameter(
             "autostart", True, ParameterDescriptor(description=AUTOSTART_HELP)).value
@@ -75,19 +80,24 @@ class ManagedNode(GuardedNode, LifecycleNode):
         """Cleaned up: drop models and state (the entities are already destroyed)."""
 
     # -- entities created while configuring --------------------------------------------------
-    def _gate(self, fn: Callable[..., Any], hold: bool = False) -> Callable[..., Any]:
-        """``fn`` while active; while inactive a subscription keeps its newest message and
-        gets it on activation (a latched goal, prior or map that arrived between configure
-        and activate is not lost)."""
-        key = len(self._held_order)
-        if hold:
-            self._held_order.append(key)
+    def _gate(self, fn: Callable[..., Any], depth: int = 0) -> Callable[..., Any]:
+        """``fn`` while active. While inactive a subscription (``depth`` > 0) keeps its
+        newest ``depth`` messages, as a transient-local publisher keeps them for a late
+        subscriber, and gets them on activation: a latched goal, the two prior tables or a
+        map that arrived between configure and activate are not lost. They come in the order
+        they arrived (a goal before the prior tables that answer it). A timer (``depth`` 0)
+        keeps nothing."""
+        key = self._subscriptions_gated
+        if depth:
+            self._subscriptions_gated += 1
 
         def gated(*args: Any) -> Any:
             if self.managed_active:
                 return fn(*args)
-            if hold:
-                self._held[key] = (fn, args)
+            if depth:
+                self._arrivals += 1
+                self._held.setdefault(key, deque(maxlen=depth)).append(
+                    (self._arrivals, fn, args))
             return None
 
         gated.__name__ = getattr(fn, "__name__", "callback")
@@ -101,7 +111,9 @@ class ManagedNode(GuardedNode, LifecycleNode):
                             *args: Any, **kwargs: Any) -> Any:
         """As GuardedNode's; created by :meth:`setup`, it runs only while active."""
         if self._recording:
-            callback = self._gate(callback, hold=True)
+            qos = kwargs.get("qos_profile", args[0] if args else 1)
+            depth = qos if isinstance(qos, int) else int(getattr(qos, "depth", 1) or 1)
+            callback = self._gate(callback, depth=max(1, depth))
         return self._record(super().create_subscription(msg_type, topic, callback, *args,
                                                         **kwargs))
 
@@ -127,7 +139,7 @@ class ManagedNode(GuardedNode, LifecycleNode):
 
     def _destroy_configured(self) -> None:
         self._held.clear()
-        self._held_order.clear()
+        self._subscriptions_gated = 0
         from rclpy.client import Client
         from rclpy.publisher import Publisher
         from rclpy.service import Service
@@ -167,11 +179,11 @@ class ManagedNode(GuardedNode, LifecycleNode):
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
         """Open the gate; each subscription's newest message held while inactive comes
-        first, in the order the subscriptions were created."""
+        first, in the order those messages arrived."""
         self.managed_active = True
         held, self._held = self._held, {}
-        for key in sorted(held):
-            fn, args = held[key]
+        for _arrival, fn, args in sorted((h for q in held.values() for h in q),
+                                         key=lambda h: h[0]):
             fn(*args)
         return super().on_activate(state)
 

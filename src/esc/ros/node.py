@@ -65,8 +65,10 @@ def run_many(node_factories: Sequence[Callable[[], Node]],
             # Executors of our own, not rclpy.spin's global one: shut down below, they let go
             # of the context, so the context (and the DDS participant with its shared-memory
             # segments) can be destroyed before the process exits.
-            executor = (SingleThreadedExecutor() if len(nodes) == 1
-                        else MultiThreadedExecutor(num_threads=len(nodes) + 1))
+            # A node that waits in one callback for what another takes asks for threads.
+            threads = sum(int(getattr(n, "executor_threads", 1)) for n in nodes)
+            executor = (SingleThreadedExecutor() if threads == 1
+                        else MultiThreadedExecutor(num_threads=threads + 1))
             for node in nodes:
                 executor.add_node(node)
             executor.spin()

@@ -7,3 +7,11 @@ def graph_node() -> int:
     from esc.ros.entry import start
 
     return start("esc_bringup.graph", "graph_node")
+
+
+def lifecycle_manager() -> int:
+    """``ros2 run esc_bringup lifecycle_manager``: brings the managed nodes up
+    (:mod:`esc_bringup.manager`); a stop while it imports exits 0."""
+    from esc.ros.entry import start
+
+    return start("esc_bringup.manager", "lifecycle_manager")

@@ -13,7 +13,12 @@ and the per-node parameters on top of the parameter file come from
 * ``use_sim_time``: the clock of every node but the simulator;
 * ``nodes``: comma-separated node names to start, ``all`` or ``robot`` (every node but the
   simulator, for a real robot);
-* ``record``: a bag folder to record every graph topic to (``esc bag record``).
+* ``record``: a bag folder to record every graph topic to (``esc bag record``);
+* ``autostart``: the managed nodes (perception, mapping, reasoning, planner) start unconfigured
+  and esc_bringup's ``lifecycle_manager`` brings them up through their lifecycle transitions
+  (configure all, then activate all, as nav2_lifecycle_manager); ``autostart:=false`` leaves
+  them unconfigured until ``ros2 service call /lifecycle_manager/startup std_srvs/srv/Trigger``
+  (or ``ros2 lifecycle set``).
 
 A bad value is refused with one line before anything starts.
 """
@@ -33,6 +38,8 @@ from launch_ros.actions import Node
 
 from esc.launch import (
     GRAPH,
+    MANAGED,
+    MANAGER,
     NOT_RESPAWNED,
     ROBOT,
     SIM_NODE,
@@ -57,6 +64,9 @@ ARGUMENTS = (
     ("nodes", "all", f"Nodes to start: all, robot ({', '.join(ROBOT)}), or a comma-separated "
      "list."),
     ("record", "", "Record every graph topic to this new bag folder (empty: no recording)."),
+    ("autostart", "true", "true: the lifecycle manager configures and activates the managed "
+     "nodes at once; false: they wait unconfigured for /lifecycle_manager/startup or "
+     "`ros2 lifecycle set`."),
     ("camera", "sim", "Camera topics: sim (the graph's names) or realsense "
      "(realsense2_camera's /camera/camera/..., depth aligned to colour), remapped for every "
      "node but the simulator."),
@@ -130,6 +140,7 @@ def _setup(context: object) -> list[object]:
     record = arg("record")
     try:
         respawn = _bool("respawn", arg("respawn"))
+        autostart = _bool("autostart", arg("autostart"))
         one_process = _bool("one_process", arg("one_process"))
         delay_text = arg("respawn_delay")
         try:
@@ -151,7 +162,7 @@ def _setup(context: object) -> list[object]:
         if spec.name not in nodes:
             continue
         overrides = graph_overrides(spec, seed=seed, lockstep=lockstep, episode=episode,
-                                    use_sim_time=sim_time, goal=goal)
+                                    use_sim_time=sim_time, goal=goal, managed=True)
         files = [str(params)]
         if overrides:
             files.append(str(write_overrides(spec, overrides, scratch)))
@@ -167,6 +178,11 @@ def _setup(context: object) -> list[object]:
     if one_process and robot:
         actions.append(Node(package="esc_bringup", executable="graph_node", arguments=robot,
                             parameters=shared_files, output="screen", remappings=remaps))
+    managed = [name for name in MANAGED if name in nodes]
+    if managed:  # as nav2_lifecycle_manager: configure all, then activate all
+        actions.append(Node(package=MANAGER.package, executable=MANAGER.executable,
+                            name=MANAGER.name, output="screen",
+                            parameters=[{"node_names": managed, "autostart": autostart}]))
     return actions
 
 
