@@ -142,7 +142,12 @@ def test_goal_pose_mode_with_an_independent_follower(tmp_path: Path, ros_env: di
     ep = summary["episode"]
     assert ep["episode_id"] == "901-0" and ep["steps"] > 0
     assert summary["status"]["/planner_node"]["phase"] in ("done", "goal")
-    assert len(follower.goals) >= 3  # the in-place look-around goals, then the goal's approach
+    # The in-place look-around goals at the start (as many as turns happen before the goal is
+    # seen: one or more, by timing), then goals elsewhere, ending with the goal's approach.
+    start = follower.goals[0][:2]
+    in_place = [g for g in follower.goals if math.dist(g[:2], start) < 0.05]
+    assert in_place and math.dist(follower.goals[-1][:2], start) > 0.5, follower.goals
+    assert follower.goals[:len(in_place)] == in_place, follower.goals
     assert follower.commands > 10
     # Every /cmd_vel of the run came from the follower (which never sends an all-zero one;
     # the planner in cmd_vel mode would, to hold still or stop): the planner sent none.
