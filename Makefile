@@ -25,8 +25,8 @@ lint: setup  ## ruff and mypy on the core
 # Two passes: the core tests with ROS hidden from Python (test/no_ros: they need none of it),
 # then the tests marked ros. Together they are every test (`python -m pytest` runs them in one).
 pytest: setup  ## the test suite only: core tests without ROS, then the ROS tests
-	@$(ENV) PYTHONPATH="$$PWD/test/no_ros:$$PYTHONPATH" python -m pytest -p esc_no_ros -m "not ros"
-	@$(ENV) python -m pytest -m ros
+	@$(ENV) PYTHONPATH="$$PWD/test/no_ros:$$PYTHONPATH" python -m pytest -p esc_no_ros -m "not ros" --durations=10
+	@$(ENV) python -m pytest -m ros --durations=15
 
 test: lint pytest  ## everything CI runs: set-up, lint, the full test suite
 
