@@ -357,13 +357,15 @@ def _lockstep(tmp_path: Path, env: dict[str, str], *extra: str) -> dict[str, Any
         env=env, text=True, capture_output=True, timeout=300, check=False)
     assert r.returncode == 0, (r.stdout[-3000:], r.stderr[-3000:])
     summary: dict[str, Any] = json.loads(r.stdout.strip().splitlines()[-1])
+    summary["_log"] = r.stdout[-4000:] + r.stderr[-2000:]  # for a failure's message
     return summary
 
 
 def test_one_process_takes_the_same_decisions_as_separate_processes(
         tmp_path: Path, ros_env: dict[str, str]) -> None:
     one = _lockstep(tmp_path, ros_env, "--one-process")
-    assert one["nodes"] == {"sim_bridge_node": 0, "graph_node": 0}, one["nodes"]
+    assert one["nodes"] == {"sim_bridge_node": 0, "graph_node": 0}, (one["nodes"],
+                                                                      one["_log"])
     # Every robot node kept its name and reported on /esc/status from the shared process.
     assert {"/perception_node", "/mapping_node", "/reasoning_node",
             "/planner_node"} <= set(one["status"])

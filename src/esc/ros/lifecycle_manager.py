@@ -43,6 +43,9 @@ TRANSITION_IDS = {"configure": Transition.TRANSITION_CONFIGURE,
                   "cleanup": Transition.TRANSITION_CLEANUP}
 STATE_QUERY_S = 2.0  # s: how long one get_state call may take before the node counts as silent
 WAIT_SLICE_S = 0.1  # s: how often a wait for an answer checks whether to give up
+ANSWER_POLL_S = 2.0  # s: a transition without answer this long is checked with get_state
+END_STATE = {"configure": "inactive", "activate": "active", "deactivate": "inactive",
+             "cleanup": "unconfigured"}
 
 
 @dataclass
@@ -193,9 +196,18 @@ class LifecycleDriver:
             result.failed_node = missing[0]
             return result
         states: dict[str, str] = {}
+        # A service can show as ready before its answers can reach us (DDS matches the
+        # request and the response topics one after the other; seen here as a first
+        # get_state without answer): ask again until the wait is over.
+        deadline = time.monotonic() + max(service_wait_s, STATE_QUERY_S)
         for n in names:
             s = self.state(n)
+            while s is None and time.monotonic() < deadline and not self._giving_up():
+                s = self.state(n)
             if s is None:
+                if self._giving_up():
+                    result.error = "stopped"
+                    return result
                 result.error, result.failed_node = f"{n}: does not answer get_state", n
                 return result
             states[n] = s
@@ -252,14 +264,27 @@ class LifecycleDriver:
             pending.append((name, transition, future, done, at))
         steps = []
         for name, transition, future, done, at in pending:
-            left = max(0.0, started + timeout_s - time.monotonic())
-            if self._wait(done, left):
+            reached = False
+            while True:
+                left = started + timeout_s - time.monotonic()
+                if left <= 0 or self._giving_up():
+                    break
+                if self._wait(done, min(ANSWER_POLL_S, left)):
+                    break
+                # No answer yet: a node busy configuring answers get_state only afterwards,
+                # but an answer lost in discovery (as above) would never come: the state the
+                # node reached says what happened.
+                reached = self.state(name, timeout_s=ANSWER_POLL_S) == END_STATE[transition]
+                if reached:
+                    break
+            if done.is_set():
                 res = future.result()
                 steps.append(Step(name, transition, bool(res is not None and res.success),
                                   at[0] - started))
             else:
                 self._change[name].remove_pending_request(future)
-                steps.append(Step(name, transition, False, timeout_s, answered=False))
+                steps.append(Step(name, transition, reached, time.monotonic() - started,
+                                  answered=reached))
         return steps
 
 
