@@ -30,6 +30,18 @@ def spin_until(executor: object, predicate: Callable[[], bool], timeout_s: float
     return predicate()
 
 
+def wait_until(predicate: Callable[[], object], timeout_s: float, period_s: float = 0.05
+               ) -> bool:
+    """Poll ``predicate`` (something else spins the nodes) until it holds or the timeout
+    passes."""
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(period_s)
+    return bool(predicate())
+
+
 def esc_cli(*args: str, env: dict[str, str] | None = None, timeout: float = 120.0,
             **kwargs: object) -> subprocess.CompletedProcess[str]:
     """Run the real ``esc`` command line in a subprocess."""

@@ -10,7 +10,7 @@ from collections.abc import Iterator
 from typing import Any
 
 import pytest
-from helpers import esc_cli
+from helpers import esc_cli, wait_until
 from rclpy.executors import MultiThreadedExecutor
 from rclpy.lifecycle import LifecycleState, TransitionCallbackReturn
 from rclpy.node import Node
@@ -90,22 +90,13 @@ def _manager(graph: Graph, names: list[str], autostart: bool, check_s: float = 0
         Parameter("check_period_s", value=check_s), Parameter("service_wait_s", value=20.0)]))
 
 
-def _until(predicate: Any, timeout_s: float) -> bool:
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end:
-        if predicate():
-            return True
-        time.sleep(0.05)
-    return bool(predicate())
-
-
 def _call(graph: Graph, service: str) -> Any:
     probe = next((n for n in graph.nodes if n.get_name() == "probe"), None) or \
         graph.add(Node("probe", context=graph.ctx))
     client = probe.create_client(Trigger, service)
     assert client.wait_for_service(timeout_sec=20.0), service
     future = client.call_async(Trigger.Request())
-    assert _until(future.done, 60.0), f"{service} did not answer"
+    assert wait_until(future.done, 60.0), f"{service} did not answer"
     return future.result()
 
 
@@ -114,7 +105,7 @@ def test_autostart_configures_all_then_activates_all_in_order(graph: Graph) -> N
     a, b = graph.add(Toy("toy_a", log, context=graph.ctx)), graph.add(
         Toy("toy_b", log, context=graph.ctx))
     manager = _manager(graph, ["toy_a", "toy_b"], autostart=True)
-    assert _until(lambda: a.managed_active and b.managed_active, 30.0), log
+    assert wait_until(lambda: a.managed_active and b.managed_active, 30.0), log
     # configure runs on both at once (either may log first); activation is in order
     assert sorted(log[:2]) == [("toy_a", "configure"), ("toy_b", "configure")]
     assert log[2:] == [("toy_a", "activate"), ("toy_b", "activate")]
@@ -172,17 +163,17 @@ def test_a_restarted_node_is_brought_back_and_a_hand_set_state_is_left_alone(
     log: list[tuple[str, str]] = []
     a = graph.add(Toy("toy_a", log, context=graph.ctx))
     manager = _manager(graph, ["toy_a"], autostart=True, check_s=0.2)
-    assert _until(lambda: a.managed_active, 30.0)
+    assert wait_until(lambda: a.managed_active, 30.0)
     # An operator's `ros2 lifecycle set toy_a deactivate`: the manager does not undo it.
     assert a.trigger_deactivate() == TransitionCallbackReturn.SUCCESS
     time.sleep(1.0)
     assert not a.managed_active
     assert a.trigger_activate() == TransitionCallbackReturn.SUCCESS
     graph.remove(a)  # its process died ...
-    assert _until(lambda: "toy_a" in manager._silent, 20.0)
+    assert wait_until(lambda: "toy_a" in manager._silent, 20.0)
     again = graph.add(Toy("toy_a", log, context=graph.ctx))  # ... and was restarted
-    assert _until(lambda: again.managed_active, 30.0), log
-    assert _until(lambda: "toy_a" not in manager._silent, 5.0)
+    assert wait_until(lambda: again.managed_active, 30.0), log
+    assert wait_until(lambda: "toy_a" not in manager._silent, 5.0)
 
 
 def test_esc_launch_stops_with_one_line_when_a_node_cannot_configure(
@@ -210,7 +201,7 @@ def test_an_inactive_node_keeps_each_subscriptions_newest_messages_to_its_depth(
     pub = graph.add(Node("pub", context=graph.ctx))
     p1, p2 = pub.create_publisher(String, "/t1", 10), pub.create_publisher(String, "/t2", 10)
     assert node.trigger_configure() == TransitionCallbackReturn.SUCCESS
-    assert _until(lambda: p1.get_subscription_count() and p2.get_subscription_count(), 10.0)
+    assert wait_until(lambda: p1.get_subscription_count() and p2.get_subscription_count(), 10.0)
     for p, text in ((p1, "a"), (p2, "x"), (p1, "b"), (p1, "c"), (p2, "y")):
         p.publish(String(data=text))
         time.sleep(0.2)  # one arrival order
@@ -218,4 +209,4 @@ def test_an_inactive_node_keeps_each_subscriptions_newest_messages_to_its_depth(
     assert node.trigger_activate() == TransitionCallbackReturn.SUCCESS
     assert got == ["t1:b", "t1:c", "t2:y"]  # each topic's newest (depth 2 and 1), by arrival
     p1.publish(String(data="d"))
-    assert _until(lambda: got[-1:] == ["t1:d"], 10.0)
+    assert wait_until(lambda: got[-1:] == ["t1:d"], 10.0)
