@@ -10,9 +10,10 @@ import pytest
 from test_navgrid import one_room_house
 
 from esc.actions import NavAction
+from esc.eval.scenes import mapping_for_sim
 from esc.mapping.config import MappingConfig
 from esc.mapping.grid import FREE, OCCUPIED
-from esc.mapping.mapper import Mapper, camera_pose, mapping_for_sim
+from esc.mapping.mapper import Mapper, camera_pose
 from esc.sim.config import SimConfig
 from esc.sim.world import World
 

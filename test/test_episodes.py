@@ -19,7 +19,7 @@ from esc.sim.episodes import (
     make_episodes,
     summary,
 )
-from esc.sim.house import generate_house
+from esc.sim.generate import generate_house
 from esc.sim.navgrid import NavGrid
 
 

@@ -24,7 +24,8 @@ from esc.eval.report import (
     topdown_transform,
     write_results,
 )
-from esc.sim.house import House, generate_house
+from esc.sim.generate import generate_house
+from esc.sim.house import House
 from esc.sim.topdown import draw_house
 
 GOALS = ("bed", "toilet")

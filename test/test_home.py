@@ -11,7 +11,8 @@ import pytest
 
 from esc.sim.cooccurrence import ORACLE_SEEDS, calibrated, estimate, table_from_counts
 from esc.sim.episodes import SPLITS
-from esc.sim.house import House, ObjectInstance, generate_house
+from esc.sim.generate import generate_house
+from esc.sim.house import House, ObjectInstance
 from esc.sim.navgrid import NavGrid
 
 SEEDS = list(range(60_000, 60_024))
@@ -182,8 +183,8 @@ def test_every_split_house_fits_its_profiles_map_window() -> None:
     split: nothing of a house lies off the map (home: 2 m to spare; the small profile's
     houses reach 19.4 m, within the default window's 20)."""
     from esc.sim.episodes import load_split
-    from esc.sim.house import MAP_ORIGIN_M, MAP_SIZE_M, generate_house
-
+    from esc.sim.generate import generate_house
+    from esc.sim.house import MAP_ORIGIN_M, MAP_SIZE_M
     for name, spec in SPLITS.items():
         ox, oy = MAP_ORIGIN_M[spec.profile]
         margin = 2.0 if spec.profile == "home" else 0.5

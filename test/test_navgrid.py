@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from esc.sim.house import House, ObjectInstance, Part, Room, _walls
+from esc.sim.house import House, ObjectInstance, Part, Room, build_walls
 from esc.sim.metrics import GoalField
 from esc.sim.navgrid import NavGrid
 
@@ -86,7 +86,7 @@ def test_region_touching_the_source_only_at_a_corner_is_unreachable() -> None:
 def one_room_house(objects: list[ObjectInstance] | None = None) -> House:
     room = Room("living_room_1", "living room", (0.0, 0.0, 6.0, 4.0), (0.5, 0.4, 0.3),
                 (0.9, 0.9, 0.9))
-    return House(0, [room], [], _walls([room], []), objects or [], (6.0, 4.0))
+    return House(0, [room], [], build_walls([room], []), objects or [], (6.0, 4.0))
 
 
 def toilet(x: float, y: float) -> ObjectInstance:

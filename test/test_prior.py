@@ -12,12 +12,12 @@ import numpy as np
 import pytest
 from helpers import esc_cli
 
+from esc.eval.prior_quality import evaluate, goal_sets, hm3d_top1, load_weights, roc_auc, words
 from esc.perception.prompts import MP3D_OBJECTS, ROOMS
 from esc.reasoning.backend import PriorError, linear_normalise
 from esc.reasoning.cache import PriorCache
 from esc.reasoning.config import ReasoningConfig
 from esc.reasoning.embedding import PHRASINGS, EmbeddingBackend
-from esc.reasoning.evaluate import evaluate, goal_sets, hm3d_top1, load_weights, roc_auc, words
 from esc.reasoning.service import PriorService, check_goal, non_english
 from esc.reasoning.table import TableBackend
 

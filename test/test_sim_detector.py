@@ -16,7 +16,7 @@ from esc.perception.sim_detector import (
     text_factor,
 )
 from esc.sim.config import SimConfig
-from esc.sim.house import Door, House, Room, _walls
+from esc.sim.house import Door, House, Room, build_walls
 from esc.sim.world import World
 from esc.text import PhraseEmbedder
 
@@ -163,7 +163,7 @@ def two_room_house() -> House:
     living = Room("living_room_1", "living room", (4.0, 0.0, 8.0, 4.0), (0.5, 0.4, 0.3),
                   (0.8, 0.7, 0.6))
     door = Door(("bathroom_1", "living_room_1"), "y", 4.0, 1.55, 2.45)
-    return House(0, [bath, living], [door], _walls([bath, living], [door]), [], (8.0, 4.0))
+    return House(0, [bath, living], [door], build_walls([bath, living], [door]), [], (8.0, 4.0))
 
 
 def _room_frame(world: World) -> tuple[np.ndarray, SemanticFrame]:

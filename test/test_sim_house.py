@@ -10,7 +10,8 @@ import pytest
 from helpers import ROOT
 
 from esc.sim.catalog import load_catalog
-from esc.sim.house import WALL_HEIGHT_M, generate_house
+from esc.sim.generate import generate_house
+from esc.sim.house import WALL_HEIGHT_M
 from esc.sim.navgrid import NavGrid
 
 SEEDS = list(range(30))
@@ -74,7 +75,7 @@ def test_goal_categories_cover_the_papers_list() -> None:
 def test_same_seed_same_bytes_across_processes() -> None:
     a = generate_house(7).to_json()
     assert a == generate_house(7).to_json()
-    code = ("import sys; sys.path.insert(0, {!r}); from esc.sim.house import generate_house; "
+    code = ("import sys; sys.path.insert(0, {!r}); from esc.sim.generate import generate_house; "
             "sys.stdout.write(generate_house(7).to_json())".format(str(ROOT / "src")))
     b = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                        env={"PYTHONHASHSEED": "123", "PATH": "/usr/bin:/bin"}).stdout
@@ -89,7 +90,7 @@ def test_negative_seed_is_refused() -> None:
 
 
 def test_placement_weights_follow_procthor_where_not_overridden() -> None:
-    from esc.reasoning.evaluate import default_data_path
+    from esc.eval.prior_quality import default_data_path
 
     ref = json.loads(default_data_path().read_text())["weights"]
     for name, spec in load_catalog().objects.items():

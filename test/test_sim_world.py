@@ -9,7 +9,7 @@ import pytest
 from test_navgrid import one_room_house, toilet
 
 from esc.sim.config import SimConfig
-from esc.sim.house import generate_house
+from esc.sim.generate import generate_house
 from esc.sim.world import FLOOR_ID_BASE, WALL_ID_BASE, World
 
 SMALL = SimConfig(image_width=160, image_height=120)

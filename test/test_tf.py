@@ -103,8 +103,9 @@ def test_camera_mount_given_only_in_tf_maps_right(ros_context: Any) -> None:
     from esc_mapping.mapping_node import MappingNode
     from esc_sim_bridge.sim_bridge_node import SimBridgeNode
 
+    from esc.eval.scenes import mapping_for_sim
     from esc.mapping.config import MappingConfig
-    from esc.mapping.mapper import Mapper, mapping_for_sim
+    from esc.mapping.mapper import Mapper
 
     h, fwd, pitch = MOUNT
     sim = SimBridgeNode(context=ros_context, parameter_overrides=[

@@ -139,7 +139,6 @@ def graph_overrides(spec: NodeSpec, *, seed: int | None = None, lockstep: bool =
     if episode is not None and spec.executable == "mapping_node":
         from esc.sim.episodes import SPLITS
         from esc.sim.house import MAP_ORIGIN_M
-
         profile = SPLITS[episode[0]].profile if episode[0] in SPLITS else "small"
         if profile != "small":  # the profile's map window (esc.sim.house.MAP_ORIGIN_M)
             out["origin_x_m"], out["origin_y_m"] = MAP_ORIGIN_M[profile]
@@ -423,3 +422,34 @@ def supervise(sup: Supervisor, stop: StopRequested, duration_s: float | None,
         if on_tick is not None:
             on_tick()
         time.sleep(0.1)
+
+
+def default_params_file() -> Path:
+    """The graph's parameter file: the installed ``esc_bringup`` share's ``params/esc.yaml``,
+    else the source tree's."""
+    from esc import ament
+
+    try:
+        return ament.share_dir("esc_bringup") / "params" / "esc.yaml"
+    except ament.NotInstalledError:
+        return Path(__file__).resolve().parents[1] / "esc_bringup" / "params" / "esc.yaml"
+
+
+def launch_env(domain_id: int | None = None) -> dict[str, str]:
+    """The environment of the graph's processes: this one's, with the ROS domain
+    (``domain_id``, else the inherited one), the shared-memory FastDDS profile and
+    localhost discovery unless already set, and unbuffered Python output."""
+    env = dict(os.environ)
+    if domain_id is not None:
+        env["ROS_DOMAIN_ID"] = str(domain_id)
+    profile = Path(__file__).resolve().parents[1] / "esc_bringup" / "config" / "fastdds_shm.xml"
+    try:
+        from esc import ament
+
+        profile = ament.share_dir("esc_bringup") / "config" / "fastdds_shm.xml"
+    except Exception:
+        pass
+    env.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(profile))
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env["PYTHONUNBUFFERED"] = "1"
+    return env

@@ -80,9 +80,7 @@ def cmd_bench_decision(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from esc.commands import UserError
-    from esc.mapping.config import MappingConfig
-    from esc.mapping.frontiers import extract_frontiers, extract_frontiers_reference
-    from esc.planner.decisions import (
+    from esc.eval.decisions import (
         decide,
         load_cases,
         record_decisions,
@@ -90,6 +88,8 @@ def cmd_bench_decision(args: argparse.Namespace) -> int:
         same_choice,
         save_cases,
     )
+    from esc.mapping.config import MappingConfig
+    from esc.mapping.frontiers import extract_frontiers, extract_frontiers_reference
 
     if args.repeat < 1 or args.episodes < 1 or args.every < 1:
         raise UserError("--repeat, --episodes and --every must be at least 1")
@@ -226,8 +226,8 @@ def cmd_bench_mapping(args: argparse.Namespace) -> int:
     import numpy as np
 
     from esc.camera import CameraIntrinsics
+    from esc.eval.mapping_quality import sweep_house
     from esc.mapping.config import MappingConfig
-    from esc.mapping.evaluate import sweep_house
     from esc.mapping.frontiers import extract_frontiers, extract_frontiers_reference
     from esc.mapping.mapper import Mapper
     from esc.sim.config import SimConfig
@@ -323,7 +323,7 @@ def cmd_bench_perception(args: argparse.Namespace) -> int:
     """Sim detector: time per frame, precision and recall at each named noise level."""
     import numpy as np
 
-    from esc.perception.evaluate import DetectorQuality, score_frames, sweep_frames
+    from esc.eval.detector_quality import DetectorQuality, score_frames, sweep_frames
     from esc.perception.sim_detector import NOISE_LEVELS
     from esc.text import PhraseEmbedder
 
@@ -393,9 +393,10 @@ def _latency_run(args: argparse.Namespace, one_process: bool) -> dict[str, Any]:
     import yaml
 
     from esc.commands import UserError
-    from esc.commands.graph import _default_params, run_graph
+    from esc.commands.graph import run_graph
+    from esc.launch import default_params_file
 
-    params = yaml.safe_load(_default_params().read_text())
+    params = yaml.safe_load(default_params_file().read_text())
     params["sim_bridge_node"]["ros__parameters"].update(image_width=args.width,
                                                         image_height=args.height)
     with tempfile.TemporaryDirectory(prefix="esc-bench-latency-") as tmp:

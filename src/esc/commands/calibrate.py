@@ -14,9 +14,9 @@ GOALS_HM3D = ("chair", "bed", "plant", "toilet", "tv_monitor", "sofa")
 def cmd_calibrate(args: argparse.Namespace) -> int:
     """Run ESC (and GoW) on the calib split at each scale; fit and report the scale."""
     from esc.commands.evaluate import cmd_eval
+    from esc.eval.detector_quality import DetectorQuality, score_frames, sweep_frames
     from esc.eval.store import read_records
     from esc.perception.calibration import PAPER_DETECTION_SHARE, detection_share, fit_scale
-    from esc.perception.evaluate import DetectorQuality, score_frames, sweep_frames
     from esc.perception.sim_detector import BASE_NOISE, NOISE_LEVELS, PAPER_SCALE
     from esc.text import PhraseEmbedder
 

@@ -11,48 +11,6 @@ from typing import Any
 
 from esc.commands import UserError, emit_json
 
-_RUNNER: Any = None
-
-
-def _init_worker(settings: Any, graph: str, profile: str = "small") -> None:
-    global _RUNNER
-    if graph == "inproc":
-        from esc.eval.inproc import InprocRunner
-
-        _RUNNER = InprocRunner(settings)
-    else:
-        from esc.eval.rosgraph import RosGraphRunner
-
-        _RUNNER = RosGraphRunner(settings, realtime=graph == "ros-realtime",
-                                 house_profile=profile)
-
-
-def _run_job(job: tuple[Any, str, str]) -> dict[str, Any]:
-    ep, method, split = job
-    try:
-        record: dict[str, Any] = _RUNNER.run(ep, method, split)
-    except Exception as exc:
-        return {"episode_id": ep.episode_id, "method": method, "error": f"{type(exc).__name__}:"
-                f" {exc}"}
-    return record
-
-
-def _run_episode(job: tuple[Any, list[str], str]) -> list[dict[str, Any]]:
-    """All the pending rows of one episode, in one worker, in a cache-friendly order (the
-    world's frame cache then serves the poses the rows share)."""
-    from esc.eval.inproc import cache_friendly
-
-    ep, methods, split = job
-    return [_run_job((ep, m, split)) for m in cache_friendly(list(methods))]
-
-
-def _by_episode(jobs: list[tuple[Any, str, str]]) -> list[tuple[Any, list[str], str]]:
-    """Jobs grouped by episode, in their order."""
-    groups: dict[str, tuple[Any, list[str], str]] = {}
-    for ep, m, split in jobs:
-        groups.setdefault(ep.episode_id, (ep, [], split))[1].append(m)
-    return list(groups.values())
-
 
 def _parse_size(text: str) -> tuple[int, int]:
     try:
@@ -66,13 +24,13 @@ def _parse_size(text: str) -> tuple[int, int]:
 
 def cmd_eval(args: argparse.Namespace) -> int:
     """Run every (episode, method), write the results folder, print the table."""
+    from esc.eval import worker
     from esc.eval.inproc import EvalSettings
     from esc.eval.report import markdown_table, write_results
     from esc.eval.rows import parse_row
     from esc.planner.config import METHODS
     from esc.sim.episodes import EpisodeError, load_split
-    from esc.sim.house import generate_house
-
+    from esc.sim.generate import generate_house
     if getattr(args, "realtime", False):
         if args.graph != "ros":
             raise UserError("--realtime applies to --graph ros (the node graph)")
@@ -212,20 +170,19 @@ def cmd_eval(args: argparse.Namespace) -> int:
                 raise UserError(f"--backend ray: Ray is not installed ({exc}); "
                                 "pip install ray") from None
         elif args.workers == 1:
-            global _RUNNER
-            _init_worker(settings, args.graph, profile)
+            worker.init_worker(settings, args.graph, profile)
             try:
-                for group in _by_episode(pending):
-                    for rec in _run_episode(group):
+                for group in worker.by_episode(pending):
+                    for rec in worker.run_episode(group):
                         take(rec)
             finally:  # stop the graph and its rclpy context before the interpreter exits
-                _RUNNER.close()
-                _RUNNER = None
+                worker.close_worker()
         else:
             ctx = mp.get_context("spawn")
-            with ctx.Pool(args.workers, initializer=_init_worker,
+            with ctx.Pool(args.workers, initializer=worker.init_worker,
                           initargs=(settings, args.graph, profile)) as pool:
-                for recs in pool.imap_unordered(_run_episode, _by_episode(pending)):
+                for recs in pool.imap_unordered(worker.run_episode,
+                                                worker.by_episode(pending)):
                     for rec in recs:
                         take(rec)
     except KeyboardInterrupt:
@@ -254,8 +211,7 @@ def cmd_report(args: argparse.Namespace) -> int:
     import json
 
     from esc.eval.report import markdown_table, write_results
-    from esc.sim.house import generate_house
-
+    from esc.sim.generate import generate_house
     records: dict[tuple[str, str], dict[str, Any]] = {}
     for folder in args.folders:
         files = sorted(Path(folder).glob("episodes/*/*.json"))

@@ -137,7 +137,7 @@ def run_with_fault(episode: str, node: str | None, lockstep: bool, params: Path,
 def cmd_bench_faults(args: argparse.Namespace) -> int:
     """Kill each node in turn mid-episode, in lockstep and realtime; print what survived."""
     from esc.commands import UserError
-    from esc.commands.graph import _default_params
+    from esc.launch import default_params_file
 
     nodes = [n.strip() for n in args.nodes.split(",")] if args.nodes else list(ORDER)
     unknown = [n for n in nodes if n not in ORDER and n != "none"]
@@ -146,7 +146,7 @@ def cmd_bench_faults(args: argparse.Namespace) -> int:
     modes = [m.strip() for m in args.modes.split(",")]
     if not set(modes) <= {"lockstep", "realtime"} or not modes:
         raise UserError("--modes: lockstep, realtime or both")
-    params = yaml.safe_load(_default_params().read_text())
+    params = yaml.safe_load(default_params_file().read_text())
     params["sim_bridge_node"]["ros__parameters"].update(image_width=args.width,
                                                         image_height=args.height)
     records = []

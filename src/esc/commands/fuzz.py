@@ -32,13 +32,13 @@ from esc.commands.faults import KILL_AFTER, ORDER, _node_pid, _pump, _Stream
 def cmd_bench_fuzz(args: argparse.Namespace) -> int:
     """Fuzz every subscriber of a live graph; report per node alive, errors, recovery."""
     from esc.commands import UserError
-    from esc.commands.graph import _default_params
+    from esc.launch import default_params_file
     from esc.sim.episodes import find_episode
 
     if args.messages < 1:
         raise UserError("--messages must be at least 1")
     _, episode = find_episode(args.episode)
-    params = yaml.safe_load(_default_params().read_text())
+    params = yaml.safe_load(default_params_file().read_text())
     params["sim_bridge_node"]["ros__parameters"].update(image_width=args.width,
                                                         image_height=args.height)
     with tempfile.TemporaryDirectory(prefix="esc-bench-fuzz-") as tmp:

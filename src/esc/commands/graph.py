@@ -12,32 +12,6 @@ from typing import Any
 from esc.commands import UserError, emit_json
 
 
-def _default_params() -> Path:
-    from esc import ament
-
-    try:
-        return ament.share_dir("esc_bringup") / "params" / "esc.yaml"
-    except ament.NotInstalledError:
-        return Path(__file__).resolve().parents[2] / "esc_bringup" / "params" / "esc.yaml"
-
-
-def _launch_env(args: argparse.Namespace) -> dict[str, str]:
-    env = dict(os.environ)
-    if args.domain_id is not None:
-        env["ROS_DOMAIN_ID"] = str(args.domain_id)
-    profile = Path(__file__).resolve().parents[2] / "esc_bringup" / "config" / "fastdds_shm.xml"
-    try:
-        from esc import ament
-
-        profile = ament.share_dir("esc_bringup") / "config" / "fastdds_shm.xml"
-    except Exception:
-        pass
-    env.setdefault("FASTRTPS_DEFAULT_PROFILES_FILE", str(profile))
-    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    env["PYTHONUNBUFFERED"] = "1"
-    return env
-
-
 def parse_sets(items: list[str], nodes: list[str]) -> dict[str, dict[str, object]]:
     """``NODE.PARAM=VALUE`` overrides by node; raises UserError with the reason."""
     import yaml
@@ -87,9 +61,9 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
 
     episode = _episode(args)
 
-    params = Path(args.params) if args.params else _default_params()
+    params = Path(args.params) if args.params else launch.default_params_file()
     load_param_file(params)  # refuse a bad file before any node starts
-    env = _launch_env(args)
+    env = launch.launch_env(args.domain_id)
     if args.domain_id is not None:
         os.environ["ROS_DOMAIN_ID"] = str(args.domain_id)
     import tempfile

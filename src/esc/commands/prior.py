@@ -65,10 +65,10 @@ def cmd_bench_prior(args: argparse.Namespace) -> int:
 
     import numpy as np
 
+    from esc.eval.prior_quality import evaluate, goal_sets, hm3d_top1, load_weights
     from esc.perception.prompts import MP3D_OBJECTS, ROOMS
     from esc.reasoning.config import ReasoningConfig
     from esc.reasoning.embedding import PHRASINGS, EmbeddingBackend
-    from esc.reasoning.evaluate import evaluate, goal_sets, hm3d_top1, load_weights
     from esc.reasoning.service import PriorService
     from esc.reasoning.uniform import UniformBackend
 

@@ -13,7 +13,7 @@ from esc.commands import UserError, emit_json
 def _survey(first: int, n: int, profile: str) -> dict[str, Any]:
     import numpy as np
 
-    from esc.sim.house import generate_house
+    from esc.sim.generate import generate_house
     from esc.sim.navgrid import NavGrid
 
     rows: dict[str, list[float]] = {k: [] for k in (
@@ -56,7 +56,7 @@ def cmd_sim(args: argparse.Namespace) -> int:
             emit_json(res)
         return 0
     from esc.sim.episodes import load_split
-    from esc.sim.house import generate_house
+    from esc.sim.generate import generate_house
     from esc.sim.navgrid import NavGrid
     from esc.sim.topdown import draw_house, save
 

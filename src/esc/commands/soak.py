@@ -65,12 +65,12 @@ def cmd_bench_soak(args: argparse.Namespace) -> int:
     """Run the graph live and recorded for ``--minutes``; print lost messages and memory."""
     from esc.bag import bag_info
     from esc.commands import UserError
-    from esc.commands.graph import _default_params
+    from esc.launch import default_params_file
 
     if args.minutes <= 0:
         raise UserError("--minutes must be positive")
     seconds = args.minutes * 60.0
-    params = yaml.safe_load(_default_params().read_text())
+    params = yaml.safe_load(default_params_file().read_text())
     sim = params["sim_bridge_node"]["ros__parameters"]
     sim.update(image_width=args.width, image_height=args.height, rate_hz=args.rate_hz)
     with tempfile.TemporaryDirectory(prefix="esc-bench-soak-") as tmp:

@@ -291,7 +291,7 @@ def cmd_bench_stop(args: argparse.Namespace) -> int:
     """Launch and stop the graph ``--runs`` times; print the stop times and every bad run."""
     import yaml
 
-    from esc.commands.graph import _default_params
+    from esc.launch import default_params_file
 
     if args.runs < 1:
         raise UserError("--runs must be at least 1")
@@ -303,7 +303,7 @@ def cmd_bench_stop(args: argparse.Namespace) -> int:
     modes = [m for m in MODES if m[0] in launchers]
     rng = random.Random(args.seed)
     out = Path(args.out)
-    params = yaml.safe_load(_default_params().read_text())
+    params = yaml.safe_load(default_params_file().read_text())
     params["sim_bridge_node"]["ros__parameters"].update(image_width=args.width,
                                                         image_height=args.height)
     if not _become_subreaper():

@@ -19,16 +19,17 @@ import numpy.typing as npt
 
 from esc.eval.failures import classify
 from esc.eval.rows import Row, parse_row
+from esc.eval.scenes import mapping_for_sim
 from esc.mapping.config import MappingConfig
 from esc.mapping.frontiers import Frontier
-from esc.mapping.mapper import Mapper, camera_pose, mapping_for_sim
+from esc.mapping.mapper import Mapper, camera_pose
 from esc.mapping.semantic import SemanticMap, fuse_frame
 from esc.perception.config import PerceptionConfig
 from esc.perception.detection import SemanticFrame, detect_frame
 from esc.perception.prompts import with_goal
 from esc.perception.sim_detector import SimDetector, SimNoise, noise_level
 from esc.planner.config import PlannerConfig
-from esc.planner.policy import MapView, make_agent
+from esc.planner.policy import ChoiceHook, MapView, make_agent
 from esc.planner.view import (
     far_goal_bearing,
     message_resolution,
@@ -42,7 +43,8 @@ from esc.reasoning.controls import CONTROLS
 from esc.reasoning.service import PriorService
 from esc.sim.config import SimConfig
 from esc.sim.episodes import Episode, check_episode
-from esc.sim.house import MAP_ORIGIN_M, House, generate_house
+from esc.sim.generate import generate_house
+from esc.sim.house import MAP_ORIGIN_M, House
 from esc.sim.metrics import EpisodeMeter, StepInfo, goal_pixel_fraction
 from esc.sim.world import World
 from esc.text import PhraseEmbedder
@@ -170,9 +172,11 @@ class InprocRunner:
                                 render_cache_frames=RENDER_CACHE_FRAMES if self.fast else 0)
         return self._world
 
-    def run(self, ep: Episode, method: str, split: str = "") -> dict[str, Any]:
+    def run(self, ep: Episode, method: str, split: str = "",
+            on_choice: ChoiceHook | None = None) -> dict[str, Any]:
         """Run one episode with ``method`` (a row, ``METHOD[@PRIOR]``: :mod:`esc.eval.rows`);
-        return its record (see :mod:`esc.eval.report`)."""
+        return its record (see :mod:`esc.eval.report`). ``on_choice``: the agent's hook
+        before each frontier choice (:attr:`~esc.planner.policy.Agent.on_choice`)."""
         t0 = time.perf_counter()
         s = self.settings
         row = parse_row(method)
@@ -202,6 +206,7 @@ class InprocRunner:
                            dict(zip(room_prior.candidates, room_prior.scores, strict=True)),
                            odometry_pose(ep.start), counterfactual=True)
         agent.reuse_field = self.fast
+        agent.on_choice = on_choice
         cats = {i.id: i.category for i in world.instances.values()}
         types = {i.id: i.room_type for i in world.instances.values()}
         rooms = {i.id: i.room for i in world.instances.values()}

@@ -55,15 +55,15 @@ class EpisodeWorker:
     """A Ray actor's state: one episode runner, as a pool process of ``--workers`` has."""
 
     def __init__(self, settings: Any, graph: str, profile: str = "small") -> None:
-        from esc.commands.evaluate import _init_worker
+        from esc.eval.worker import init_worker
 
-        _init_worker(settings, graph, profile)
+        init_worker(settings, graph, profile)
 
     def run(self, job: tuple[Any, str, str]) -> dict[str, Any]:
         """One (episode, method, split): its record, or ``{..., "error": ...}``."""
-        from esc.commands.evaluate import _run_job
+        from esc.eval.worker import run_job
 
-        return _run_job(job)
+        return run_job(job)
 
     def pid(self) -> int:
         """The worker's process id (tests kill it)."""

@@ -61,7 +61,6 @@ class RosGraphRunner:
         from std_srvs.srv import Trigger
 
         from esc import launch
-        from esc.commands.graph import _default_params
         from esc.ros.qos import sub_qos
         from esc_interfaces.action import FindObject
         from esc_interfaces.msg import EpisodeMetrics, FrontierArray
@@ -72,7 +71,7 @@ class RosGraphRunner:
         self.house_profile = house_profile
         self.domain = domain_id if domain_id is not None else 20 + os.getpid() % 150
         self._scratch = tempfile.TemporaryDirectory(prefix="esc-eval-")
-        self._params = _default_params()
+        self._params = launch.default_params_file()
         self._log = log if log is not None else open(os.devnull, "w")  # noqa: SIM115
         self.env = self._env()
         self.sup = launch.Supervisor(out=self._log)
@@ -108,13 +107,9 @@ class RosGraphRunner:
 
     # -- processes ---------------------------------------------------------------------------
     def _env(self) -> dict[str, str]:
-        from esc.commands.graph import _launch_env
+        from esc import launch
 
-        class _A:
-            domain_id = self.domain
-
-        env = _launch_env(_A())  # type: ignore[arg-type]
-        env["ROS_DOMAIN_ID"] = str(self.domain)
+        env = launch.launch_env(self.domain)
         env.setdefault("ESC_CACHE_DIR", os.environ.get("ESC_CACHE_DIR", ""))
         if not env["ESC_CACHE_DIR"]:
             env.pop("ESC_CACHE_DIR")

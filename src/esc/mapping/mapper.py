@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -19,7 +18,6 @@ from esc.mapping.projection import (
     map_T_camera,
     visible_free_rays,
 )
-from esc.sim.config import SimConfig
 
 
 @dataclass
@@ -122,15 +120,6 @@ def camera_pose(c: MappingConfig, pose: tuple[float, float, float]
     """``map_T_camera`` of a robot at ``pose`` with the camera mount of the parameters."""
     return map_T_camera(pose[0], pose[1], pose[2], c.camera_height_m,
                         math.radians(c.camera_pitch_deg), c.camera_forward_m)
-
-
-def mapping_for_sim(c: MappingConfig, sim: SimConfig) -> MappingConfig:
-    """``c`` with the simulated camera's mount and range (the in-process evaluators map with
-    the mount the bridge publishes on /tf_static)."""
-    return dataclasses.replace(c, camera_height_m=sim.camera_height_m,
-                               camera_forward_m=sim.camera_forward_m,
-                               camera_pitch_deg=sim.camera_pitch_deg,
-                               depth_max_m=sim.depth_max_m)
 
 
 def depth_from_16uc1(raw: npt.NDArray[np.uint16]) -> npt.NDArray[np.float32]:

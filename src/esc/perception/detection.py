@@ -136,8 +136,10 @@ def detect_frame(detector: Detector, rgb: npt.NDArray[np.uint8], object_phrases:
     """
     objects = detector.detect(rgb, object_phrases, semantics, kind="object")
     rooms = detector.detect(rgb, room_phrases, semantics, kind="room")
+    return kept_detections(objects, threshold), kept_detections(rooms, threshold)
 
-    def kept(dets: list[Detection]) -> list[Detection]:
-        return sorted((d for d in dets if d.score >= threshold), key=lambda d: -d.score)
 
-    return kept(objects), kept(rooms)
+def kept_detections(detections: Sequence[Detection], threshold: float) -> list[Detection]:
+    """The detections a frame publishes: score at or above ``threshold``, best first (the
+    order the semantic map fuses them in; a stable sort, so ties keep the backend's order)."""
+    return sorted((d for d in detections if d.score >= threshold), key=lambda d: -d.score)

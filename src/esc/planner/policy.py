@@ -189,6 +189,9 @@ def make_agent(config: PlannerConfig, goal: str, object_prior: Mapping[str, floa
                  seed=agent_seed(goal, start_pose, config.seed), counterfactual=counterfactual)
 
 
+ChoiceHook = Callable[["Agent", tuple[float, float, float], MapView], None]
+
+
 class Agent:
     """ESC's policy for one episode.
 
@@ -221,6 +224,9 @@ class Agent:
         self._field_memo: tuple[tuple[object, ...], npt.NDArray[np.bool_],
                                 npt.NDArray[np.float64]] | None = None
         self.field_solves = self.field_reuses = 0
+        # Called with (agent, pose, view) before each frontier choice, with the inputs the
+        # choice reads (``esc bench decision`` records them); None: no one listens.
+        self.on_choice: ChoiceHook | None = None
 
     # -- the step --------------------------------------------------------------------------
     def step(self, pose: tuple[float, float, float], view: MapView,
@@ -268,7 +274,9 @@ class Agent:
         choice = None
         if s.target is None or self._target_done(pose, view):
             s.target = None
-            choice = self._choose(pose, view)
+            if self.on_choice is not None:
+                self.on_choice(self, pose, view)
+            choice = self.choose_frontier(pose, view)
             if choice is None:
                 return None, Action(stop=True, phase="done", reason=NO_FRONTIER_REASON)
             c = self.config
@@ -329,7 +337,10 @@ class Agent:
         return False
 
     # -- frontier selection ------------------------------------------------------------------
-    def _choose(self, pose: tuple[float, float, float], view: MapView) -> FrontierChoice | None:
+    def choose_frontier(self, pose: tuple[float, float, float], view: MapView
+                        ) -> FrontierChoice | None:
+        """Choose a frontier of ``view`` with the configured method (None: no candidate), and
+        append the choice to :attr:`choices`."""
         c, s = self.config, self.state
         fronts = [f for f in view.get_frontiers() if math.isfinite(f.path_distance_m)
                   and all(math.dist(f.position, b) > c.blacklist_radius_m

@@ -36,7 +36,8 @@ from typing import Any
 import numpy as np
 
 from esc.sim.catalog import load_catalog
-from esc.sim.house import PROFILES, House, generate_house
+from esc.sim.generate import generate_house
+from esc.sim.house import PROFILES, House
 from esc.sim.navgrid import NavGrid
 
 TABLE_FORMAT = "esc-oracle-table"

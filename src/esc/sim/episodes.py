@@ -33,7 +33,8 @@ from typing import Any
 
 import numpy as np
 
-from esc.sim.house import PROFILES, House, generate_house
+from esc.sim.generate import generate_house
+from esc.sim.house import PROFILES, House
 from esc.sim.metrics import GoalField
 from esc.sim.navgrid import NavGrid
 

@@ -37,13 +37,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from esc.sim.catalog import Catalog, ObjectSpec
-from esc.sim.house import (
+from esc.sim.house import WALL_THICKNESS_M, Door, ObjectInstance, Part, Room
+from esc.sim.small import (
     BASE_RGB,
     SINGLE_PER_ROOM,
-    WALL_THICKNESS_M,
-    Door,
-    ObjectInstance,
-    Room,
+    _chairs_around,
     _colour,
     _jitter,
     _parts,
@@ -424,8 +422,6 @@ class _Furnisher:
             self.put(room, "stool", cx, cy, stool, s.axis_x, margin=0.02)
 
     def dining(self, room: Room) -> None:
-        from esc.sim.house import _chairs_around
-
         x0, y0, x1, y1 = room.rect
         size = self._size("table")
         cx, cy = (x0 + x1) / 2 + self.rng.uniform(-0.3, 0.3), (y0 + y1) / 2 + \
@@ -482,8 +478,6 @@ class _Furnisher:
         w, d = min(w, hx1 - hx0), min(d, hy1 - hy0)
         cx = float(self.rng.uniform(hx0 + w / 2, max(hx0 + w / 2, hx1 - w / 2)))
         cy = float(self.rng.uniform(hy0 + d / 2, max(hy0 + d / 2, hy1 - d / 2)))
-        from esc.sim.house import Part
-
         rgb = _colour(self.rng, BASE_RGB.get(category, (0.5, 0.5, 0.5)))
         if len(self.objects) < MAX_OBJECTS:
             self.objects.append(ObjectInstance(len(self.objects) + 1, category, host.room,

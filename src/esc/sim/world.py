@@ -25,7 +25,8 @@ import pybullet as pb
 from esc.actions import NavAction
 from esc.frames import CameraMount, planar_T
 from esc.sim.config import SimConfig
-from esc.sim.house import WALL_HEIGHT_M, House, Part, generate_house
+from esc.sim.generate import generate_house
+from esc.sim.house import WALL_HEIGHT_M, House, Part
 from esc.sim.navgrid import NavGrid
 
 log = logging.getLogger(__name__)

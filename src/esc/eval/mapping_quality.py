@@ -21,21 +21,22 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 
+from esc.eval.scenes import FrameMaker, mapping_for_sim, sweep
 from esc.mapping.config import MappingConfig
 from esc.mapping.grid import FREE
-from esc.mapping.mapper import Mapper, camera_pose, mapping_for_sim
-from esc.mapping.semantic import SemanticMap, fuse_detections
-from esc.perception.detection import SemanticFrame
+from esc.mapping.mapper import Mapper, camera_pose
+from esc.mapping.semantic import SemanticMap, fuse_frame
+from esc.perception.detection import SemanticFrame, detect_frame
 from esc.perception.prompts import ROOMS, THRESHOLD
 from esc.perception.sim_detector import SimDetector, SimNoise
 from esc.sim.config import SimConfig
-from esc.sim.house import House, generate_house
+from esc.sim.generate import generate_house
+from esc.sim.house import House
 from esc.sim.navgrid import NavGrid
 from esc.sim.world import World
 from esc.text import PhraseEmbedder
@@ -64,22 +65,6 @@ class SweepResult:
         return self.room_correct_cells / max(self.room_labelled_cells, 1)
 
 
-def sweep_points(house: object, truth: NavGrid, spacing_m: float) -> list[tuple[float, float]]:
-    """Navigable viewpoints on a lattice over every room."""
-    ii, jj = np.nonzero(truth.navigable)
-    xs, ys = truth.to_world(ii, jj)
-    out: list[tuple[float, float]] = []
-    for room in house.rooms:  # type: ignore[attr-defined]
-        x0, y0, x1, y1 = room.rect
-        for gx in np.arange(x0 + spacing_m / 2, x1, spacing_m):
-            for gy in np.arange(y0 + spacing_m / 2, y1, spacing_m):
-                d = np.hypot(xs - gx, ys - gy)
-                k = int(np.argmin(d))
-                if d[k] < spacing_m / 2 and (float(xs[k]), float(ys[k])) not in out:
-                    out.append((float(xs[k]), float(ys[k])))
-    return out
-
-
 def sweep_house(seed: int, sim: SimConfig | None = None, mapping: MappingConfig | None = None,
                 spacing_m: float = 1.5, semantic: bool = False) -> SweepResult:
     """Map house ``seed`` with the scripted sweep; score its free space (and semantics)."""
@@ -97,20 +82,17 @@ def sweep_house(seed: int, sim: SimConfig | None = None, mapping: MappingConfig 
     world = World(sim, house)
     frames = 0
     sem = SemanticMap((cfg.cells, cfg.cells), cfg.resolution_m, (cfg.origin_x_m, cfg.origin_y_m))
-    detector, frame_of = (_perfect_detector(sim.depth_max_m), _semantic_frames(world)
+    detector, frame_of = (_perfect_detector(sim.depth_max_m), FrameMaker(world)
                           ) if semantic else (None, None)
+    objects = sorted({o.category for o in house.objects})
     seen: set[int] = set()
     try:
-        for x, y in sweep_points(house, truth, spacing_m):
-            world.pose = (x, y, 0.0)
-            for _ in range(12):
-                world.step(0.0, math.radians(30))
-                rgb, depth, ids = world.render()
-                mapper.update(depth, world.intrinsics, world.pose)
-                frames += 1
-                if detector is not None and frame_of is not None:
-                    seen |= _fuse_frame(detector, frame_of(ids, depth, frames), rgb, depth,
-                                        world, cfg, sem)
+        for rgb, depth, ids in sweep(world, truth, spacing_m):
+            mapper.update(depth, world.intrinsics, world.pose)
+            frames += 1
+            if detector is not None and frame_of is not None:
+                seen |= _fuse_frame(detector, frame_of(ids, depth, frames), rgb, depth,
+                                    world, cfg, sem, objects)
     finally:
         world.close()
     mapped = mapper.grid()[:rows, :cols] == FREE
@@ -129,31 +111,15 @@ def _perfect_detector(max_depth_m: float) -> SimDetector:
     return SimDetector(PhraseEmbedder(), SimNoise(perfect=True), max_depth_m)
 
 
-def _semantic_frames(world: World) -> Callable[..., SemanticFrame]:
-    cats = {i.id: i.category for i in world.instances.values()}
-    types = {i.id: i.room_type for i in world.instances.values()}
-    rooms = {i.id: i.room for i in world.instances.values()}
-
-    def make(ids: npt.NDArray[np.int32], depth: npt.NDArray[np.float32], n: int
-             ) -> SemanticFrame:
-        return SemanticFrame(ids, depth, cats, types, rooms, world.house.seed, n)
-
-    return make
-
-
 def _fuse_frame(detector: SimDetector, frame: SemanticFrame, rgb: npt.NDArray[np.uint8],
                 depth: npt.NDArray[np.float32], world: World, cfg: MappingConfig,
-                sem: SemanticMap) -> set[int]:
-    """Detect and fuse one frame as perception_node + mapping_node do; ids of true objects
-    detected."""
-    t = camera_pose(cfg, world.pose)
-    objects = sorted({o.category for o in world.house.objects})
-    seen: set[int] = set()
-    for kind, phrases in (("object", objects), ("room", list(ROOMS))):
-        dets = [d for d in detector.detect(rgb, phrases, frame, kind=kind) if d.score >= THRESHOLD]
-        fuse_detections(sem, dets, kind == "room", depth, world.intrinsics, t, cfg.depth_max_m)
-        seen |= {d.instance_id for d in dets if kind == "object"}
-    return seen
+                sem: SemanticMap, objects: list[str]) -> set[int]:
+    """Detect and fuse one frame with the functions perception_node and mapping_node call;
+    ids of the true objects detected."""
+    dets_o, dets_r = detect_frame(detector, rgb, objects, list(ROOMS), frame, THRESHOLD)
+    fuse_frame(sem, dets_o, dets_r, depth, world.intrinsics, camera_pose(cfg, world.pose),
+               cfg.depth_max_m)
+    return {d.instance_id for d in dets_o}
 
 
 def _score_semantics(result: SweepResult, house: House, truth: NavGrid, sem: SemanticMap,

@@ -71,7 +71,8 @@ Scorer = Callable[[str, Sequence[str], str], npt.NDArray[np.float64]]
 
 def default_data_path() -> Path:
     """The ProcTHOR placement file shipped with the package."""
-    return Path(__file__).resolve().parent / "data" / "procthor-room-placement.json"
+    return (Path(__file__).resolve().parents[1] / "reasoning" / "data"
+            / "procthor-room-placement.json")
 
 
 def words(type_name: str) -> str:

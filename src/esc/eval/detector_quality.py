@@ -1,6 +1,6 @@
 """How good the simulated detector is, frame by frame, against the semantic sensor's truth.
 
-On the frames of the mapping sweep (see :mod:`esc.mapping.evaluate`), with the paper's object
+On the frames of the mapping sweep (see :mod:`esc.eval.mapping_quality`), with the paper's object
 prompt (every catalogue category) and threshold:
 
 - precision: detections whose phrase is their instance's category / all detections kept;
@@ -12,19 +12,18 @@ prompt (every catalogue category) and threshold:
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
 
-from esc.mapping.evaluate import sweep_points
-from esc.perception.detection import SemanticFrame
+from esc.eval.scenes import FrameMaker, sweep
+from esc.perception.detection import SemanticFrame, kept_detections
 from esc.perception.prompts import THRESHOLD
 from esc.perception.sim_detector import REFERENCE_PIXELS, STRUCTURE, SimDetector, SimNoise
 from esc.sim.config import SimConfig
-from esc.sim.house import generate_house
+from esc.sim.generate import generate_house
 from esc.sim.navgrid import NavGrid
 from esc.sim.world import World
 from esc.text import PhraseEmbedder
@@ -95,19 +94,12 @@ def sweep_frames(seed: int, width: int = 320, height: int = 240, spacing_m: floa
                     image_height=height)
     truth = NavGrid.from_house(house, robot_radius=sim.robot_radius_m)
     world = World(sim, house)
-    cats = {i.id: i.category for i in world.instances.values()}
-    types = {i.id: i.room_type for i in world.instances.values()}
-    rooms = {i.id: i.room for i in world.instances.values()}
-    out = SweepFrames(seed, sorted({o.category for o in house.objects}), cats,
+    frame_of = FrameMaker(world)
+    out = SweepFrames(seed, sorted({o.category for o in house.objects}), frame_of.categories,
                       sim.depth_max_m, [])
     try:
-        for x, y in sweep_points(house, truth, spacing_m):
-            world.pose = (x, y, 0.0)
-            for _ in range(12):
-                world.step(0.0, math.radians(30))
-                rgb, depth, ids = world.render()
-                out.frames.append((rgb, SemanticFrame(ids, depth, cats, types, rooms, seed,
-                                                      len(out.frames))))
+        for rgb, depth, ids in sweep(world, truth, spacing_m):
+            out.frames.append((rgb, frame_of(ids, depth, len(out.frames))))
     finally:
         world.close()
     return out
@@ -123,7 +115,7 @@ def score_frames(sweep: SweepFrames, noise: SimNoise, visible_pixels: int = 1000
         ids, depth = np.asarray(frame.instance_ids), np.asarray(frame.depth_m)
         scale = REFERENCE_PIXELS / float(ids.size)
         t0 = time.perf_counter()
-        dets = [d for d in detector.detect(rgb, sweep.phrases, frame) if d.score >= THRESHOLD]
+        dets = kept_detections(detector.detect(rgb, sweep.phrases, frame), THRESHOLD)
         q.detect_ms.append(1000 * (time.perf_counter() - t0))
         q.frames += 1
         q.kept += len(dets)

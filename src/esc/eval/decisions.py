@@ -18,7 +18,6 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -60,7 +59,8 @@ def decide(case: DecisionCase, extract: Extractor) -> tuple[tuple[float, float] 
     """The frontier ``case``'s agent chooses with ``extract``; also the time it took, s.
 
     The time runs from the grid to the choice: extraction with path distances, the
-    candidates' filters, groundings and the solve (the agent's own ``_choose``).
+    candidates' filters, groundings and the solve (the agent's own
+    :meth:`~esc.planner.policy.Agent.choose_frontier`).
     """
     agent: Agent = make_agent(case.config, case.goal, case.object_prior, case.room_prior,
                               case.pose)
@@ -71,7 +71,7 @@ def decide(case: DecisionCase, extract: Extractor) -> tuple[tuple[float, float] 
                        case.grid, case.resolution_m, case.origin, case.pose[:2],
                        case.robot_radius_m, case.min_frontier_cells)),
                    case.objects, case.rooms)
-    choice = agent._choose(case.pose, view)
+    choice = agent.choose_frontier(case.pose, view)
     dt = time.perf_counter() - t0
     return (None if choice is None else (choice.x, choice.y)), dt
 
@@ -102,35 +102,31 @@ def record_decisions(split: str, episodes: int, every: int = 1, method: str = "e
                      width: int = 160, height: int = 120,
                      progress: Callable[[str], None] = print) -> list[DecisionCase]:
     """Run ``episodes`` episodes of ``split`` (every ``every``-th, so that they spread over
-    its houses) in-process and keep every frontier decision."""
+    its houses) in-process and keep every frontier decision (the agent's
+    :attr:`~esc.planner.policy.Agent.on_choice` hook)."""
     from esc.eval.inproc import EvalSettings, InprocRunner
     from esc.mapping.config import MappingConfig
     from esc.sim.episodes import load_split
 
     mcfg = MappingConfig()
     cases: list[DecisionCase] = []
-    current: dict[str, Any] = {}
-    original = Agent._choose
-
-    def spy(self: Agent, pose: tuple[float, float, float], view: MapView) -> Any:
-        cases.append(DecisionCase(
-            current["episode"], self.goal, self.config, view.grid.copy(), view.resolution_m,
-            view.origin, pose, mcfg.robot_radius_m, mcfg.min_frontier_cells,
-            tuple(view.objects), view.rooms, dict(self.object_prior), dict(self.room_prior),
-            tuple(self.state.blacklist)))
-        return original(self, pose, view)
-
     runner = InprocRunner(EvalSettings(width=width, height=height, keep_trajectory=False))
-    Agent._choose = spy  # type: ignore[method-assign]
     try:
         for ep in load_split(split)[::every][:episodes]:
-            current["episode"] = ep.episode_id
+            def keep(agent: Agent, pose: tuple[float, float, float], view: MapView,
+                     episode_id: str = ep.episode_id) -> None:
+                cases.append(DecisionCase(
+                    episode_id, agent.goal, agent.config, view.grid.copy(),
+                    view.resolution_m, view.origin, pose, mcfg.robot_radius_m,
+                    mcfg.min_frontier_cells, tuple(view.objects), view.rooms,
+                    dict(agent.object_prior), dict(agent.room_prior),
+                    tuple(agent.state.blacklist)))
+
             n0 = len(cases)
-            rec = runner.run(ep, method, split)
+            rec = runner.run(ep, method, split, on_choice=keep)
             progress(f"  {split}/{ep.episode_id} ({ep.goal}): {len(cases) - n0} decisions, "
                      f"{rec['steps']} steps, {'success' if rec['success'] else 'failure'}")
     finally:
-        Agent._choose = original  # type: ignore[method-assign]
         runner.close()
     return cases
 
