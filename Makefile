@@ -18,9 +18,11 @@ build: setup  ## same as setup (colcon build is incremental)
 demo: setup  ## run the whole graph on the simulated house; prints a result, writes results/demo/demo.png
 	@$(ENV) esc demo --out results/demo
 
-lint: setup  ## ruff and mypy on the core
+lint: setup  ## ruff, mypy, and the import layering contracts (pyproject.toml)
 	@$(ENV) ruff check src esc_sim_bridge esc_perception esc_mapping esc_reasoning esc_planner test scripts
 	@$(ENV) mypy
+	@$(ENV) PYTHONPATH="$$PWD/src:$$PWD/esc_sim_bridge:$$PWD/esc_perception:$$PWD/esc_mapping:$$PWD/esc_reasoning:$$PWD/esc_planner:$$PYTHONPATH" \
+	  lint-imports --no-cache
 
 # Two passes: the core tests with ROS hidden from Python (test/no_ros: they need none of it),
 # then the tests marked ros. Together they are every test (`python -m pytest` runs them in one).
