@@ -28,7 +28,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
     from esc.eval.inproc import EvalSettings
     from esc.eval.report import markdown_table, write_results
     from esc.eval.rows import parse_row
-    from esc.planner.config import METHODS
+    from esc.planner.methods import METHODS
     from esc.sim.episodes import EpisodeError, load_split
     from esc.sim.generate import generate_house
     if getattr(args, "realtime", False):

@@ -36,12 +36,12 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
+from esc.planner.methods import METHODS
 from esc.sim.house import House
 from esc.sim.topdown import PX_PER_M, draw_house, save
 
 Record = Mapping[str, Any]
 
-METHOD_ORDER = ("gow", "random-frontier", "esc-object", "esc-room", "esc")
 METRICS = ("sr", "spl", "softspl")
 METRIC_LABELS = {"sr": "SR", "spl": "SPL", "softspl": "SoftSPL"}
 FAILURES = ("exploration", "detection", "planning")
@@ -179,7 +179,8 @@ def method_order(methods: Iterable[str]) -> list[str]:
     ['gow', 'esc', 'other']
     """
     present = set(methods)
-    return [m for m in METHOD_ORDER if m in present] + sorted(present - set(METHOD_ORDER))
+    order = METHODS.names()  # registration order: the baselines first, then ESC's ablations
+    return [m for m in order if m in present] + sorted(present - set(order))
 
 
 def _metric(r: Record, key: str) -> float:

@@ -10,10 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from esc.planner.config import METHODS
-
-PRIOR_METHODS = ("esc", "esc-object", "esc-room")  # the methods that read a prior
-
+from esc.planner.methods import METHODS, reads_prior
 
 TRUTH_ROOMS = "+truth-rooms"  # a diagnostic: the planner's room layer from the house itself
 
@@ -51,16 +48,17 @@ def parse_row(spec: str) -> Row:
     truth = method.endswith(TRUTH_ROOMS)
     if truth:
         method = method[:-len(TRUTH_ROOMS)]
-        if method not in PRIOR_METHODS or method == "esc-object":
+        if method not in METHODS or not getattr(METHODS.get(method), "use_rooms", False):
             raise ValueError(f"{spec!r}: {TRUTH_ROOMS} applies to a method that reads rooms "
                              "(esc, esc-room)")
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r} (one of {', '.join(METHODS)})")
     if not at:
         return Row(method, truth_rooms=truth)
-    if method not in PRIOR_METHODS:
+    if not reads_prior(method):
+        prior_methods = [m for m in METHODS if reads_prior(m)]
         raise ValueError(f"{spec!r}: {method} reads no prior (a prior applies to "
-                         f"{', '.join(PRIOR_METHODS)})")
+                         f"{', '.join(prior_methods)})")
     if prior not in PRIORS:
         raise ValueError(f"{spec!r}: unknown prior backend {prior!r} (one of "
                          f"{', '.join(PRIORS)})")

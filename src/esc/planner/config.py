@@ -7,9 +7,8 @@ from dataclasses import dataclass
 from esc.actions import ACTION_SPACES
 from esc.config import param
 from esc.frames import check_frame_id
+from esc.planner.methods import METHODS
 from esc.planner.psl import SOLVERS
-
-METHODS = ("esc", "esc-object", "esc-room", "gow", "random-frontier")
 
 
 @dataclass(frozen=True)
@@ -18,7 +17,8 @@ class PlannerConfig:
 
     goal: str = param("", "Object to find from the start, published latched on /esc/goal for "
                       "the other nodes; empty: wait for a goal on /esc/goal or find_object.")
-    method: str = param("esc", "Frontier selection method.", choices=METHODS)
+    method: str = param("esc", "Frontier selection method (docs/extending.md adds one).",
+                        choices=METHODS)
     solver: str = param("onehot", "PSL solver (docs/extending.md adds one).", choices=SOLVERS)
     hinge: str = param("linear", "Hinge of the potentials: linear (p=1) or squared (p=2).",
                        choices=("linear", "squared"))

@@ -50,8 +50,9 @@ from esc.gridcells import GridGeometry
 from esc.mapping.frontiers import Frontier, frontier_mask
 from esc.mapping.grid import OCCUPIED, UNKNOWN
 from esc.planner.config import PlannerConfig
-from esc.planner.groundings import RoomLayer, SemanticObject, ground
-from esc.planner.psl import Rule, rules_for, solve
+from esc.planner.groundings import RoomLayer, SemanticObject
+from esc.planner.methods import METHODS, Choosing
+from esc.planner.psl import Rule, rules_for
 
 LOOK_AROUND_STEPS = 12
 NO_FRONTIER_REASON = "no reachable frontier left"  # the STOP reason when nothing is left
@@ -351,32 +352,22 @@ class Agent:
             return None
         xy = np.array([f.position for f in cands], np.float64)
         dist = [f.path_distance_m for f in cands]
-        method = c.method
-        rules: dict[str, npt.NDArray[np.float64]] = {}
+        method = METHODS.get(c.method)
+        choosing = Choosing(xy, dist, view.objects, view.rooms, self.object_prior,
+                            self.room_prior, self._rules, c.solver, c.d_object_m, c.d_room_m,
+                            self.rng)
         t0 = time.perf_counter()
-        if method == "gow":
-            k = int(np.argmin(dist))
-            loss = np.asarray(dist, np.float64)
-        elif method == "random-frontier":
-            k = int(self.rng.integers(len(cands)))
-            loss = np.zeros(len(cands))
-        else:
-            use_obj = method in ("esc", "esc-object")
-            use_room = method in ("esc", "esc-room")
-            g, _, _ = ground(xy, dist, view.objects, view.rooms, self.object_prior,
-                             self.room_prior, c.d_object_m, c.d_room_m)
-            decision = solve(g, self._rules(use_obj, use_room), c.solver)
-            k, loss, rules = int(decision.choice), decision.loss, decision.contributions
+        sel = method.select(choosing)
+        k, loss, rules = sel.index, sel.loss, sel.rules
         solve_ms = (time.perf_counter() - t0) * 1e3
         uniform_index = None
-        if self.counterfactual and method not in ("gow", "random-frontier"):
-            flat = dataclasses.replace(g, cooccur_obj=np.full_like(g.cooccur_obj, 0.5),
-                                       cooccur_room=np.full_like(g.cooccur_room, 0.5))
-            uniform_index = int(solve(flat, self._rules(use_obj, use_room), c.solver).choice)
+        uniform = getattr(method, "uniform_choice", None)
+        if self.counterfactual and method.reads_prior and uniform is not None:
+            uniform_index = int(uniform(choosing))
         table = [Candidate(float(xy[i, 0]), float(xy[i, 1]), float(dist[i]), float(loss[i]),
                            {name: float(v[i]) for name, v in rules.items()})
                  for i in range(len(cands))]
-        choice = FrontierChoice(s.steps, float(xy[k, 0]), float(xy[k, 1]), method, table, k,
+        choice = FrontierChoice(s.steps, float(xy[k, 0]), float(xy[k, 1]), c.method, table, k,
                                 float(loss[k]), dict(table[k].rules), solve_ms, uniform_index)
         self.choices.append(choice)
         return choice
