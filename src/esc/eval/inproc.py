@@ -18,6 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from esc.eval.failures import classify
+from esc.eval.record import EpisodeRecord
 from esc.eval.rows import Row, parse_row
 from esc.eval.scenes import mapping_for_sim
 from esc.mapping.config import MappingConfig
@@ -29,6 +30,7 @@ from esc.perception.detection import SemanticFrame, detect_frame
 from esc.perception.prompts import with_goal
 from esc.perception.sim_detector import SimDetector, SimNoise, noise_level
 from esc.planner.config import PlannerConfig
+from esc.planner.outcome import StopReason
 from esc.planner.policy import ChoiceHook, MapView, make_agent
 from esc.planner.view import (
     far_goal_bearing,
@@ -260,24 +262,23 @@ class InprocRunner:
             meter.update(StepInfo(x, y, goal_pixels_fraction=goal_pixel_fraction(ids, goal_ids),
                                   chosen_frontier=chosen))
             step += 1
-        result = meter.result()
-        rec = {"episode_id": ep.episode_id, "split": split, "method": method,
-               "house_seed": ep.house_seed, "house_profile": ep.house_profile, "goal": goal,
-               **result.as_dict(),
-               "action_space": s.planner.action_space, "solver": s.planner.solver,
-               "prior": row.prior or s.reasoning.backend, "collisions": world.collisions,
-               "goal_detected": agent.state.goal_detected,
-               "goal_target_xy": list(agent.state.goal_xy) if agent.state.goal_xy else None,
-               "end_reason": reason or "step budget",
-               "chosen_frontiers": [c.as_dict() for c in agent.choices],
-               # ESC rows: 1 where a uniform prior would have chosen another frontier from
-               # the same groundings (how often commonsense decides; esc paper table2).
-               "prior_changed_choice": [int(c.uniform_index != c.index) for c in agent.choices
-                                        if c.uniform_index is not None],
-               "trajectory": trajectory if s.keep_trajectory else [],
-               # Timings, not results (reruns differ): wall time, and each frontier choice's
-               # grounding + PSL inference in milliseconds (esc paper table5).
-               "wall_s": round(time.perf_counter() - t0, 3),
-               "solve_ms": [round(c.solve_ms, 3) for c in agent.choices]}
-        rec["failure"] = classify(rec, house)
-        return rec
+        rec = EpisodeRecord(
+            ep.episode_id, split, method, ep.house_seed, ep.house_profile, goal,
+            meter.result(), agent.state.goal_detected,
+            list(agent.state.goal_xy) if agent.state.goal_xy else None,
+            StopReason(reason) if reason else StopReason.STEP_BUDGET,
+            chosen_frontiers=[c.as_dict() for c in agent.choices],
+            trajectory=trajectory if s.keep_trajectory else [],
+            # A timing, not a result (reruns differ).
+            wall_s=round(time.perf_counter() - t0, 3),
+            action_space=s.planner.action_space, solver=s.planner.solver,
+            prior=row.prior or s.reasoning.backend, collisions=world.collisions,
+            # ESC rows: 1 where a uniform prior would have chosen another frontier from the
+            # same groundings (how often commonsense decides; esc paper table2).
+            prior_changed_choice=[int(c.uniform_index != c.index) for c in agent.choices
+                                  if c.uniform_index is not None],
+            # Each frontier choice's grounding + PSL inference, ms (esc paper table5).
+            solve_ms=[round(c.solve_ms, 3) for c in agent.choices])
+        out = rec.as_dict()
+        out["failure"] = rec.failure = classify(out, house)
+        return out

@@ -30,10 +30,13 @@ from typing import Any
 
 from esc.eval.failures import classify
 from esc.eval.inproc import EvalSettings
+from esc.eval.record import EpisodeRecord
 from esc.launch import LOCKSTEP_NODES
 from esc.perception.config import noise_parameters
+from esc.planner.outcome import StopReason
 from esc.sim.config import SimConfig
 from esc.sim.episodes import Episode
+from esc.sim.metrics import EpisodeEnd, EpisodeResult
 
 EPISODE_TIMEOUT_S = 1800.0
 SEND_ATTEMPTS = 3  # find_object goal requests before giving up
@@ -273,26 +276,25 @@ class RosGraphRunner:
         with self._lock:
             trajectory = [self._odom[k] for k in sorted(self._odom)]
             choices = list(self._choices)
-        rec: dict[str, Any] = {
-            "episode_id": ep.episode_id, "split": split, "method": method,
-            "house_seed": ep.house_seed, "house_profile": ep.house_profile, "goal": ep.goal,
-            "success": bool(m.success),
-            "spl": float(m.spl), "softspl": float(m.softspl), "d0_m": float(m.d0_m),
-            "distance_to_goal_m": float(m.distance_to_goal_m),
-            "path_length_m": float(m.path_length_m), "steps": int(m.steps),
-            "stopped": m.reason == "stopped", "goal_ever_in_view": bool(m.goal_ever_in_view),
-            "stuck": bool(m.stuck),
-            "frontier_distances_m": [d if d < 1e8 else math.inf for d in m.frontier_distances_m],
-            "goal_detected": bool(res.goal_detected) if res is not None else False,
-            "goal_target_xy": ([res.goal_position.x, res.goal_position.y]
-                               if res is not None and res.goal_detected else None),
-            "end_reason": ("step budget" if m.reason == "max_steps" or res is None
-                           else res.reason),
-            "chosen_frontiers": choices, "trajectory": trajectory,
-            "graph": "ros-realtime" if self.realtime else "ros-lockstep",
-            "wall_s": round(time.perf_counter() - t0, 3)}
-        rec["failure"] = classify(rec, ep.house())
-        return rec
+        result = EpisodeResult(
+            bool(m.success), float(m.spl), float(m.softspl), float(m.d0_m),
+            float(m.distance_to_goal_m), float(m.path_length_m), int(m.steps),
+            m.reason == EpisodeEnd.STOPPED, bool(m.goal_ever_in_view), bool(m.stuck),
+            [d if d < 1e8 else math.inf for d in m.frontier_distances_m],
+            frontier_object_distances_m=None)  # not in the EpisodeMetrics message
+        rec = EpisodeRecord(
+            ep.episode_id, split, method, ep.house_seed, ep.house_profile, ep.goal, result,
+            bool(res.goal_detected) if res is not None else False,
+            ([res.goal_position.x, res.goal_position.y]
+             if res is not None and res.goal_detected else None),
+            (StopReason.STEP_BUDGET if m.reason == EpisodeEnd.MAX_STEPS or res is None
+             else StopReason(res.reason)),
+            chosen_frontiers=choices, trajectory=trajectory,
+            graph="ros-realtime" if self.realtime else "ros-lockstep",
+            wall_s=round(time.perf_counter() - t0, 3))
+        out = rec.as_dict()
+        out["failure"] = rec.failure = classify(out, ep.house())
+        return out
 
 
 def main() -> int:  # pragma: no cover - manual check

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from esc.mapping.grid import FREE
+from esc.planner.outcome import StopReason
 from esc.planner.policy import Action, Agent, FrontierChoice, MapView
 
 LOOK_AROUND_GOALS = 3
@@ -82,7 +83,7 @@ class GoalPoseDriver:
         if s.progress_anchor is None or math.dist(pose[:2], s.progress_anchor) > 1.0:
             s.progress_anchor, s.progress_step = pose[:2], s.steps
         if s.steps > c.max_steps:
-            return NavStep(None, False, True, f"step budget of {c.max_steps} spent", "done")
+            return NavStep(None, False, True, StopReason.STEP_BUDGET, "done")
         if self._look is None:
             self._look = [math.remainder(pose[2] + k * math.tau / LOOK_AROUND_GOALS, math.tau)
                           for k in range(1, LOOK_AROUND_GOALS + 1)]
@@ -106,9 +107,9 @@ class GoalPoseDriver:
         assert t is not None
         if t.kind == "goal":
             if math.dist(pose[:2], t.xy) <= c.goal_stop_radius_m:
-                return NavStep(None, False, True, "at the goal", "goal")
+                return NavStep(None, False, True, StopReason.AT_GOAL, "goal")
             if s.steps - t.since_step > t.budget or self._give_up:
-                return NavStep(None, False, True, "goal not reachable; stopping near it",
+                return NavStep(None, False, True, StopReason.GOAL_UNREACHABLE,
                                "goal")
             x, y = approach_point(view, t.xy, pose[:2], c.goal_stop_radius_m)
             return self._emit((x, y, math.atan2(t.xy[1] - y, t.xy[0] - x)), "goal")

@@ -52,10 +52,11 @@ from esc.mapping.grid import OCCUPIED, UNKNOWN
 from esc.planner.config import PlannerConfig
 from esc.planner.groundings import RoomLayer, SemanticObject
 from esc.planner.methods import METHODS, Choosing
+from esc.planner.outcome import StopReason
 from esc.planner.psl import Rule, rules_for
 
 LOOK_AROUND_STEPS = 12
-NO_FRONTIER_REASON = "no reachable frontier left"  # the STOP reason when nothing is left
+NO_FRONTIER_REASON = StopReason.NO_FRONTIER  # kept for planner_node; StopReason is the type
 TURN_STEP = math.radians(30.0)
 FORWARD_STEP_M = 0.25
 
@@ -238,7 +239,7 @@ class Agent:
         self._note_motion(pose)
         s.steps += 1
         if s.steps > c.max_steps:
-            return Action(stop=True, phase="done", reason=f"step budget of {c.max_steps} spent")
+            return Action(stop=True, phase="done", reason=StopReason.STEP_BUDGET)
         if s.steps <= LOOK_AROUND_STEPS:
             self.update_goal(view)
             return Action(turn_rad=TURN_STEP, phase="look_around",
@@ -396,9 +397,9 @@ class Agent:
         field_, window = self._distance_field(pose, view, t, stop_at_goal)
         here = self._value_at(field_, window, view, pose[:2])
         if stop_at_goal and self._value_at(field_, window, view, pose[:2], 0.0) <= 1e-9:
-            return Action(stop=True, phase="goal", reason="at the goal")
+            return Action(stop=True, phase="goal", reason=StopReason.AT_GOAL)
         if stop_at_goal and s.steps - t.since_step > t.budget:
-            return Action(stop=True, phase="goal", reason="goal not reachable; stopping near it")
+            return Action(stop=True, phase="goal", reason=StopReason.GOAL_UNREACHABLE)
         way = self._waypoint(field_, window, view, pose)
         if way is None:  # no path: turn towards the target and try the straight line
             way = t.xy

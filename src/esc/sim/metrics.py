@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from enum import StrEnum
 from typing import Any
 
 import numpy as np
@@ -22,6 +23,14 @@ import numpy.typing as npt
 
 from esc.sim.house import House
 from esc.sim.navgrid import NavGrid
+
+
+class EpisodeEnd(StrEnum):
+    """Why the simulator ended an episode (``EpisodeMetrics.reason``)."""
+
+    STOPPED = "stopped"  # the agent called STOP
+    MAX_STEPS = "max_steps"  # the step budget is spent
+
 
 SUCCESS_DISTANCE_M = 0.1
 MAX_STEPS = 500
@@ -132,7 +141,8 @@ class EpisodeResult:
     goal_ever_in_view: bool
     stuck: bool
     frontier_distances_m: list[float] = field(default_factory=list)
-    frontier_object_distances_m: list[float] = field(default_factory=list)
+    # None: not measured (the node graph's EpisodeMetrics message does not carry it).
+    frontier_object_distances_m: list[float] | None = field(default_factory=list)
 
     def as_dict(self) -> dict[str, Any]:
         """Plain dict for JSON."""
