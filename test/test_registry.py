@@ -171,3 +171,31 @@ def test_lazy_names_as_argparse_choices() -> None:
         p.parse_args(["--solver", "nope"])
     with pytest.raises(TypeError, match="not a Registry"):
         list(LazyNames("esc.planner.psl:HINGES"))
+
+
+def test_a_registration_may_bring_its_own_settings() -> None:
+    @dataclass(frozen=True)
+    class Gain:
+        gain: float = param(1.0, "Gain.", min=0.0)
+
+    reg: Registry[type] = Registry("thing")
+    reg.add("plain", int)
+    reg.add("tuned", float, config=Gain)
+    assert reg.config("plain") is None and reg.settings("plain") is None
+    assert reg.config("tuned") is Gain and reg.entry("tuned").prefix == "tuned."
+    assert reg.settings("tuned") == Gain() and reg.settings("tuned", {}) == Gain()
+    assert reg.settings("tuned", {"tuned": Gain(2.0)}) == Gain(2.0)
+    assert [e.name for e in reg.configured()] == ["tuned"]
+    with pytest.raises(TypeError, match="are not a Gain"):
+        reg.settings("tuned", {"tuned": 2.0})
+    with pytest.raises(ValueError, match="prefixes parameter names"):
+        reg.add("tuned-2", str, config=Gain)  # not a token of a ROS parameter name
+    with pytest.raises(TypeError, match="is not a dataclass"):
+        reg.add("odd", str, config=dict)
+
+    @dataclass(frozen=True)
+    class Bare:
+        gain: float
+
+    with pytest.raises(TypeError, match="gain have no default"):
+        reg.add("bare", str, config=Bare)

@@ -7,6 +7,11 @@ dataclass back from the parameter values; :func:`from_mapping` does the same fro
 (e.g. one node's ``ros__parameters`` section of a ROS parameter file), so the core can be
 configured identically without ROS.
 
+A node whose implementation is chosen from a registry (a detector or prior backend) also holds
+the chosen implementation's own settings: :func:`backend_settings` marks that field, and the
+parameters ``<backend>.<field>`` fill it (:func:`from_mapping` here, :mod:`esc.ros.params` on
+a node), each backend's from the config class it registered (:meth:`Registry.register`).
+
 Example
 -------
 >>> from dataclasses import dataclass
@@ -26,11 +31,12 @@ from collections.abc import Collection, Mapping
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
-from esc.registry import Registry
+from esc.registry import Entry, LazyNames, Registry
 
 T = TypeVar("T")
 
 _META_KEY = "esc_param"
+_SETTINGS_KEY = "esc_backend_settings"
 ParamValue = bool | int | float | str | list[str] | list[float] | list[int]
 
 
@@ -55,11 +61,21 @@ class ParamMeta:
     choices: Collection[str] = ()
     read_only: bool = True
 
+    def registry(self) -> Registry[Any] | None:
+        """The registry the choices come from (given directly or as :class:`LazyNames`), or
+        None for a fixed tuple."""
+        if isinstance(self.choices, Registry):
+            return self.choices
+        if isinstance(self.choices, LazyNames):
+            return self.choices.registry()
+        return None
+
     def choices_text(self) -> str:
         """The allowed values as shown to users; each with its help when they come from a
         registry (``embedding (offline all-MiniLM-L6-v2), ...``)."""
-        if isinstance(self.choices, Registry):
-            return self.choices.describe()
+        registry = self.registry()
+        if registry is not None:
+            return registry.describe()
         return ", ".join(self.choices)
 
     def full_description(self) -> str:
@@ -90,6 +106,62 @@ def param(
     if isinstance(default, list):
         raise TypeError("use a tuple, not a list, as a parameter default")
     return dataclasses.field(default=default, metadata={_META_KEY: meta})
+
+
+def backend_settings(registry: Registry[Any] | LazyNames, chosen_by: str = "backend"
+                     ) -> dict[str, Any]:
+    """The metadata of the field that holds the backends' own settings: backend name -> the
+    instance of the config class it registered (``{"sim": SimSettings(...)}``)::
+
+        backends: dict[str, Any] = field(default_factory=dict,
+                                         metadata=backend_settings(DETECTOR_NAMES))
+
+    It is no parameter itself; its entries come from the parameters ``<backend>.<field>``
+    (:func:`from_mapping`, :func:`esc.ros.params.declare_config`). A backend missing from it
+    runs with its config's defaults (:meth:`Registry.settings`).
+
+    :param registry: the backends.
+    :param chosen_by: the parameter that names the backend in use (:func:`named_backends`).
+    """
+    return {_SETTINGS_KEY: (registry, chosen_by)}
+
+
+def settings_field(cls: type) -> tuple[str, Registry[Any]] | None:
+    """``(field name, registry)`` of the :func:`backend_settings` field of ``cls``, if any."""
+    for f in dataclasses.fields(cls):
+        found = f.metadata.get(_SETTINGS_KEY)
+        if found is not None:
+            registry = found[0]
+            return f.name, registry.registry() if isinstance(registry, LazyNames) else registry
+    return None
+
+
+def named_backends(cls: type, values: Mapping[str, Any]) -> list[Entry[Any]]:
+    """The backends in use, those with settings: the one the ``chosen_by`` parameter names in
+    ``values`` (parameter values of ``cls``; defaults for those missing) and, when that one
+    wraps another (its factory's ``wraps`` attribute names the parameter that chooses the
+    wrapped one, as the ``constant`` control's ``control_of``), the wrapped one, and so on.
+    A node declares the parameters of these."""
+    found = next((f.metadata[_SETTINGS_KEY] for f in dataclasses.fields(cls)
+                  if _SETTINGS_KEY in f.metadata), None)
+    if found is None:
+        return []
+    registry = found[0].registry() if isinstance(found[0], LazyNames) else found[0]
+    defaults = {name: default for name, default, _, _ in fields_of(cls)}
+    out: dict[str, Entry[Any]] = {}
+    field: str | None = found[1]
+    seen: set[str] = set()
+    while field and field not in seen:
+        seen.add(field)
+        name = values.get(field, defaults.get(field))
+        if not isinstance(name, str) or name not in registry:
+            break
+        entry = registry.entry(name)
+        if entry.config is not None:
+            out.setdefault(name, entry)
+        wraps = getattr(entry.value, "wraps", None)
+        field = wraps if isinstance(wraps, str) else None
+    return list(out.values())
 
 
 def fields_of(cls: type) -> list[tuple[str, Any, ParamMeta, Any]]:
@@ -142,24 +214,49 @@ def check_value(name: str, value: Any, default: Any, meta: ParamMeta) -> Any:
 def from_mapping(cls: type[T], values: Mapping[str, Any], *, strict: bool = True) -> T:
     """Build a config dataclass from a mapping of field names to values.
 
+    A key ``<backend>.<field>`` (``sim.noise``) is a field of that backend's settings, when
+    ``cls`` has a :func:`backend_settings` field and the backend registered a config; every
+    such backend given a value gets its settings object, the others keep their defaults.
+
     :param cls: a dataclass whose fields were declared with :func:`param`.
     :param values: overrides; missing fields keep their defaults.
-    :param strict: refuse keys that are not fields of ``cls``.
+    :param strict: refuse keys that are not fields of ``cls`` (nor of a backend's settings).
     :raises ValueError: for an unknown key (when strict) or a value out of type or range.
     """
     known = {name: (default, meta) for name, default, meta, _ in fields_of(cls)}
+    found = settings_field(cls)
+    per_backend: dict[str, dict[str, Any]] = {}
+    if found is not None:
+        for key, value in values.items():
+            head, dot, rest = key.partition(".")
+            if dot and key not in known and head in found[1] and found[1].config(head):
+                per_backend.setdefault(head, {})[rest] = value
     if strict:
-        unknown = sorted(set(values) - set(known))
+        unknown = sorted(k for k in set(values) - set(known)
+                         if k.partition(".")[0] not in per_backend)
         if unknown:
             raise ValueError(
                 f"unknown parameter(s) for {cls.__name__}: {', '.join(unknown)}; "
                 f"known: {', '.join(sorted(known))}"
+                + (f" and <backend>.<setting> of {', '.join(e.name for e in found[1].configured())}"
+                   if found is not None else "")
             )
-    kwargs = {
+    kwargs: dict[str, Any] = {
         name: check_value(name, values[name], default, meta)
         for name, (default, meta) in known.items()
         if name in values
     }
+    if found is not None and per_backend:
+        settings: dict[str, Any] = {}
+        for backend, sub in per_backend.items():
+            config_cls = found[1].config(backend)
+            assert config_cls is not None
+            try:
+                settings[backend] = from_mapping(config_cls, sub, strict=strict)
+            except ValueError as exc:
+                raise ValueError(f"{backend}.{exc}" if not str(exc).startswith("unknown")
+                                 else f"{backend}: {exc}") from None
+        kwargs[found[0]] = settings
     return cls(**kwargs)
 
 

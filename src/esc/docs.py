@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-from esc.config import fields_of
+from esc.config import fields_of, settings_field
 from esc.lifecycle_plan import ManagerConfig
 from esc.mapping.config import MappingConfig
 from esc.perception.config import PerceptionConfig
 from esc.planner.config import PlannerConfig
 from esc.reasoning.config import ReasoningConfig
-from esc.registry import Registry
 from esc.sim.config import SimConfig
 
 # The config dataclass behind each node's ROS parameters.
@@ -33,25 +32,41 @@ def _num(x: float) -> str:
     return str(int(x)) if float(x).is_integer() else f"{x:g}"
 
 
+def _rows(cls: type, prefix: str = "") -> list[str]:
+    out = ["| parameter | type | default | range | description |", "|---|---|---|---|---|"]
+    for name, default, meta, _ in fields_of(cls):
+        kind = ("string[]" if isinstance(default, tuple) else type(default).__name__)
+        if meta.choices:
+            rng = " \\| ".join(meta.choices)
+        elif meta.min is not None or meta.max is not None:
+            lo = "" if meta.min is None else _num(meta.min)
+            hi = "" if meta.max is None else _num(meta.max)
+            rng = f"{lo} … {hi}"
+        else:
+            rng = ""
+        desc = meta.description + (f" [{meta.unit}]" if meta.unit else "")
+        if meta.registry() is not None:  # an extension point: say what each one is
+            desc += f" One of: {meta.choices_text()}."
+        out.append(f"| `{prefix}{name}` | {kind} | {_fmt(default)} | {rng} | {desc} |")
+    return out
+
+
 def parameters_markdown() -> str:
-    """One table per node: name, type, default, range or choices, description."""
+    """One table per node (name, type, default, range or choices, description), then one per
+    backend with settings of its own (its parameters ``<backend>.<field>``)."""
     out: list[str] = []
     for node, cls in NODE_CONFIGS.items():
         out += [f"## {node}", "", f"Config: `{cls.__module__}.{cls.__name__}`.", "",
-                "| parameter | type | default | range | description |", "|---|---|---|---|---|"]
-        for name, default, meta, _ in fields_of(cls):
-            kind = ("string[]" if isinstance(default, tuple) else type(default).__name__)
-            if meta.choices:
-                rng = " \\| ".join(meta.choices)
-            elif meta.min is not None or meta.max is not None:
-                lo = "" if meta.min is None else _num(meta.min)
-                hi = "" if meta.max is None else _num(meta.max)
-                rng = f"{lo} … {hi}"
-            else:
-                rng = ""
-            desc = meta.description + (f" [{meta.unit}]" if meta.unit else "")
-            if isinstance(meta.choices, Registry):  # an extension point: say what each one is
-                desc += f" One of: {meta.choices_text()}."
-            out.append(f"| `{name}` | {kind} | {_fmt(default)} | {rng} | {desc} |")
-        out.append("")
+                *_rows(cls), ""]
+        found = settings_field(cls)
+        if found is None:
+            continue
+        registry = found[1]
+        for entry in registry.configured():
+            assert entry.config is not None
+            out += [f"### {node}: `{entry.name}` {registry.kind}", "",
+                    f"Declared when a parameter choosing the {registry.kind} names "
+                    f"`{entry.name}`. Config: "
+                    f"`{entry.config.__module__}.{entry.config.__name__}`.", "",
+                    *_rows(entry.config, entry.prefix), ""]
     return "\n".join(out)

@@ -8,6 +8,12 @@ decorator line, as habitat-lab's measures do (``@registry.register_measure``)::
     @PRIORS.register("fixed", help="0.3 everywhere")
     class FixedBackend: ...
 
+A registration may also name the implementation's own **settings**, a config dataclass
+declared with :func:`esc.config.param` (``@DETECTORS.register("sim", config=SimSettings)``).
+Its fields become the node's parameters under the implementation's name
+(``sim.noise``, as a Nav2 plugin's parameters sit under the plugin's name), documented in
+docs/parameters.md, and the factory receives the filled object (:meth:`Registry.settings`).
+
 Everything that lists the names reads them from the registry: the config field's ``choices``
 (so ``ros2 param describe``, ``esc info --params`` and docs/parameters.md), the ``esc`` command
 line's ``choices`` and the code that builds the implementation the configuration names. A
@@ -39,10 +45,11 @@ unknown shape 'circle' (known: square)
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import re
 import threading
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar, cast
 
@@ -53,6 +60,8 @@ S = TypeVar("S")
 
 # Names travel in ROS parameters, YAML, ``--prior BACKEND[:MODEL]`` and comma-separated lists.
 _NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
+# A name with settings is also the prefix of their ROS parameters (``sim.noise``): one token.
+_PREFIX = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
 
 
 class UnknownNameError(KeyError):
@@ -69,13 +78,20 @@ class UnknownNameError(KeyError):
 
 @dataclass(frozen=True)
 class Entry(Generic[T]):
-    """One registration: the name, the implementation, a one-line help and the module that
-    defines it (empty for a value that is not a class or function)."""
+    """One registration: the name, the implementation, a one-line help, the module that
+    defines it (empty for a value that is not a class or function) and its settings class
+    (None when it has none)."""
 
     name: str
     value: T
     help: str
     module: str
+    config: type | None = None
+
+    @property
+    def prefix(self) -> str:
+        """Where its settings sit among the node's parameters: ``"sim."``."""
+        return f"{self.name}."
 
 
 def _origin(value: object) -> tuple[str, str] | None:
@@ -112,24 +128,31 @@ class Registry(Generic[T]):
         self._loading = False
 
     # -- registering -------------------------------------------------------------------------
-    def register(self, name: str, *, help: str = "") -> Callable[[S], S]:  # noqa: A002
+    def register(self, name: str, *, help: str = "",  # noqa: A002
+                 config: type | None = None) -> Callable[[S], S]:
         """Decorator: record the decorated class or function under ``name``.
 
         The decorated object is returned unchanged. It must fit the registry's interface
         ``T`` (the registry does not re-check its signature; ``requires`` is checked).
 
+        :param config: the implementation's own settings: a frozen dataclass whose fields are
+            declared with :func:`esc.config.param` (a default, a description, a range); they
+            become parameters named ``<name>.<field>``.
         :raises ValueError: ``name`` is taken by another implementation, or is not a plain
-            name (letters, digits, ``_ . -``; no spaces, commas or colons).
-        :raises TypeError: the object lacks an attribute in ``requires``.
+            name (letters, digits, ``_ . -``; no spaces, commas or colons; with ``config``,
+            letters, digits and ``_`` only, as it prefixes parameter names).
+        :raises TypeError: the object lacks an attribute in ``requires``, or ``config`` is not
+            such a dataclass.
         """
 
         def decorate(obj: S) -> S:
-            self.add(name, cast(T, obj), help=help)
+            self.add(name, cast(T, obj), help=help, config=config)
             return obj
 
         return decorate
 
-    def add(self, name: str, value: T, *, help: str = "") -> T:  # noqa: A002
+    def add(self, name: str, value: T, *, help: str = "",  # noqa: A002
+            config: type | None = None) -> T:
         """Record ``value`` under ``name`` (the non-decorator form of :meth:`register`)."""
         if not isinstance(name, str) or not _NAME.fullmatch(name):
             raise ValueError(f"{self.kind} name {name!r} must be letters, digits and _ . - "
@@ -138,6 +161,8 @@ class Registry(Generic[T]):
         if missing:
             raise TypeError(f"{self.kind} {name!r}: {_label(value)} has no "
                             f"{', '.join(missing)}")
+        if config is not None:
+            _check_config(self.kind, name, config)
         origin = _origin(value)
         with self._lock:
             old = self._entries.get(name)
@@ -147,7 +172,7 @@ class Registry(Generic[T]):
                 raise ValueError(f"{self.kind} {name!r} is already registered by "
                                  f"{_label(old.value)}")
             self._entries[name] = Entry(name, value, " ".join(help.split()),
-                                        origin[0] if origin else "")
+                                        origin[0] if origin else "", config)
         return value
 
     def unregister(self, name: str) -> None:
@@ -192,6 +217,32 @@ class Registry(Generic[T]):
         """The one-line help given at registration (may be empty)."""
         return self.entry(name).help
 
+    def config(self, name: str) -> type | None:
+        """The settings class registered with ``name`` (None when it has none)."""
+        return self.entry(name).config
+
+    def settings(self, name: str, given: Mapping[str, Any] | None = None) -> Any:
+        """The settings ``name``'s factory receives: ``given[name]`` when there, else its
+        config's defaults; None for an implementation registered without ``config``.
+
+        :raises UnknownNameError: nothing is registered under ``name``.
+        :raises TypeError: ``given[name]`` is not an instance of the registered config.
+        """
+        cls = self.config(name)
+        if cls is None:
+            return None
+        found = (given or {}).get(name)
+        if found is None:
+            return cls()
+        if not isinstance(found, cls):
+            raise TypeError(f"{self.kind} {name!r}: settings {found!r} are not a "
+                            f"{cls.__name__}")
+        return found
+
+    def configured(self) -> tuple[Entry[T], ...]:
+        """The registrations that have settings, in the order of :meth:`names`."""
+        return tuple(e for e in (self.entry(n) for n in self.names()) if e.config is not None)
+
     def names(self) -> tuple[str, ...]:
         """Every registered name: those defined in ``modules``, in that order, then the others,
         each group in registration order."""
@@ -224,6 +275,20 @@ class Registry(Generic[T]):
         return f"Registry({self.kind!r}: {', '.join(self.names())})"
 
 
+def _check_config(kind: str, name: str, config: type) -> None:
+    """Refuse a settings class that cannot become parameters under ``name``."""
+    if not _PREFIX.fullmatch(name):
+        raise ValueError(f"{kind} {name!r} has settings, so its name prefixes parameter names: "
+                         "it must be letters, digits and _ (starting with a letter)")
+    if not isinstance(config, type) or not dataclasses.is_dataclass(config):
+        raise TypeError(f"{kind} {name!r}: config {config!r} is not a dataclass")
+    bare = [f.name for f in dataclasses.fields(config)
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING]
+    if bare:
+        raise TypeError(f"{kind} {name!r}: {config.__name__} field(s) {', '.join(bare)} have "
+                        "no default (declare each with esc.config.param)")
+
+
 class LazyNames:
     """The names of a registry that is imported only when they are first read.
 
@@ -250,6 +315,10 @@ class LazyNames:
                 raise TypeError(f"{self.target} is not a Registry")
             self._registry = found
         return self._registry
+
+    def names(self) -> tuple[str, ...]:
+        """The registry's names (see :meth:`Registry.names`)."""
+        return self.registry().names()
 
     def __contains__(self, name: object) -> bool:
         return name in self.registry()

@@ -4,10 +4,17 @@ Each field becomes one parameter with a ``ParameterDescriptor`` carrying its des
 read-only flag and range; rclpy refuses values outside the range with a message. The values are
 then validated once more by :func:`esc.config.from_mapping` (choices, finiteness) and returned as
 the typed dataclass.
+
+A config with a :func:`esc.config.backend_settings` field also gets the parameters of the
+backends it names (its ``backend`` value; reasoning_node's ``control_of`` too), each under the
+backend's name: ``sim.noise``, as Nav2 declares a plugin's parameters under the plugin's name.
+Only the backends in use are declared: ``ros2 param list`` shows what takes effect, and a
+plugin's settings cost nothing until it is chosen (docs/parameters.md lists them all).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any, TypeVar
 
 from rcl_interfaces.msg import (
@@ -19,7 +26,7 @@ from rcl_interfaces.msg import (
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 
-from esc.config import fields_of, from_mapping
+from esc.config import fields_of, from_mapping, named_backends, settings_field
 
 T = TypeVar("T")
 
@@ -71,6 +78,17 @@ def declare_config(node: Node, cls: type[T], prefix: str = "") -> T:
     :param prefix: parameter name prefix, e.g. ``"camera."``.
     :raises ValueError: when a value given at launch violates the field's type or range.
     """
+    config = _declare_fields(node, cls, prefix)
+    found = settings_field(cls)
+    if found is None:
+        return config
+    values = {name: getattr(config, name) for name, *_ in fields_of(cls)}
+    settings = {entry.name: declare_config(node, entry.config, prefix + entry.prefix)
+                for entry in named_backends(cls, values) if entry.config is not None}
+    return dataclasses.replace(config, **{found[0]: settings})  # type: ignore[type-var]
+
+
+def _declare_fields(node: Node, cls: type[T], prefix: str) -> T:
     values: dict[str, Any] = {}
     for name, default, meta, _type in fields_of(cls):
         value = list(default) if isinstance(default, tuple) else default
