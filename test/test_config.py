@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import pytest
 from helpers import ROOT
 
-from esc.config import ParamMeta, fields_of, from_mapping, param, to_mapping
+from esc.config import ParamMeta, fields_of, from_mapping, named_backends, param, to_mapping
 from esc.docs import NODE_CONFIGS, parameters_markdown
 from esc.params import ParamFileError, load_param_file, params_for
 from esc.sim.config import SimConfig
@@ -116,3 +116,27 @@ def test_param_file_errors(tmp_path: object) -> None:
 def test_parameter_docs_are_current() -> None:
     doc = (ROOT / "docs" / "parameters.md").read_text()
     assert parameters_markdown() in doc, "regenerate docs/parameters.md: esc info --params"
+
+
+def test_backend_settings_are_parameters_under_the_backends_name() -> None:
+    from esc.perception.config import PerceptionConfig
+    from esc.perception.sim_detector import SimSettings
+    from esc.reasoning.chat import ChatSettings
+    from esc.reasoning.config import ReasoningConfig
+
+    assert PerceptionConfig().backends == {}  # every backend at its defaults
+    c = from_mapping(PerceptionConfig, {"sim.noise": "harsh", "sim.depth_max_m": 4.0})
+    assert c.backends == {"sim": SimSettings(noise="harsh", depth_max_m=4.0)}
+    with pytest.raises(ValueError, match="noise: 'loud' is not one of perfect, paper, harsh"):
+        from_mapping(PerceptionConfig, {"sim.noise": "loud"})
+    with pytest.raises(ValueError, match=r"unknown parameter.*sim_noise"):
+        from_mapping(PerceptionConfig, {"sim_noise": "paper"})  # the name before issue 22
+    r = from_mapping(ReasoningConfig, {"backend": "chat", "chat.base_url": "http://h:1/v1"})
+    assert r.backends == {"chat": ChatSettings(base_url="http://h:1/v1")}
+    # the backends a node declares: the chosen one, and the one a control wraps
+    names = {(): ["embedding"], (("backend", "chat"),): ["chat"],
+             (("backend", "uniform"),): [],
+             (("backend", "shuffled"), ("control_of", "chat")): ["chat"]}
+    for given, expected in names.items():
+        assert [e.name for e in named_backends(ReasoningConfig, dict(given))] == expected
+    assert [e.name for e in named_backends(PerceptionConfig, {})] == ["sim"]

@@ -181,3 +181,20 @@ def test_truth_rooms_row_runs_and_labels_only_mapped_cells() -> None:
     assert layer.labels[layer.ids[i, j] - 1] == "kitchen" and layer.confidence[i, j] == 1.0
     rec = InprocRunner(EvalSettings()).run(ep, "esc+truth-rooms", "smoke")
     assert rec["method"] == "esc+truth-rooms" and rec["steps"] > 0
+
+
+def test_run_json_keeps_the_prior_settings_under_their_old_names() -> None:
+    """The prior backends' own settings moved out of ReasoningConfig (issue 22); run.json
+    keeps them flat under their old names, so the ledgers in docs/records resume."""
+    import dataclasses
+
+    from esc.eval.report import _json_default
+    from esc.reasoning.chat import ChatSettings
+    from esc.reasoning.config import ReasoningConfig
+
+    root = Path(__file__).resolve().parents[1]
+    old = json.loads((root / "docs/records/val-paper-onehot/run.json").read_text())
+    mine = json.loads(json.dumps(EvalSettings().record(), default=_json_default))
+    assert mine["reasoning"] == old["settings"]["reasoning"]
+    chat = dataclasses.replace(ReasoningConfig(), backends={"chat": ChatSettings(retries=5)})
+    assert EvalSettings(reasoning=chat).record()["reasoning"]["chat_retries"] == 5

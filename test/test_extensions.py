@@ -1,12 +1,15 @@
 """One new implementation per extension point, registered here with one decorator line, is
 reachable through the normal path: the config choices, the factory or service the node uses,
-the node itself and the ``esc`` command line (docs/extending.md)."""
+the node itself and the ``esc`` command line (docs/extending.md). The detector and the prior
+backend each have one setting of their own, declared as the node parameter ``<name>.<field>``
+and handed to their factory."""
 
 from __future__ import annotations
 
 import dataclasses
 import json
 from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -15,7 +18,8 @@ import numpy.typing as npt
 import pytest
 
 from esc.cli import build_parser, main
-from esc.config import fields_of, from_mapping
+from esc.config import fields_of, from_mapping, param
+from esc.docs import parameters_markdown
 from esc.perception.config import PerceptionConfig
 from esc.perception.detection import (
     DETECTORS,
@@ -49,30 +53,41 @@ def _choices(cls: type, field: str) -> Any:
 
 # -- a prior backend ----------------------------------------------------------------------------
 
-class FixedBackend:
-    """0.3 for every candidate."""
+@dataclass(frozen=True)
+class FixedSettings:
+    """The ``fixed`` backend's own setting: the parameter ``fixed.score``."""
 
-    name, model, prompt_version = "fixed", "", "fixed-1"
+    score: float = param(0.3, "The score of every candidate.", min=0.0, max=1.0)
+
+
+class FixedBackend:
+    """``score`` (0.3 by default) for every candidate."""
+
+    name, model = "fixed", ""
     built = 0
 
+    def __init__(self, score: float) -> None:
+        self.value = score
+        self.prompt_version = f"fixed-{score}"
+
     @classmethod
-    def from_config(cls, config: ReasoningConfig) -> FixedBackend:
+    def from_config(cls, config: ReasoningConfig, settings: FixedSettings) -> FixedBackend:
         cls.built += 1
-        return cls()
+        return cls(settings.score)
 
     @staticmethod
-    def identity(config: ReasoningConfig) -> tuple[str, str, str]:
-        return "fixed", "", "fixed-1"
+    def identity(config: ReasoningConfig, settings: FixedSettings) -> tuple[str, str, str]:
+        return "fixed", "", f"fixed-{settings.score}"
 
     def score(self, goal: str, candidates: Sequence[str], kind: str
               ) -> npt.NDArray[np.float64]:
         check_kind(kind)
-        return np.full(len(candidates), 0.3)
+        return np.full(len(candidates), self.value)
 
 
 @pytest.fixture
 def fixed_prior() -> Iterator[type[FixedBackend]]:
-    PRIORS.register("fixed", help="0.3 everywhere")(FixedBackend)
+    PRIORS.register("fixed", help="0.3 everywhere", config=FixedSettings)(FixedBackend)
     FixedBackend.built = 0
     try:
         yield FixedBackend
@@ -91,12 +106,25 @@ def test_prior_backend_is_a_choice_and_served(fixed_prior: type, tmp_path: Path)
     assert again.table("toilet", ["bathroom", "kitchen"], "room").cached
     assert again._backend is None and fixed_prior.built == 1
     assert not again.loads_model  # the node neither warms it up nor warns about English
+    # its own setting, as the parameter fixed.score (a parameter file's `fixed: {score: ..}`)
+    config = from_mapping(ReasoningConfig, {"backend": "fixed", "fixed.score": 0.25,
+                                            "cache_dir": str(tmp_path)})
+    assert config.backends == {"fixed": FixedSettings(0.25)}
+    assert PriorService(config).table("toilet", ["bathroom"], "room").scores == [0.25]
+    with pytest.raises(ValueError, match=r"fixed\.score: 2\.0 is above the maximum 1\.0"):
+        from_mapping(ReasoningConfig, {"backend": "fixed", "fixed.score": 2.0})
+    with pytest.raises(ValueError, match="unknown parameter"):
+        from_mapping(ReasoningConfig, {"backend": "fixed", "fixed.scale": 0.5})
+    doc = parameters_markdown()  # docs/parameters.md lists it in its own section
+    assert "### reasoning_node: `fixed` prior backend" in doc and "| `fixed.score` |" in doc
 
 
 def test_prior_backend_gone_after_unregistering(fixed_prior: type) -> None:
     PRIORS.unregister("fixed")
     try:
         assert "fixed" not in _choices(ReasoningConfig, "backend").choices
+        with pytest.raises(ValueError, match="unknown parameter"):
+            from_mapping(ReasoningConfig, {"fixed.score": 0.5})
         with pytest.raises(ValueError, match="not one of embedding"):
             from_mapping(ReasoningConfig, {"backend": "fixed"})
         service = PriorService(dataclasses.replace(ReasoningConfig(), backend="fixed"))
@@ -106,7 +134,7 @@ def test_prior_backend_gone_after_unregistering(fixed_prior: type) -> None:
                                              r"shuffled\)"):
             service.table("toilet", ["bathroom"], "room")
     finally:
-        PRIORS.register("fixed")(FixedBackend)  # the fixture removes it again
+        PRIORS.register("fixed", config=FixedSettings)(FixedBackend)  # the fixture removes it
 
 
 def test_prior_backend_from_the_cli(fixed_prior: type, capsys: pytest.CaptureFixture[str]
@@ -133,39 +161,58 @@ def test_prior_backend_in_reasoning_node(fixed_prior: type, ros_context: Any) ->
     from esc_interfaces.msg import PriorTable
 
     node = ReasoningNode(context=ros_context, parameter_overrides=[
-        Parameter("backend", value="fixed"), Parameter("use_cache", value=False)])
+        Parameter("backend", value="fixed"), Parameter("use_cache", value=False),
+        Parameter("fixed.score", value=0.7)])
     probe = Node("probe", context=ros_context)
     got: list[Any] = []
     probe.create_subscription(PriorTable, "/esc/prior", got.append, sub_qos("/esc/prior"))
     goal = probe.create_publisher(String, "/esc/goal", pub_qos("/esc/goal"))
     assert "fixed" in node.describe_parameter("backend").additional_constraints
+    described = node.describe_parameter("fixed.score")  # declared under the backend's name
+    assert described.description == "The score of every candidate."
+    assert described.floating_point_range[0].to_value == 1.0
+    assert node.config.backends == {"fixed": FixedSettings(0.7)}
+    assert not node.has_parameter("chat.base_url")  # only the backends in use are declared
     with spinning(ros_context, node, probe) as ex:
         goal.publish(String(data="toilet"))
         assert spin_until(ex, lambda: len(got) == 2, 10.0)
     assert {t.backend for t in got} == {"fixed"}
-    assert all(s == pytest.approx(0.3) for t in got for s in t.scores)
+    assert all(s == pytest.approx(0.7) for t in got for s in t.scores)
 
 
 # -- a detector ---------------------------------------------------------------------------------
 
+@dataclass(frozen=True)
+class CornerSettings:
+    """The ``corner`` detector's own setting: the parameter ``corner.size_px``."""
+
+    size_px: int = param(10, "Side of the box in the corner.", unit="px", min=1, max=1000)
+
+
 class CornerDetector:
-    """Every phrase, scored 0.8, in the image's top-left 10 x 10 pixels."""
+    """Every phrase, scored 0.8, in the image's top-left ``size`` x ``size`` pixels."""
 
     backend, model = "corner", "none"
 
+    def __init__(self, size: int) -> None:
+        self.size = size
+
     @classmethod
-    def from_config(cls, config: PerceptionConfig) -> CornerDetector:
-        return cls()
+    def from_config(cls, config: PerceptionConfig, settings: CornerSettings) -> CornerDetector:
+        return cls(settings.size_px)
 
     def detect(self, rgb: npt.NDArray[np.uint8], phrases: Sequence[str],
                semantics: SemanticFrame | None = None, kind: str = "object"
                ) -> list[Detection]:
-        return [Detection(p, 0.8, (5.0, 5.0, 10.0, 10.0)) for p in phrases]
+        half = self.size / 2.0
+        return [Detection(p, 0.8, (half, half, float(self.size), float(self.size)))
+                for p in phrases]
 
 
 @pytest.fixture
 def corner_detector() -> Iterator[None]:
-    DETECTORS.register("corner", help="boxes in the corner")(CornerDetector)
+    DETECTORS.register("corner", help="boxes in the corner", config=CornerSettings)(
+        CornerDetector)
     try:
         yield
     finally:
@@ -183,6 +230,11 @@ def test_detector_is_a_choice_and_built(corner_detector: None) -> None:
     objects, rooms = detect_frame(detector, np.zeros((20, 20, 3), np.uint8), ["toilet"],
                                   ["bathroom"], None, threshold=0.61)
     assert [d.label for d in objects] == ["toilet"] and [d.label for d in rooms] == ["bathroom"]
+    assert objects[0].box == (5.0, 5.0, 10.0, 10.0)  # corner.size_px's default
+    sized = make_detector(from_mapping(PerceptionConfig, {"backend": "corner",
+                                                          "corner.size_px": 6}))
+    assert isinstance(sized, CornerDetector) and sized.size == 6
+    assert "| `corner.size_px` | int | `10` | 1 … 1000 |" in parameters_markdown()
     with pytest.raises(DetectorError, match=r"unknown detector backend 'nope' \(known: sim, "
                                             r"transformers, corner\)"):
         make_detector(dataclasses.replace(config, backend="nope"))
@@ -193,9 +245,14 @@ def test_detector_in_perception_node(corner_detector: None, ros_context: Any) ->
     from rclpy.parameter import Parameter
 
     node = PerceptionNode(context=ros_context,
-                          parameter_overrides=[Parameter("backend", value="corner")])
+                          parameter_overrides=[Parameter("backend", value="corner"),
+                                               Parameter("corner.size_px", value=4)])
     try:
-        assert isinstance(node.detector, CornerDetector)
+        assert isinstance(node.detector, CornerDetector) and node.detector.size == 4
+        described = node.describe_parameter("corner.size_px")
+        assert described.description == "Side of the box in the corner. [px]"
+        assert described.integer_range[0].to_value == 1000
+        assert not node.has_parameter("sim.noise")  # the sim backend is not in use
         assert node.semantic is False  # RGB only: no semantic sensor subscriptions
         assert "corner" in node.describe_parameter("backend").additional_constraints
     finally:

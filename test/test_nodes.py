@@ -21,7 +21,7 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import String
 
-from esc.config import fields_of
+from esc.config import fields_of, named_backends
 from esc.mapping.config import MappingConfig
 from esc.perception.config import PerceptionConfig
 from esc.planner.config import PlannerConfig
@@ -83,7 +83,13 @@ def test_node_declares_described_parameters(name: str, ros_context: Any) -> None
     node = _make(name, ros_context)
     try:
         config_cls = NODES[name][1]
-        for field, default, meta, _ in fields_of(config_cls):
+        # the default backend's own settings too (perception: sim.*, reasoning: embedding.*)
+        backends = named_backends(config_cls, {})
+        assert [e.name for e in backends] == {"perception_node": ["sim"],
+                                              "reasoning_node": ["embedding"]}.get(name, [])
+        for field, default, meta, _ in [*fields_of(config_cls), *(
+                (e.prefix + f, d, m, t) for e in backends if e.config is not None
+                for f, d, m, t in fields_of(e.config))]:
             d = node.describe_parameter(field)
             assert d.description.startswith(meta.description), field
             assert d.read_only == meta.read_only
@@ -308,8 +314,9 @@ def _semantic_frame(stamp_ns: int) -> tuple[Image, Image, Image, Any]:
 def test_perception_grounds_the_sim_frame_and_survives_bad_frames(ros_context: Any) -> None:
     from esc_interfaces.msg import InstanceTable
 
-    node = _make("perception_node", ros_context, [Parameter("sim_noise", value="perfect"),
-                                                  Parameter("sim_min_pixels", value=10)])
+    node = _make("perception_node", ros_context, [Parameter("sim.noise", value="perfect"),
+                                                  Parameter("sim.min_pixels", value=10)])
+    assert (node.detector.noise.level, node.detector.noise.min_pixels) == ("perfect", 10)
     probe = Probe(ros_context, {"/esc/detections/objects": Detection2DArray,
                                 "/esc/detections/rooms": Detection2DArray,
                                 "/esc/detections/info": DetectionInfo,

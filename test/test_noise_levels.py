@@ -10,16 +10,20 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from esc.config import from_mapping
 from esc.perception.calibration import PAPER_DETECTION_SHARE, detection_share, fit_scale
-from esc.perception.config import PerceptionConfig, noise_parameters
-from esc.perception.detection import SemanticFrame
+from esc.perception.config import PerceptionConfig
+from esc.perception.detection import DETECTORS, SemanticFrame
 from esc.perception.sim_detector import (
     BASE_NOISE,
     HARSH_FACTOR,
     NOISE_LEVELS,
     PAPER_SCALE,
     SimDetector,
+    SimNoise,
+    SimSettings,
     noise_level,
+    noise_parameters,
 )
 from esc.text import PhraseEmbedder
 
@@ -85,20 +89,30 @@ def test_levels_are_one_error_shape_scaled() -> None:
         noise_level("noisy")
 
 
+def _noise(params: dict[str, object]) -> SimNoise:
+    """The noise model perception_node builds from these parameters."""
+    config = from_mapping(PerceptionConfig, params)
+    return DETECTORS.settings("sim", config.backends).noise_model()
+
+
 @pytest.mark.parametrize("level", ["perfect", "paper", "harsh"])
 def test_node_parameters_give_the_level(level: str) -> None:
     noise = noise_level(level, seed=7)
-    assert PerceptionConfig(sim_noise=level, sim_seed=7).noise() == noise
-    assert PerceptionConfig(**noise_parameters(noise)).noise() == noise  # type: ignore[arg-type]
+    assert SimSettings(noise=level, seed=7).noise_model() == noise
+    assert _noise({"sim.noise": level, "sim.seed": 7}) == noise
+    assert noise_parameters(noise) == {"sim.noise": level, "sim.seed": 7,
+                                       "sim.match_similarity": 0.7, "sim.min_pixels": 60}
+    assert _noise(noise_parameters(noise)) == noise
+    assert _noise({}) == noise_level("paper")  # no sim.* given: the defaults
 
 
 def test_a_rate_by_hand_makes_a_custom_level() -> None:
-    noise = PerceptionConfig(sim_noise="perfect", sim_miss_rate=0.3).noise()
+    noise = SimSettings(noise="perfect", miss_rate=0.3).noise_model()
     assert (noise.level, noise.perfect, noise.miss_rate, noise.blind_rate) == \
         ("custom", False, 0.3, 0.0)
     params = noise_parameters(noise)
-    assert params["sim_miss_rate"] == 0.3
-    assert PerceptionConfig(**params).noise() == noise  # type: ignore[arg-type]
+    assert params["sim.miss_rate"] == 0.3 and len(params) == 10
+    assert _noise(params) == noise
 
 
 def test_detection_share_and_the_fit_on_literal_numbers() -> None:

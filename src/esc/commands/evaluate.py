@@ -141,7 +141,7 @@ def cmd_eval(args: argparse.Namespace) -> int:
     from esc.eval.store import Ledger, RecordStore, StoreError
 
     run_config = {"split": args.split, "graph": args.graph,
-                  "settings": dataclasses.asdict(settings)}
+                  "settings": settings.record()}
     try:
         store = RecordStore(out, run_config)
         ledger = Ledger(args.ledger, run_config) if getattr(args, "ledger", None) else None

@@ -14,10 +14,14 @@ def _config(args: argparse.Namespace) -> Any:
     from esc.reasoning.config import ReasoningConfig
 
     changes: dict[str, Any] = {"backend": args.backend, "use_cache": not args.no_cache}
-    for field in ("model", "cache_dir", "chat_base_url", "device", "control_of"):
+    for field in ("model", "cache_dir", "device", "control_of"):
         value = getattr(args, field, None)
         if value:
             changes[field] = value
+    if getattr(args, "chat_base_url", None):  # the chat backend's chat.base_url
+        from esc.reasoning.chat import ChatSettings
+
+        changes["backends"] = {"chat": ChatSettings(base_url=args.chat_base_url)}
     return dataclasses.replace(ReasoningConfig(), **changes)
 
 

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
+from esc.config import fields_of
 from esc.eval.failures import classify
 from esc.eval.rows import Row, parse_row
 from esc.mapping.config import MappingConfig
@@ -37,6 +38,7 @@ from esc.planner.view import (
     quantised_objects,
     quantised_rooms,
 )
+from esc.reasoning.backend import PRIORS
 from esc.reasoning.config import ReasoningConfig
 from esc.reasoning.controls import CONTROLS
 from esc.reasoning.service import PriorService
@@ -62,6 +64,39 @@ class EvalSettings:
     planner: PlannerConfig = field(
         default_factory=lambda: PlannerConfig(action_space="discrete"))
     keep_trajectory: bool = True
+
+    def record(self) -> dict[str, Any]:
+        """What a results folder's run.json keeps of these settings (``esc eval`` refuses a
+        folder or ledger of other settings). The prior backends' own settings
+        (``reasoning.backends``) are kept flat, under the names they had as fields of
+        :class:`ReasoningConfig` (:data:`RECORDED_AS`), so records made before they moved
+        into the backends resume; another backend's settings are kept as ``<backend>.<field>``
+        where they differ from its defaults."""
+        out = dataclasses.asdict(dataclasses.replace(self, reasoning=ReasoningConfig()))
+        r = self.reasoning
+        reasoning: dict[str, Any] = {name: getattr(r, name) for name, *_ in
+                                     fields_of(ReasoningConfig)}
+        for entry in PRIORS.configured():
+            assert entry.config is not None
+            settings, default = PRIORS.settings(entry.name, r.backends), entry.config()
+            for name, *_ in fields_of(entry.config):
+                value = getattr(settings, name)
+                key = RECORDED_AS.get(f"{entry.prefix}{name}")
+                if key is not None:
+                    reasoning[key] = value
+                elif value != getattr(default, name):
+                    reasoning[f"{entry.prefix}{name}"] = value
+        out["reasoning"] = reasoning
+        return out
+
+
+# Prior backend settings -> their names in run.json: the ReasoningConfig fields they were
+# until issue 22 (docs/records hold ledgers that continue).
+RECORDED_AS = {"embedding.object_phrasing": "object_phrasing",
+               "embedding.room_phrasing": "room_phrasing",
+               "embedding.centred": "embedding_centred",
+               "chat.base_url": "chat_base_url", "chat.api_key_env": "chat_api_key_env",
+               "chat.timeout_s": "chat_timeout_s", "chat.retries": "chat_retries"}
 
 
 def _frontiers(mapper: Mapper, xy: tuple[float, float]) -> list[Frontier]:

@@ -31,7 +31,7 @@ from typing import Any
 from esc.eval.failures import classify
 from esc.eval.inproc import EvalSettings
 from esc.launch import LOCKSTEP_NODES
-from esc.perception.config import noise_parameters
+from esc.perception.sim_detector import noise_parameters
 from esc.sim.config import SimConfig
 from esc.sim.episodes import Episode
 

@@ -3,15 +3,17 @@
 Image frame: pixels, x to the right, y down, origin at the top-left corner of the top-left
 pixel (as sensor_msgs/Image and vision_msgs/BoundingBox2D).
 
-Backends are registered by name in :data:`DETECTORS`; perception_node's ``backend`` parameter
-chooses one and :func:`make_detector` builds it (docs/extending.md).
+Backends are registered by name in :data:`DETECTORS`, each with its own settings class when it
+has settings (``sim``: :class:`~esc.perception.sim_detector.SimSettings`, the parameters
+``sim.*``); perception_node's ``backend`` parameter chooses one and :func:`make_detector` builds
+it (docs/extending.md).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -90,13 +92,15 @@ class DetectorFactory(Protocol):
 
     Required: ``from_config(config)``, the detector built from perception_node's
     :class:`~esc.perception.config.PerceptionConfig` (loads its model; raises
-    :class:`DetectorError`). Optional: ``needs_semantics: bool`` (default false): it reads the
-    simulator's semantic sensor, so the node also subscribes the depth and instance images and
-    the instance table and hands :meth:`Detector.detect` a :class:`SemanticFrame`.
+    :class:`DetectorError`); ``from_config(config, settings)`` for a backend registered with
+    ``config=`` its settings class, ``settings`` the filled instance. Optional:
+    ``needs_semantics: bool`` (default false): it reads the simulator's semantic sensor, so the
+    node also subscribes the depth and instance images and the instance table and hands
+    :meth:`Detector.detect` a :class:`SemanticFrame`.
     """
 
-    def from_config(self, config: PerceptionConfig) -> Detector:
-        """The detector for ``config``; raises :class:`DetectorError`."""
+    def from_config(self, config: PerceptionConfig, /, *settings: Any) -> Detector:
+        """The detector for ``config`` (and its settings); raises :class:`DetectorError`."""
         ...
 
 
@@ -115,8 +119,12 @@ def _factory(backend: str) -> DetectorFactory:
 
 
 def make_detector(config: PerceptionConfig) -> Detector:
-    """The backend named by ``config.backend`` (loads its model; raises DetectorError)."""
-    return _factory(config.backend).from_config(config)
+    """The backend named by ``config.backend`` with its settings from ``config.backends``
+    (their defaults when absent); loads its model, raises DetectorError."""
+    factory = _factory(config.backend)
+    if DETECTORS.config(config.backend) is None:
+        return factory.from_config(config)
+    return factory.from_config(config, DETECTORS.settings(config.backend, config.backends))
 
 
 def needs_semantics(backend: str) -> bool:

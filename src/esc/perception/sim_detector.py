@@ -60,6 +60,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy import ndimage
 
+from esc.config import param
 from esc.perception.detection import DETECTORS, Detection, DetectorError, SemanticFrame
 from esc.text import PhraseEmbedder, TextModelError
 
@@ -138,6 +139,89 @@ def noise_level(name: str, seed: int = 0) -> SimNoise:
     return replace(NOISE_LEVELS[name], seed=seed)
 
 
+_N = SimNoise()
+_FROM = "-1: the noise level's value"
+_RATES = ("blind_rate", "confusion_rate", "hallucination_rate", "miss_rate", "score_sigma",
+          "lookalike_rate")
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """The ``sim`` backend's settings: perception_node's parameters ``sim.*``."""
+
+    noise: str = param("paper", "Noise level (docs/perception.md#noise-levels): perfect "
+                       "(none), paper (fitted to the paper's table-4 share of detection "
+                       "failures), harsh (every rate 1.5x paper). The sim.*_rate parameters "
+                       "below override single rates of it.", choices=tuple(NOISE_LEVELS))
+    seed: int = param(0, "Seed of the noise model.", min=0, max=2**31 - 1)
+    match_similarity: float = param(
+        _N.match_similarity, "Phrase-category cosine similarity (MiniLM) from which a phrase "
+        "grounds to an instance.", min=0.0, max=1.0)
+    blind_rate: float = param(-1.0, f"Fraction of instances never detected ({_FROM}).",
+                              min=-1.0, max=1.0)
+    confusion_rate: float = param(-1.0, "Fraction of instances and rooms reported under the "
+                                  f"wrong phrase ({_FROM}).", min=-1.0, max=1.0)
+    hallucination_rate: float = param(
+        -1.0, f"Fraction of instances also reported as a random other phrase ({_FROM}).",
+        min=-1.0, max=1.0)
+    miss_rate: float = param(-1.0, f"Per-frame miss probability ({_FROM}).",
+                             min=-1.0, max=1.0)
+    score_sigma: float = param(-1.0, f"Score noise, std ({_FROM}).", min=-1.0, max=1.0)
+    min_pixels: int = param(_N.min_pixels, "Smallest detectable region (pixels of a 640x480 "
+                            "image).", min=1, max=100000)
+    lookalike_rate: float = param(-1.0, "Per-frame probability that a room is reported as the "
+                                  f"type it looks like (doubled for a glimpse; {_FROM}).",
+                                  min=-1.0, max=0.5)
+    depth_max_m: float = param(5.0, "The camera's depth range.", unit="m", min=0.5, max=100.0)
+
+    def noise_model(self) -> SimNoise:
+        """The noise model: the level ``noise`` with every rate setting that is not -1 in
+        place of the level's (then named ``custom``)."""
+        base = replace(noise_level(self.noise, self.seed),
+                       match_similarity=self.match_similarity, min_pixels=self.min_pixels)
+        if all(getattr(self, name) < 0.0 for name in _RATES):
+            return base
+
+        def rate(name: str) -> float:
+            v = float(getattr(self, name))
+            return v if v >= 0.0 else float(getattr(base, name))
+
+        # a rate given by hand: no longer the named level (nor perfect)
+        return replace(base, level="custom", perfect=False, blind_rate=rate("blind_rate"),
+                       confusion_rate=rate("confusion_rate"),
+                       hallucination_rate=rate("hallucination_rate"),
+                       miss_rate=rate("miss_rate"), score_sigma=rate("score_sigma"),
+                       lookalike_rate=rate("lookalike_rate"))
+
+    @staticmethod
+    def of(noise: SimNoise) -> SimSettings:
+        """The settings that give ``noise``: its level, and every rate when it is ``custom``
+        (rates set by hand).
+
+        :raises ValueError: a perfect model with rates of its own (no settings give it).
+        """
+        base = SimSettings(seed=noise.seed, match_similarity=noise.match_similarity,
+                           min_pixels=noise.min_pixels)
+        if noise.level in NOISE_LEVELS and noise == noise_level(noise.level, noise.seed):
+            return replace(base, noise=noise.level)
+        if noise.perfect:
+            raise ValueError("a perfect noise model with custom rates has no parameters")
+        return replace(base, noise="paper", blind_rate=noise.blind_rate,
+                       confusion_rate=noise.confusion_rate,
+                       hallucination_rate=noise.hallucination_rate, miss_rate=noise.miss_rate,
+                       score_sigma=noise.score_sigma, lookalike_rate=noise.lookalike_rate)
+
+
+def noise_parameters(noise: SimNoise) -> dict[str, object]:
+    """perception_node parameters that give ``noise`` (:meth:`SimSettings.of`): ``sim.noise``,
+    ``sim.seed``, ``sim.match_similarity``, ``sim.min_pixels`` and, when it is ``custom``, every
+    rate."""
+    settings = SimSettings.of(noise)
+    names = ["noise", "seed", "match_similarity", "min_pixels",
+             *(r for r in _RATES if getattr(settings, r) >= 0.0)]
+    return {f"sim.{name}": getattr(settings, name) for name in names}
+
+
 def area_quality(pixels: float) -> float:
     """``q_area`` of a region of ``pixels`` (640x480-equivalent)."""
     return float(np.clip(0.55 + 0.15 * math.log10(max(pixels, 1.0) / 100.0), 0.55, 1.0))
@@ -181,7 +265,7 @@ def _unique_inverse(ids: npt.NDArray[np.int64]) -> tuple[npt.NDArray[np.int64],
     return keys, lut[flat]
 
 
-@DETECTORS.register("sim", help="reads the simulator's semantic sensor")
+@DETECTORS.register("sim", help="reads the simulator's semantic sensor", config=SimSettings)
 class SimDetector:
     """Grounding from the semantic sensor with a seeded GLIP-like noise model.
 
@@ -194,10 +278,11 @@ class SimDetector:
     needs_semantics = True
 
     @classmethod
-    def from_config(cls, config: PerceptionConfig) -> SimDetector:
-        """The detector of perception_node's parameters (its noise model and depth range)."""
+    def from_config(cls, config: PerceptionConfig, settings: SimSettings) -> SimDetector:
+        """The detector of perception_node's parameters ``sim.*`` (its noise model and depth
+        range)."""
         try:
-            return cls(PhraseEmbedder(), config.noise(), config.depth_max_m)
+            return cls(PhraseEmbedder(), settings.noise_model(), settings.depth_max_m)
         except TextModelError as exc:
             raise DetectorError(str(exc)) from exc
 

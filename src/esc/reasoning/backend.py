@@ -4,14 +4,16 @@ A backend answers: for goal G, how likely is G near each candidate object (``kin
 or inside each candidate room (``kind="room"``)? Scores are in [0, 1]; they become the values
 of ``IsCooccur(G, O)`` / ``IsCooccur(G, R)`` in the PSL rules.
 
-Backends are registered by name in :data:`PRIORS`; the ``backend`` parameter of
-``reasoning_node`` and ``esc prior --backend`` choose among them (docs/extending.md).
+Backends are registered by name in :data:`PRIORS`, each with its own settings class when it
+has settings (``chat``: :class:`~esc.reasoning.chat.ChatSettings`, the parameters ``chat.*``);
+the ``backend`` parameter of ``reasoning_node`` and ``esc prior --backend`` choose among them
+(docs/extending.md).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -64,20 +66,24 @@ class PriorFactory(Protocol):
 
     Required: ``from_config(config)``, the backend built from the node's
     :class:`~esc.reasoning.config.ReasoningConfig` (may load a model; raises
-    :class:`PriorError`, e.g. for a missing ``model``). Optional, read with defaults by
+    :class:`PriorError`, e.g. for a missing ``model``); a backend registered with ``config=``
+    its settings class is called ``from_config(config, settings)`` with the filled instance
+    (and ``identity`` below likewise). Optional, read with defaults by
     :class:`esc.reasoning.service.PriorService`:
 
-    - ``identity(config) -> (name, model, prompt_version)``: the cache key known without
-      building the backend, so a cached goal loads no model (default: build it and read its
-      attributes);
+    - ``identity(config[, settings]) -> (name, model, prompt_version)``: the cache key known
+      without building the backend, so a cached goal loads no model (default: build it and
+      read its attributes);
     - ``cacheable: bool``: serve and store its tables in the on-disk cache (default true; false
       for backends that are cheaper than a cache look-up, such as ``table`` and ``uniform``);
     - ``loads_model: bool``: it loads a language model that reads English; reasoning_node starts
-      loading it at start-up and warns about non-English candidates (default false).
+      loading it at start-up and warns about non-English candidates (default false);
+    - ``wraps: str``: the name of the parameter that chooses a backend it wraps (the controls:
+      ``"control_of"``), so the node declares that backend's settings too (default none).
     """
 
-    def from_config(self, config: ReasoningConfig) -> PriorBackend:
-        """The backend for ``config``; raises :class:`PriorError`."""
+    def from_config(self, config: ReasoningConfig, /, *settings: Any) -> PriorBackend:
+        """The backend for ``config`` (and its settings); raises :class:`PriorError`."""
         ...
 
 
@@ -88,6 +94,20 @@ PRIORS: Registry[PriorFactory] = Registry(
              "esc.reasoning.controls"),
     requires=("from_config",))
 """Prior backends by name (the ``backend`` parameter); one ``@PRIORS.register`` line each."""
+
+
+def settings_args(config: ReasoningConfig) -> tuple[Any, ...]:
+    """What ``config.backend``'s factory takes after ``config``: ``(settings,)`` when it was
+    registered with settings (``config.backends``' entry, else the defaults), else nothing.
+
+    :raises PriorError: an unknown backend.
+    """
+    try:
+        if PRIORS.config(config.backend) is None:
+            return ()
+        return (PRIORS.settings(config.backend, config.backends),)
+    except KeyError as exc:
+        raise PriorError(str(exc)) from None
 
 
 def check_kind(kind: str) -> None:

@@ -36,18 +36,20 @@ import urllib.error
 import urllib.parse
 import urllib.request
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
 
+from esc.config import param
 from esc.goals import MAX_GOAL_CHARS  # the graph's one goal rule
 from esc.reasoning.backend import CHAT_PROMPTS, PRIORS, PriorError, check_kind, readable
 
 if TYPE_CHECKING:
     from esc.reasoning.config import ReasoningConfig
 
-__all__ = ["MAX_GOAL_CHARS", "ChatBackend", "parse_scores"]
+__all__ = ["MAX_GOAL_CHARS", "ChatBackend", "ChatSettings", "parse_scores"]
 
 _log = logging.getLogger(__name__)
 
@@ -195,7 +197,20 @@ def _content(body: bytes) -> str:
     return content
 
 
-@PRIORS.register("chat", help="an OpenAI-compatible endpoint")
+@dataclass(frozen=True)
+class ChatSettings:
+    """The ``chat`` backend's settings: reasoning_node's parameters ``chat.*`` (the model name
+    is the shared ``model``)."""
+
+    base_url: str = param("https://api.openai.com/v1", "OpenAI-compatible base URL (vLLM: "
+                          "http://localhost:8000/v1, Ollama: http://localhost:11434/v1).")
+    api_key_env: str = param("OPENAI_API_KEY", "Environment variable holding the API key "
+                             "(never logged or recorded).")
+    timeout_s: float = param(30.0, "Timeout of one request.", unit="s", min=0.1, max=600.0)
+    retries: int = param(2, "Retries after a failed or unparsable answer.", min=0, max=10)
+
+
+@PRIORS.register("chat", help="an OpenAI-compatible endpoint", config=ChatSettings)
 class ChatBackend:
     """Prior scores from an OpenAI-compatible chat-completions endpoint (the paper's ChatGPT).
 
@@ -212,17 +227,19 @@ class ChatBackend:
     prompt_version = "chat-1"
 
     @classmethod
-    def from_config(cls, config: ReasoningConfig) -> ChatBackend:
-        """The backend of ``reasoning_node``'s parameters; ``model`` must be set."""
+    def from_config(cls, config: ReasoningConfig, settings: ChatSettings) -> ChatBackend:
+        """The backend of ``reasoning_node``'s parameters ``model`` (must be set) and
+        ``chat.*``."""
         if not config.model:
             raise PriorError("backend chat needs the model parameter (e.g. gpt-4o-mini)")
-        return cls(config.model, config.chat_base_url, config.chat_api_key_env,
-                   config.chat_timeout_s, config.chat_retries)
+        return cls(config.model, settings.base_url, settings.api_key_env,
+                   settings.timeout_s, settings.retries)
 
     @classmethod
-    def identity(cls, config: ReasoningConfig) -> tuple[str, str, str]:
+    def identity(cls, config: ReasoningConfig, settings: ChatSettings
+                 ) -> tuple[str, str, str]:
         """(name, model, prompt version) of :meth:`from_config`, without building it."""
-        return cls.name, f"{config.model} @ {config.chat_base_url}", cls.prompt_version
+        return cls.name, f"{config.model} @ {settings.base_url}", cls.prompt_version
 
     def __init__(self, model: str, base_url: str = "https://api.openai.com/v1",
                  api_key_env: str = "OPENAI_API_KEY", timeout_s: float = 30.0,

@@ -69,6 +69,7 @@ class _Control:
 
     name = ""
     cacheable = False  # the wrapped backend's own tables are cached; this costs nothing more
+    wraps = "control_of"  # the parameter naming the wrapped backend: its settings are declared
 
     def __init__(self, inner: PriorService) -> None:
         self.inner = inner

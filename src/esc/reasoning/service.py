@@ -16,7 +16,14 @@ import numpy as np
 
 from esc.goals import MAX_GOAL_CHARS, GoalError, parse_goal
 from esc.perception.prompts import normalise_phrase
-from esc.reasoning.backend import PRIORS, PriorBackend, PriorError, PriorFactory, check_kind
+from esc.reasoning.backend import (
+    PRIORS,
+    PriorBackend,
+    PriorError,
+    PriorFactory,
+    check_kind,
+    settings_args,
+)
 from esc.reasoning.cache import PriorCache
 from esc.reasoning.config import ReasoningConfig
 
@@ -55,7 +62,8 @@ def non_english(candidates: Sequence[str]) -> list[str]:
 class PriorService:
     """Scores tables with the configured backend, through the cache.
 
-    :param config: backend choice and its settings.
+    :param config: backend choice, the shared settings and (in ``config.backends``) the
+        backends' own.
     """
 
     def __init__(self, config: ReasoningConfig) -> None:
@@ -98,7 +106,7 @@ class PriorService:
         backend class has ``identity(config)``; otherwise the backend is built."""
         known = getattr(self.factory(), "identity", None)
         if known is not None:
-            name, model, version = known(self.config)
+            name, model, version = known(self.config, *settings_args(self.config))
             return str(name), str(model), str(version)
         backend = self.backend()
         return backend.name, backend.model, backend.prompt_version
@@ -113,7 +121,7 @@ class PriorService:
     def _build(self) -> PriorBackend:
         factory = self.factory()
         t0 = time.perf_counter()
-        backend = factory.from_config(self.config)
+        backend = factory.from_config(self.config, *settings_args(self.config))
         self.load_seconds = time.perf_counter() - t0
         return backend
 

@@ -22,7 +22,8 @@ perception_node:
   ros__parameters:
     threshold: 0.61
     backend: sim
-    sim_noise: paper
+    sim:  # the sim backend's own parameters, sim.* (docs/parameters.md)
+      noise: paper
 
 mapping_node:
   ros__parameters:
