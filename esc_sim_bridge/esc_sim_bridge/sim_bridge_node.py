@@ -50,7 +50,7 @@ from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
 from esc.sim.config import SimConfig
 from esc.sim.episodes import Episode, EpisodeError, check_episode, load_split
-from esc.sim.house import generate_house
+from esc.sim.generate import generate_house
 from esc.sim.metrics import EpisodeMeter, StepInfo, goal_pixel_fraction
 from esc.sim.navgrid import NavGrid
 from esc.sim.world import World

@@ -32,7 +32,7 @@ from esc.eval.failures import classify
 from esc.eval.inproc import EvalSettings
 from esc.eval.record import EpisodeRecord
 from esc.launch import LOCKSTEP_NODES
-from esc.perception.config import noise_parameters
+from esc.perception.sim_detector import noise_parameters
 from esc.planner.outcome import StopReason
 from esc.sim.config import SimConfig
 from esc.sim.episodes import Episode
