@@ -10,6 +10,7 @@ import sys
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import TypeVar
 
 ROOT = Path(__file__).resolve().parents[1]
 _counter = itertools.count()
@@ -30,16 +31,19 @@ def spin_until(executor: object, predicate: Callable[[], bool], timeout_s: float
     return predicate()
 
 
-def wait_until(predicate: Callable[[], object], timeout_s: float, period_s: float = 0.05
-               ) -> bool:
-    """Poll ``predicate`` (something else spins the nodes) until it holds or the timeout
-    passes."""
+T = TypeVar("T")
+
+
+def wait_until(predicate: Callable[[], T], timeout_s: float, period_s: float = 0.05) -> T:
+    """Poll ``predicate`` (something else spins the nodes, or another process works) until it
+    returns something true or the timeout passes; return its last value."""
     end = time.monotonic() + timeout_s
     while time.monotonic() < end:
-        if predicate():
-            return True
+        value = predicate()
+        if value:
+            return value
         time.sleep(period_s)
-    return bool(predicate())
+    return predicate()
 
 
 def esc_cli(*args: str, env: dict[str, str] | None = None, timeout: float = 120.0,

@@ -4,15 +4,15 @@ repeat; the FindObject action's feedback and cancel; ``esc eval``."""
 from __future__ import annotations
 
 import json
-import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
-from helpers import esc_cli, next_domain_id
+from helpers import esc_cli, next_domain_id, wait_until
 
 from esc.eval.inproc import EvalSettings, InprocRunner
+from esc.planner.outcome import StopReason
 from esc.sim.episodes import load_split
 
 SHORT = "901-0"  # d0 1.3 m: about 25 steps
@@ -70,33 +70,25 @@ def test_find_object_feedback_and_cancel(graph: Any) -> None:
     from esc_interfaces.action import FindObject
 
     ep = EPISODES["900-1"]  # a long search
-    graph._use_method("gow")
-    req = graph._ResetEpisode.Request()
-    req.split, req.episode_id = "smoke", ep.episode_id
-    assert graph._wait(graph._reset.call_async(req), 60.0, "reset").success
+    graph.use_method("gow")
+    graph.reset_episode("smoke", ep.episode_id)
     feedback: list[Any] = []
     goal = FindObject.Goal(object_name=ep.goal)
     handle = graph.send_goal(goal, feedback_callback=lambda m: feedback.append(m.feedback))
     assert handle.accepted
-    end = time.monotonic() + 60.0
-    while not any(f.steps > 15 for f in feedback) and time.monotonic() < end:
-        time.sleep(0.05)
+    assert wait_until(lambda: any(f.steps > 15 for f in feedback), 60.0), \
+        "no feedback while searching"
     assert any(f.phase == "look_around" for f in feedback)
-    assert any(f.steps > 15 for f in feedback), "no feedback while searching"
-    graph._wait(handle.cancel_goal_async(), 30.0, "cancel")
-    result = graph._wait(handle.get_result_async(), 30.0, "result")
-    assert result.result.reason == "cancelled" and not result.result.success
+    graph.wait(handle.cancel_goal_async(), 30.0, "cancel")
+    result = graph.wait(handle.get_result_async(), 30.0, "result")
+    assert result.result.reason == StopReason.CANCELLED and not result.result.success
     # The robot stopped: ending the episode now, the simulator's own step count is the
     # planner's at the cancelled result and at most its stop (a zero Twist, which the lockstep
     # simulator counts as a step); a planner still driving would have stepped on.
-    stop = graph._wait(graph._stop.call_async(graph._Trigger.Request()), 30.0, "stop")
-    assert stop.success
-    end = time.monotonic() + 30.0
-    while not graph._metrics and time.monotonic() < end:
-        time.sleep(0.05)
-    assert graph._metrics, "no episode metrics after /sim/stop"
-    steps = graph._metrics[-1].steps
-    assert result.result.steps <= steps <= result.result.steps + 1, (steps, result.result.steps)
+    metrics = graph.stop_episode()
+    assert metrics is not None, "no episode metrics after /sim/stop"
+    assert result.result.steps <= metrics.steps <= result.result.steps + 1, \
+        (metrics.steps, result.result.steps)
 
 
 def test_esc_eval_cli_writes_the_results(tmp_path: Path) -> None:

@@ -1,5 +1,9 @@
-"""``esc eval --backend ray`` on a local Ray of 2 CPUs: the same records as ``--workers 2``;
-a worker killed mid-run has its episode re-run; after Ctrl-C the same command resumes."""
+"""``esc eval --backend ray`` on a local Ray: the same records as ``--workers 2``; a worker
+killed mid-run has its episode re-run; after Ctrl-C the same command resumes.
+
+The Ray run has one actor, so its two episodes run one after the other: the Ctrl-C is sent
+the moment the first record is stored, while the second episode runs (it takes seconds; the
+signal milliseconds), and the test requires the interrupted exit and the resume."""
 
 from __future__ import annotations
 
@@ -13,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from helpers import ROOT, esc_cli
+from helpers import ROOT, esc_cli, wait_until
 
 pytest.importorskip("ray")
 psutil = pytest.importorskip("psutil")
@@ -32,15 +36,6 @@ CLOSE = {"goal_target_xy"}
 def _records(out: Path) -> dict[str, dict[str, Any]]:
     return {p.stem: {k: v for k, v in json.loads(p.read_text()).items() if k not in VARYING}
             for p in sorted((out / "episodes" / "random-frontier").glob("*.json"))}
-
-
-def _wait(pred: Any, timeout_s: float) -> bool:
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end:
-        if pred():
-            return True
-        time.sleep(0.2)
-    return False
 
 
 def _ray_workers(root: int) -> list[Any]:
@@ -65,34 +60,33 @@ def test_ray_backend_gives_the_pool_records_survives_a_lost_worker_and_resumes(
 
     env = dict(os.environ, RAY_ADDRESS="")  # a local Ray, whatever the environment says
     proc = subprocess.Popen([sys.executable, "-m", "esc.cli", *ARGS, "--backend", "ray",
-                             "--workers", "2", "--out", str(ray_out)], env=env, cwd=ROOT,
+                             "--workers", "1", "--out", str(ray_out)], env=env, cwd=ROOT,
                             text=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             start_new_session=True)
     try:
-        # A worker lost mid-run: Ray restarts the actor and runs its episode again.
-        assert _wait(lambda: len(_ray_workers(proc.pid)) == 2, 180.0), "no Ray workers"
+        # The worker lost mid-episode: Ray restarts the actor and runs its episode again.
+        assert wait_until(lambda: _ray_workers(proc.pid), 180.0, 0.2), "no Ray worker"
         victim = _ray_workers(proc.pid)[0]
-        time.sleep(1.0)  # let it start an episode (a kill while idle proves less)
+        time.sleep(1.0)  # let it start the episode (a kill while idle proves less)
         victim.kill()
-        # Ctrl-C once something is recorded and something is not.
-        assert _wait(lambda: len(_records(ray_out)) >= 1 or proc.poll() is not None, 300.0)
-        if proc.poll() is None and len(_records(ray_out)) < N:
-            os.killpg(proc.pid, signal.SIGINT)
+        # Ctrl-C as soon as the first episode is recorded: the second one is then running.
+        assert wait_until(lambda: len(_records(ray_out)) >= 1 or proc.poll() is not None,
+                          300.0, 0.02)
+        assert proc.poll() is None, "the run ended before the Ctrl-C"
+        os.killpg(proc.pid, signal.SIGINT)
         out, _ = proc.communicate(timeout=120)
     finally:
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             proc.communicate()
     partial = _records(ray_out)
-    if proc.returncode == 130:
-        assert "interrupted:" in out and "the same command resumes" in out, out[-3000:]
-        assert 1 <= len(partial) < N, out[-3000:]
-    else:  # everything finished before the Ctrl-C landed (a fast machine)
-        assert proc.returncode == 0, out[-3000:]
+    assert proc.returncode == 130, out[-3000:]
+    assert "interrupted:" in out and "the same command resumes" in out, out[-3000:]
+    assert len(partial) == 1, out[-3000:]
     again = esc_cli(*ARGS, "--backend", "ray", "--workers", "2", "--out", str(ray_out),
                     env=env, timeout=600)
     assert again.returncode == 0, again.stdout[-2000:] + again.stderr[-2000:]
-    assert f"resuming: {len(partial)} of {N} already recorded" in again.stdout, again.stdout
+    assert f"resuming: 1 of {N} already recorded" in again.stdout, again.stdout
     got = _records(ray_out)
     assert set(got) == set(want)
     for name, rec in got.items():  # the same episodes, step for step, as the local pool

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from helpers import decode_with_stored_definitions, small_params
+from helpers import decode_with_stored_definitions, small_params, wait_until
 
 pytestmark = [pytest.mark.ros, pytest.mark.graph]
 
@@ -34,25 +34,15 @@ def ros2(*args: str, env: dict[str, str], timeout: float = 60.0
                           timeout=timeout, check=False)
 
 
-def _until(fn: Any, timeout_s: float) -> Any:
-    end = time.monotonic() + timeout_s
-    while time.monotonic() < end:
-        out = fn()
-        if out:
-            return out
-        time.sleep(0.5)
-    return fn()
-
-
 def test_ros2_run_starts_a_node_with_its_parameters(ros_env: dict[str, str]) -> None:
     node = subprocess.Popen(["ros2", "run", "esc_planner", "planner_node", "--ros-args", "-p",
                              "method:=gow", "-p", "d_frontier_m:=2.5"], env=ros_env,
                             text=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             start_new_session=True)
     try:
-        got = _until(lambda: (r := ros2("param", "get", "/planner_node", "method",
-                                        "--no-daemon", env=ros_env)).returncode == 0 and r,
-                     30.0)
+        got = wait_until(lambda: (r := ros2("param", "get", "/planner_node", "method",
+                                            "--no-daemon", env=ros_env)).returncode == 0 and r,
+                         30.0, period_s=0.5)
         assert got and "gow" in got.stdout, got
         desc = ros2("param", "describe", "/planner_node", "d_frontier_m", "--no-daemon",
                     env=ros_env)
@@ -139,7 +129,7 @@ def test_ros2_launch_autostart_false_waits_for_the_managers_startup(
                     env=ros_env).stdout.strip()
 
     try:
-        assert _until(lambda: get() == "unconfigured [1]", 60.0), get()
+        assert wait_until(lambda: get() == "unconfigured [1]", 60.0, period_s=0.5), get()
         time.sleep(2.0)
         assert get() == "unconfigured [1]"  # autostart false: it waits
         call = ros2("service", "call", "/lifecycle_manager/startup", "std_srvs/srv/Trigger",

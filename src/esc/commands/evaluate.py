@@ -96,9 +96,11 @@ def cmd_eval(args: argparse.Namespace) -> int:
     jobs = [(ep, m, args.split) for ep in sorted(episodes, key=lambda e: e.house_seed)
             for m in methods]
     out = Path(args.out)
+    from esc.eval.record import SCHEMA_VERSION
     from esc.eval.store import Ledger, RecordStore, StoreError
 
-    run_config = {"split": args.split, "graph": args.graph,
+    # A folder of records of another schema is refused like one of other settings.
+    run_config = {"split": args.split, "graph": args.graph, "record_schema": SCHEMA_VERSION,
                   "settings": settings.record()}
     try:
         store = RecordStore(out, run_config)

@@ -143,7 +143,8 @@ class RosGraphRunner:
                                                       Path(self._scratch.name)))
         self.sup.start(spec.name, self._launch.node_argv(spec, files, self.env), self.env)
 
-    def _use_method(self, method: str) -> None:
+    def use_method(self, method: str) -> None:
+        """Run the planner with ``method`` from the next goal on (restarts it if needed)."""
         if method == self.method:
             return
         for child in [c for c in self.sup.children if c.name == "planner_node"]:
@@ -171,7 +172,7 @@ class RosGraphRunner:
         for attempt in range(SEND_ATTEMPTS):
             future = self._find.send_goal_async(goal, feedback_callback=feedback_callback)
             try:
-                return self._wait(future, SEND_TIMEOUT_S, "find_object")
+                return self.wait(future, SEND_TIMEOUT_S, "find_object")
             except RosGraphError:
                 if attempt == SEND_ATTEMPTS - 1:
                     raise
@@ -221,7 +222,33 @@ class RosGraphRunner:
                                                     strict=True))})
 
     # -- an episode --------------------------------------------------------------------------
-    def _wait(self, future: Any, timeout_s: float, what: str) -> Any:
+    def reset_episode(self, split: str, episode_id: str) -> None:
+        """Put the simulator at the start of ``split``/``episode_id`` (RosGraphError when
+        it refuses or does not answer); forget the previous episode's metrics, poses and
+        choices."""
+        with self._lock:
+            self._metrics.clear()
+            self._odom.clear()
+            self._choices.clear()
+        req = self._ResetEpisode.Request()
+        req.split, req.episode_id = split, episode_id
+        resp = self.wait(self._reset.call_async(req), 120.0, "reset_episode")
+        if not resp.success:
+            raise RosGraphError(f"reset_episode refused: {resp.message}")
+
+    def stop_episode(self, timeout_s: float = 30.0) -> Any:
+        """End the episode now (``/sim/stop``) and return the simulator's metrics message
+        (None when none came within ``timeout_s``)."""
+        self.wait(self._stop.call_async(self._Trigger.Request()), timeout_s, "sim stop")
+        end = time.monotonic() + timeout_s
+        while not self._metrics and time.monotonic() < end:
+            time.sleep(0.02)
+        with self._lock:
+            return self._metrics[-1] if self._metrics else None
+
+    def wait(self, future: Any, timeout_s: float, what: str) -> Any:
+        """The result of an rclpy ``future`` (this runner's thread spins it); RosGraphError
+        naming ``what`` after ``timeout_s``."""
         end = time.monotonic() + timeout_s
         while not future.done():
             if time.monotonic() > end:
@@ -232,16 +259,8 @@ class RosGraphRunner:
     def run(self, ep: Episode, method: str, split: str = "") -> dict[str, Any]:
         """Run one episode through the graph; return its record."""
         t0 = time.perf_counter()
-        self._use_method(method)
-        with self._lock:
-            self._metrics.clear()
-            self._odom.clear()
-            self._choices.clear()
-        req = self._ResetEpisode.Request()
-        req.split, req.episode_id = split, ep.episode_id
-        resp = self._wait(self._reset.call_async(req), 120.0, "reset_episode")
-        if not resp.success:
-            raise RosGraphError(f"reset_episode refused: {resp.message}")
+        self.use_method(method)
+        self.reset_episode(split, ep.episode_id)
         if not self.realtime:  # the previous episode's last frame drains (realtime: the
             time.sleep(DRAIN_S)  # simulator is stepping already, every second counts)
         with self._lock:  # observations of the reset belong to the episode
@@ -258,12 +277,9 @@ class RosGraphRunner:
                 raise RosGraphError(f"episode {ep.episode_id} ran over {EPISODE_TIMEOUT_S} s")
             time.sleep(0.02)
         if not self._metrics:  # the robot stopped: tell the simulator
-            self._wait(self._stop.call_async(self._Trigger.Request()), 30.0, "sim stop")
-            end = time.monotonic() + 30.0
-            while not self._metrics and time.monotonic() < end:
-                time.sleep(0.02)
+            self.stop_episode()
         else:
-            self._wait(handle.cancel_goal_async(), 30.0, "cancel find_object")
+            self.wait(handle.cancel_goal_async(), 30.0, "cancel find_object")
         if not self._metrics:
             raise RosGraphError("no episode metrics from the sim bridge")
         res = result_future.result().result if result_future.done() else None
