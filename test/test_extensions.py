@@ -20,6 +20,8 @@ import pytest
 from esc.cli import build_parser, main
 from esc.config import fields_of, from_mapping, param
 from esc.docs import parameters_markdown
+from esc.eval.rows import parse_row
+from esc.mapping.frontiers import Frontier
 from esc.perception.config import PerceptionConfig
 from esc.perception.detection import (
     DETECTORS,
@@ -31,6 +33,8 @@ from esc.perception.detection import (
     needs_semantics,
 )
 from esc.planner.config import PlannerConfig
+from esc.planner.methods import METHODS, Choosing, Selection
+from esc.planner.policy import MapView, make_agent
 from esc.planner.psl import (
     SOLVERS,
     Decision,
@@ -311,5 +315,59 @@ def test_solver_in_planner_node(last_solver: None, ros_context: Any) -> None:
     try:
         assert node.config.solver == "last"
         assert "last" in node.describe_parameter("solver").additional_constraints
+    finally:
+        node.destroy_node()
+
+
+# -- a frontier method --------------------------------------------------------------------------
+
+class Farthest:
+    """The candidate with the longest path (a toy: the opposite of ``gow``)."""
+
+    reads_prior = False
+
+    def select(self, c: Choosing) -> Selection:
+        return Selection(int(np.argmax(c.path_m)), -np.asarray(c.path_m, np.float64))
+
+
+@pytest.fixture
+def farthest_method() -> Iterator[None]:
+    METHODS.register("farthest", help="the farthest frontier")(Farthest())
+    try:
+        yield
+    finally:
+        METHODS.unregister("farthest")
+
+
+def _view(paths: Sequence[float]) -> MapView:
+    fronts = [Frontier(i, (1.0 + i, 0.5), 10, d, (0, i)) for i, d in enumerate(paths)]
+    return MapView(np.zeros((40, 40), np.int8), 0.05, (0.0, 0.0), fronts)
+
+
+def test_frontier_method_is_a_choice_dispatched_and_a_row(farthest_method: None) -> None:
+    meta = _choices(PlannerConfig, "method")
+    assert "farthest" in tuple(meta.choices)
+    cfg = from_mapping(PlannerConfig, {"method": "farthest"})
+    agent = make_agent(cfg, "toilet", {"sink": 0.9}, {"bathroom": 0.9}, (0.0, 0.0, 0.0),
+                       counterfactual=True)
+    choice = agent.choose_frontier((0.0, 0.0, 0.0), _view([2.0, 5.0, 3.0]))
+    assert choice is not None and (choice.method, choice.index) == ("farthest", 1)
+    assert choice.uniform_index is None  # it reads no prior: nothing to compare
+    assert parse_row("farthest").method == "farthest"
+    with pytest.raises(ValueError, match="reads no prior"):
+        parse_row("farthest@uniform")
+    assert "farthest" in parameters_markdown()
+
+
+def test_frontier_method_in_planner_node(farthest_method: None, ros_context: Any) -> None:
+    """planner_node accepts and describes it."""
+    from esc_planner.planner_node import PlannerNode
+    from rclpy.parameter import Parameter
+
+    node = PlannerNode(context=ros_context,
+                       parameter_overrides=[Parameter("method", value="farthest")])
+    try:
+        assert node.config.method == "farthest"
+        assert "farthest" in node.describe_parameter("method").additional_constraints
     finally:
         node.destroy_node()
