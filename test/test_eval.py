@@ -180,13 +180,13 @@ def test_run_json_keeps_the_prior_settings_under_their_old_names() -> None:
     keeps them flat under their old names, so the ledgers in docs/records resume."""
     import dataclasses
 
-    from esc.eval.report import _json_default
+    from esc.eval.report import json_default
     from esc.reasoning.chat import ChatSettings
     from esc.reasoning.config import ReasoningConfig
 
     root = Path(__file__).resolve().parents[1]
     old = json.loads((root / "docs/records/val-paper-onehot/run.json").read_text())
-    mine = json.loads(json.dumps(EvalSettings().record(), default=_json_default))
+    mine = json.loads(json.dumps(EvalSettings().record(), default=json_default))
     assert mine["reasoning"] == old["settings"]["reasoning"]
     chat = dataclasses.replace(ReasoningConfig(), backends={"chat": ChatSettings(retries=5)})
     assert EvalSettings(reasoning=chat).record()["reasoning"]["chat_retries"] == 5

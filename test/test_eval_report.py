@@ -12,18 +12,12 @@ import cv2
 import numpy as np
 import pytest
 
-from esc.eval.report import (
-    bar_chart,
-    bootstrap_ci,
-    episode_picture,
-    markdown_table,
-    method_order,
-    paired_bootstrap_ratio,
-    render_episode,
-    summarise,
-    topdown_transform,
-    write_results,
-)
+from esc.eval.bootstrap import bootstrap_ci, paired_bootstrap_ratio
+from esc.eval.charts import bar_chart
+from esc.eval.pictures import episode_picture, render_episode, topdown_transform
+from esc.eval.report import write_results
+from esc.eval.summary import method_order, summarise
+from esc.eval.tables import markdown_table
 from esc.sim.generate import generate_house
 from esc.sim.house import House
 from esc.sim.topdown import draw_house

@@ -26,8 +26,9 @@ def cmd_eval(args: argparse.Namespace) -> int:
     """Run every (episode, method), write the results folder, print the table."""
     from esc.eval import worker
     from esc.eval.inproc import EvalSettings
-    from esc.eval.report import markdown_table, write_results
+    from esc.eval.report import write_results
     from esc.eval.rows import parse_row
+    from esc.eval.tables import markdown_table
     from esc.planner.methods import METHODS
     from esc.sim.episodes import EpisodeError, load_split
     from esc.sim.generate import generate_house
@@ -212,7 +213,8 @@ def cmd_report(args: argparse.Namespace) -> int:
     """Re-summarise the episode records of one or more results folders into one."""
     import json
 
-    from esc.eval.report import markdown_table, write_results
+    from esc.eval.report import write_results
+    from esc.eval.tables import markdown_table
     from esc.sim.generate import generate_house
     records: dict[tuple[str, str], dict[str, Any]] = {}
     for folder in args.folders:

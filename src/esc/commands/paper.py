@@ -107,7 +107,7 @@ def _records(folder: Path, methods: tuple[str, ...], args: argparse.Namespace
 
 
 def _ci(values: list[float]) -> str:
-    from esc.eval.report import bootstrap_ci
+    from esc.eval.bootstrap import bootstrap_ci
 
     if not values:
         return "–"
@@ -120,7 +120,7 @@ def _metric(recs: list[dict[str, Any]], key: str) -> list[float]:
 
 
 def _relative(a: list[dict[str, Any]], b: list[dict[str, Any]], key: str) -> str:
-    from esc.eval.report import paired_bootstrap_ratio
+    from esc.eval.bootstrap import paired_bootstrap_ratio
 
     ra = {r["episode_id"]: r for r in a}
     rb = {r["episode_id"]: r for r in b}

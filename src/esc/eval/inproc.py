@@ -212,7 +212,7 @@ class InprocRunner:
     def run(self, ep: Episode, method: str, split: str = "",
             on_choice: ChoiceHook | None = None) -> dict[str, Any]:
         """Run one episode with ``method`` (a row, ``METHOD[@PRIOR]``: :mod:`esc.eval.rows`);
-        return its record (see :mod:`esc.eval.report`). ``on_choice``: the agent's hook
+        return its record (:class:`esc.eval.record.EpisodeRecord`). ``on_choice``: the agent's hook
         before each frontier choice (:attr:`~esc.planner.policy.Agent.on_choice`)."""
         t0 = time.perf_counter()
         s = self.settings

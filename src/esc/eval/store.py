@@ -15,7 +15,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from esc.eval.report import _json_default, _safe_name
+from esc.eval.report import json_default, safe_name
 
 FORMAT = 1
 
@@ -40,7 +40,7 @@ class RecordStore:
 
     def path(self, method: str, episode_id: str) -> Path:
         """Where the record of ``(method, episode_id)`` lives."""
-        return self.folder / "episodes" / _safe_name(method) / f"{_safe_name(episode_id)}.json"
+        return self.folder / "episodes" / safe_name(method) / f"{safe_name(episode_id)}.json"
 
     def get(self, method: str, episode_id: str) -> dict[str, Any] | None:
         """The stored record, or None (none yet, or a file cut short by a crash)."""
@@ -58,14 +58,14 @@ class RecordStore:
         """Store a finished record (written whole or not at all)."""
         p = self.path(str(record["method"]), str(record["episode_id"]))
         p.parent.mkdir(parents=True, exist_ok=True)
-        _atomic_write(p, json.dumps(dict(record), indent=1, default=_json_default) + "\n")
+        _atomic_write(p, json.dumps(dict(record), indent=1, default=json_default) + "\n")
 
 
 def read_records(folder: str | Path, method: str) -> list[dict[str, Any]]:
     """Every readable record of ``method`` (a row, ``METHOD[@PRIOR]``) in the results folder
     ``folder``, by episode id; files cut short by a crash are skipped."""
     out = []
-    for f in sorted((Path(folder) / "episodes" / _safe_name(method)).glob("*.json")):
+    for f in sorted((Path(folder) / "episodes" / safe_name(method)).glob("*.json")):
         try:
             rec = json.loads(f.read_text())
         except (OSError, json.JSONDecodeError):
@@ -79,7 +79,7 @@ def _claim(folder: Path, config: Mapping[str, Any], other: str, advice: str
            ) -> dict[str, Any]:
     """``config`` as it reads back from ``folder/run.json`` (tuples become lists), written
     there when the folder is new; StoreError when the folder holds another configuration."""
-    mine: dict[str, Any] = json.loads(json.dumps(dict(config), default=_json_default,
+    mine: dict[str, Any] = json.loads(json.dumps(dict(config), default=json_default,
                                                  sort_keys=True))
     meta = folder / "run.json"
     if not meta.exists():
@@ -134,14 +134,14 @@ class Ledger:
 
     def path(self, method: str) -> Path:
         """The file of one row."""
-        return self.folder / f"{_safe_name(method)}.jsonl.gz"
+        return self.folder / f"{safe_name(method)}.jsonl.gz"
 
     def put(self, record: Mapping[str, Any]) -> None:
         """Append one finished record (compacted)."""
         import gzip
 
         line = json.dumps(compact(record), sort_keys=True, separators=(",", ":"),
-                          default=_json_default) + "\n"
+                          default=json_default) + "\n"
         with open(self.path(str(record["method"])), "ab") as f:
             f.write(gzip.compress(line.encode(), mtime=0))
 
