@@ -23,6 +23,10 @@ DEMO_EPISODE = "small-val/114-6"  # the first benchmark's houses (README)
 NOISE_LEVEL_NAMES = ("perfect", "paper", "harsh")  # esc.perception.sim_detector.NOISE_LEVELS
 
 
+def _json_option(sp: argparse.ArgumentParser) -> None:
+    """``--json``: the machine-readable result, as the last line of the output."""
+    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+
 def _add_noise(sp: argparse.ArgumentParser) -> None:
     sp.add_argument("--noise", default="paper", choices=NOISE_LEVEL_NAMES,
                     help="the sim detector's noise level (docs/perception.md#noise-levels; "
@@ -132,7 +136,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.set_defaults(func="bag:cmd_bag_play")
     sp = bsub.add_parser("info", help="topics, types, counts, duration and size of a bag")
     sp.add_argument("bag", help="bag folder")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="bag:cmd_bag_info")
 
     sp = sub.add_parser("oracle", help="the calibrated oracle prior's table")
@@ -149,7 +153,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--out", default="results/oracle/oracle-home-v1.json",
                     help="table file (default: %(default)s; the packaged one is "
                     "src/esc/reasoning/data/oracle-home-v1.json)")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="oracle:cmd_oracle_estimate")
 
     sp = sub.add_parser("prior", help="score how likely a goal is near each object or in each "
@@ -171,7 +175,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--device", help="torch device (default: auto)")
     sp.add_argument("--cache-dir", help="prior cache folder (default: ~/.cache/esc/priors)")
     sp.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="prior:cmd_prior")
 
     sp = sub.add_parser("eval", help="run ESC and its baselines on an episode split; write "
@@ -223,7 +227,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "action per step (the benchmark's); continuous: a robot's Twist step, a "
                     "turn and a forward motion together (default: %(default)s)")
     _add_noise(sp)
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="evaluate:cmd_eval")
 
     sp = sub.add_parser("paper", help="one of the paper's tables (2: commonsense levels, 4: "
@@ -266,7 +270,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "per-class recall (default: %(default)s)")
     sp.add_argument("--out", default="results/calibrate", help="results folder; runs/ "
                     "resumes (default: %(default)s)")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="calibrate:cmd_calibrate")
 
     sp = sub.add_parser("report", help="merge the episode records of results folders into one "
@@ -274,7 +278,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("folders", nargs="+", help="results folders of esc eval")
     sp.add_argument("--out", required=True, help="folder for the merged report")
     sp.add_argument("--no-pictures", action="store_true", help="skip the per-episode pictures")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="evaluate:cmd_report")
 
     bench = sub.add_parser("bench", help="measure speed (figures, not tests)")
@@ -286,7 +290,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--width", type=int, default=640)
     sp.add_argument("--height", type=int, default=480)
     sp.add_argument("--domain-id", type=int, default=199, help="ROS domain (default: %(default)s)")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="bench:cmd_bench_transport")
     sp = bsub2.add_parser("latency", help="the whole graph live on an episode: camera frame "
                           "to /cmd_vel latency, the planner's control rate, each node's drops")
@@ -303,7 +307,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--one-process", action="store_true",
                     help="also run the robot's nodes in one process, after the separate "
                     "run, and compare the two")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="bench:cmd_bench_latency")
     sp = bsub2.add_parser("faults", help="kill each node with SIGKILL mid-episode under esc "
                           "launch --respawn, in lockstep and realtime: does the episode "
@@ -322,7 +326,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--domain-id", type=int, default=150, help="ROS domain of the first run "
                     "(each run takes the next; default: %(default)s)")
     sp.add_argument("--log-dir", help="write each run's output here")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="faults:cmd_bench_faults")
     sp = bsub2.add_parser("stop", help="launch the graph and stop it at a random moment, "
                           "N times (esc launch and ros2 launch, SIGINT and SIGTERM in turn): "
@@ -350,7 +354,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "(each run takes the next of 40; default: %(default)s)")
     sp.add_argument("--out", default="results/bench/stop",
                     help="logs and native stacks of bad runs (default: %(default)s)")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="stopbench:cmd_bench_stop")
     sp = bsub2.add_parser("fuzz", help="malformed messages on every subscribed topic of a live "
                           "graph: per node alive, errors logged, recovered")
@@ -366,7 +370,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--domain-id", type=int, default=170, help="ROS domain (default: "
                     "%(default)s)")
     sp.add_argument("--log", help="write the graph's output here")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="fuzz:cmd_bench_fuzz")
     sp = bsub2.add_parser("soak", help="the whole graph live and recorded for minutes: "
                           "messages lost per topic, the recorder's peak memory, each node's "
@@ -383,7 +387,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--domain-id", type=int, default=180, help="ROS domain (default: "
                     "%(default)s)")
     sp.add_argument("--log", help="write the graph's output here")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="soak:cmd_bench_soak")
     sp = bsub2.add_parser("eval", help="episode runs per hour of esc eval's in-process "
                           "runner with its exact reuse against reuse off, in the same run; "
@@ -394,13 +398,13 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--episodes", type=int, default=3, help="episodes (default: %(default)s)")
     sp.add_argument("--rows", type=lambda t: [m for m in t.split(",") if m], metavar="ROWS",
                     help="comma-separated rows (default: esc paper table2's ten)")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="bench:cmd_bench_eval")
     sp = bsub2.add_parser("render", help="RGB + depth + semantic frames per second")
     sp.add_argument("--frames", type=int, default=50)
     sp.add_argument("--seed", type=int, default=0, help="house seed (default: %(default)s)")
     sp.add_argument("--renderer", choices=("auto", "egl", "tiny"), default="auto")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="bench:cmd_bench_render")
 
     sp = bsub2.add_parser("graph", help="episodes per hour through the node graph in "
@@ -414,7 +418,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--long", default="smoke/900-1", metavar="SPLIT/ID",
                     help="the long episode after which memory is read (default: %(default)s, "
                     "which spends the 500-step budget)")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="bench:cmd_bench_graph")
     sp = bsub2.add_parser("decision", help="the whole frontier decision (frontiers, path "
                           "distances, groundings, solve) on recorded decisions, against the "
@@ -431,7 +435,7 @@ def build_parser() -> argparse.ArgumentParser:
                          "%(default)s)")
     sp.add_argument("--repeat", type=int, default=3,
                     help="timing runs per decision (default: %(default)s)")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="bench:cmd_bench_decision")
     sp = bsub2.add_parser("mapping", help="map update and frontier times; free-space IoU, object "
                           "error and room accuracy of a scripted sweep with perfect detection")
@@ -440,7 +444,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="houses to sweep (default: %(default)s, outside val and test)")
     sp.add_argument("--width", type=int, default=320, help="sweep image width")
     sp.add_argument("--height", type=int, default=240, help="sweep image height")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="bench:cmd_bench_mapping")
 
     sp = bsub2.add_parser("psl", help="every registered PSL solver (onehot, admm, psl = the "
@@ -455,12 +459,12 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--solvers", nargs="+", metavar="SOLVER",
                     choices=LazyNames("esc.planner.psl:SOLVERS"),
                     help="solvers to time: %(choices)s (default: all)")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="bench:cmd_bench_psl")
 
     sp = bsub2.add_parser("prior", help="prior rank quality against ProcTHOR placements, "
                           "phrasings compared, HM3D top-1 rooms, load/score/cache times")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="prior:cmd_bench_prior")
 
     sp = bsub2.add_parser("perception", help="sim detector: time per frame, precision and "
@@ -469,7 +473,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="houses to sweep (default: %(default)s, outside val and test)")
     sp.add_argument("--width", type=int, default=640, help="image width")
     sp.add_argument("--height", type=int, default=480, help="image height")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="bench:cmd_bench_perception")
 
     sp = sub.add_parser("sim", help="generate a house and write a top-down picture of it")
@@ -481,7 +485,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="house generator profile (default: %(default)s; --split sets its "
                     "own)")
     sp.add_argument("--out", help="picture path (default: results/sim/house_SEED.png)")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="sim:cmd_sim")
 
     sp = sub.add_parser("episodes", help="summarise, list or regenerate an episode split")
@@ -489,13 +493,13 @@ def build_parser() -> argparse.ArgumentParser:
                     "profile's small-val, small-test, small-calib (default: %(default)s)")
     sp.add_argument("--list", action="store_true", help="print every episode")
     sp.add_argument("--regenerate", action="store_true", help="rebuild the split file")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="sim:cmd_episodes")
 
     sp = sub.add_parser("info", help="versions, installed executables and the topic table")
     sp.add_argument("--topics", action="store_true", help="print the topic/QoS table")
     sp.add_argument("--params", action="store_true", help="print every node's parameters")
-    sp.add_argument("--json", action="store_true", help="print a JSON object last")
+    _json_option(sp)
     sp.set_defaults(func="info:cmd_info")
     return p
 
