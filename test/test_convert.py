@@ -164,3 +164,85 @@ def test_semantic_markers_draw_objects_and_rooms_in_the_map_frame() -> None:
     labels = {m.text: m for m in by_ns["room_labels"]}
     assert set(labels) == {"bathroom", "hallway"}
     assert rooms[1].color.r == labels["bathroom"].color.r  # one colour per label
+
+
+# -- the messages the nodes publish ----------------------------------------------------------
+def test_semantic_map_and_frontier_messages_of_the_mapping_node() -> None:
+    from esc.mapping.frontiers import Frontier
+    from esc.mapping.semantic import SemanticMap
+
+    sem = SemanticMap((4, 4), 0.05, (-0.1, -0.1))
+    sem.add_object("chair", 0.7, (0.02, 0.04, 0.3))
+    grid_msg = convert.grid_to_msg(np.zeros((4, 4), np.int8), 0.05, (-0.1, -0.1),
+                                   convert.ns_to_time(5), "map")
+    msg = convert.semantic_map_msg(sem, grid_msg)
+    assert msg.header.frame_id == "map" and msg.info.width == 4
+    assert [(o.label, o.observations) for o in msg.objects] == [("chair", 1)]
+    assert (msg.objects[0].position.x, msg.objects[0].position.z) == (0.02, 0.3)
+    assert len(msg.room_ids) == len(msg.room_confidence) == 16
+    fronts = [Frontier(0, (1.0, 2.0), 12, 3.5, (0, 0)), Frontier(1, (0.0, 0.0), 90, math.inf,
+                                                                   (1, 1))]
+    arr = convert.frontier_array_msg(fronts, grid_msg.header)
+    assert [f.candidate for f in arr.frontiers] == [True, False]
+    assert math.isnan(arr.frontiers[0].total_loss) and arr.frontiers[0].size_cells == 12
+    view = convert.planner_view(grid_msg, msg, arr)  # and back: the planner's decoding
+    assert [f.id for f in view.frontiers] == [0, 1] and view.objects[0].label == "chair"
+    markers = convert.frontier_markers(fronts, grid_msg.header).markers
+    assert markers[0].action == markers[0].DELETEALL and markers[0].ns == "frontiers"
+    assert [round(m.scale.x, 6) for m in markers[1:]] == [0.22, 0.6]  # 0.1 + 0.01/cell, capped
+
+
+def test_planner_messages() -> None:
+    from esc.planner.policy import Candidate, FrontierChoice
+
+    pose = convert.pose_stamped_msg(1.0, 2.0, 0.0, convert.ns_to_time(7), "map")
+    q = pose.pose.orientation
+    assert (q.x, q.y, q.z, q.w) == (0.0, 0.0, 0.0, 1.0) and pose.header.frame_id == "map"
+    turned = convert.pose_stamped_msg(0.0, 0.0, math.pi / 2, convert.ns_to_time(7), "map")
+    assert abs(convert.quaternion_to_yaw(turned.pose.orientation) - math.pi / 2) < 1e-12
+    act = convert.nav_action_msg(2, 1_500_000_000)
+    assert act.action == 2 and (act.header.stamp.sec, act.header.stamp.nanosec) == (1, 5 * 10**8)
+    cmd = convert.twist_msg(0.25, -0.5)
+    assert (cmd.linear.x, cmd.angular.z, cmd.linear.y) == (0.25, -0.5, 0.0)
+    cands = [Candidate(1.0, 2.0, 3.0, 0.5, {"distance": 0.4, "object": 0.1}),
+             Candidate(4.0, 5.0, 6.0, 0.9, {"distance": 0.9})]
+    choice = FrontierChoice(13, 1.0, 2.0, "esc", cands, 0, 0.5, {})
+    arr = convert.scored_frontiers_msg(choice, pose.header, "onehot")
+    assert list(arr.rule_names) == ["distance", "object"] and arr.chosen_id == 0
+    assert [[round(v, 6) for v in f.rule_losses] for f in arr.frontiers] == [[0.4, 0.1],
+                                                                            [0.9, 0.0]]
+    assert (arr.method, arr.solver, arr.has_choice) == ("esc", "onehot", True)
+    mk = convert.scored_frontier_markers(choice, pose.header).markers
+    assert [m.scale.x for m in mk[1:]] == [0.5, 0.25] and mk[0].ns == "scored_frontiers"
+
+
+def test_prior_table_roundtrip_and_check() -> None:
+    from esc.reasoning.service import PriorResult
+
+    r = PriorResult("toilet", "room", ["bathroom", "kitchen"], [1.0, 0.25], "embedding", "m",
+                    "v1", True, 0.0)
+    msg = convert.prior_table_msg(r, convert.ns_to_time(0))
+    assert (msg.goal, msg.kind, msg.backend, msg.prompt_version) == ("toilet", "room",
+                                                                     "embedding", "v1")
+    assert convert.prior_scores(msg) == {"bathroom": 1.0, "kitchen": 0.25}
+    msg.scores = [1.0, 1.5]
+    with pytest.raises(convert.ConversionError, match="outside"):
+        convert.prior_scores(msg)
+
+
+def test_sim_bridge_messages() -> None:
+    from esc.sim.episodes import Episode
+    from esc.sim.metrics import EpisodeResult
+    from esc.sim.world import Instance
+
+    ep = Episode("e1", 3, "digest", (0.0, 0.0, 0.0), "bed", 4.0)
+    res = EpisodeResult(True, 0.5, 0.6, 4.0, math.inf, 8.0, 40, True, True, False, [math.inf, 2.0])
+    m = convert.episode_metrics_msg(ep, "stopped", res, convert.ns_to_time(0))
+    assert (m.episode_id, m.house_seed, m.goal, m.reason) == ("e1", 3, "bed", "stopped")
+    assert m.distance_to_goal_m == convert.NO_DISTANCE_M
+    assert list(m.frontier_distances_m) == [convert.NO_DISTANCE_M, 2.0]
+    t = convert.instance_table_msg(3, [Instance(9, "bed", "bedroom_1", "bedroom"),
+                                       Instance(2, "sofa", "living_1", "living room")],
+                                   convert.ns_to_time(0))
+    assert list(t.ids) == [2, 9] and list(t.categories) == ["sofa", "bed"]
+    assert convert.instance_table(t)[1] == {2: "living room", 9: "bedroom"}

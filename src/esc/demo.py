@@ -20,6 +20,7 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
+from esc import decode
 from esc.bag import BagReader
 from esc.bag.types import ensure_type, typestore
 from esc.gridcells import GridGeometry
@@ -114,14 +115,17 @@ class _Run:
 
 
 def _add_pose(run: _Run, msg: Any, stamps: set[int]) -> None:
-    """Append an odometry pose unless it is a re-sent observation (lockstep), not a step."""
-    stamp = int(msg.header.stamp.sec) * 10**9 + int(msg.header.stamp.nanosec)
+    """Append an odometry pose unless it is a re-sent observation (lockstep), not a step, or
+    a broken one (:func:`esc.decode.odometry_to_pose2d`'s checks, as the nodes apply them)."""
+    stamp = decode.time_to_ns(msg.header.stamp)
     if stamp in stamps:
         return
+    try:
+        pose = decode.odometry_to_pose2d(msg)
+    except decode.ConversionError:
+        return
     stamps.add(stamp)
-    p, q = msg.pose.pose.position, msg.pose.pose.orientation
-    yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y**2 + q.z**2))
-    run.poses.append((float(p.x), float(p.y), yaw))
+    run.poses.append(pose)
 
 
 def _add_frontier(run: _Run, msg: Any) -> None:
@@ -132,10 +136,10 @@ def _add_frontier(run: _Run, msg: Any) -> None:
 
 
 def _add_detections(run: _Run, msg: Any) -> None:
-    """Count the detections of one ``/esc/detections/objects`` message per label."""
-    for d in msg.detections:
-        label = d.results[0].hypothesis.class_id if d.results else ""
-        run.detected[label] = run.detected.get(label, 0) + 1
+    """Count the detections of one ``/esc/detections/objects`` message per label (each
+    one's best hypothesis, as mapping_node reads them)."""
+    for d in decode.detections_from_msg(msg):
+        run.detected[d.label] = run.detected.get(d.label, 0) + 1
 
 
 def _add(run: _Run, topic: str, msg: Any, t_s: float, stamps: set[int]) -> None:
@@ -162,10 +166,8 @@ def _add(run: _Run, topic: str, msg: Any, t_s: float, stamps: set[int]) -> None:
 
 def _depth_metres(msg: Any) -> npt.NDArray[np.float32]:
     """A ``32FC1`` depth image in metres, invalid pixels 0."""
-    h, w = int(msg.height), int(msg.width)
-    data = np.frombuffer(bytes(msg.data), dtype=np.uint8)
-    depth = data.reshape(h, msg.step)[:, : w * 4].copy().view(np.float32).reshape(h, w)
-    return np.nan_to_num(depth, nan=0.0, posinf=0.0, neginf=0.0)
+    depth = decode.image_to_array(msg, expected=("32FC1",))
+    return np.asarray(np.nan_to_num(depth, nan=0.0, posinf=0.0, neginf=0.0), np.float32)
 
 
 def _viridis(values: npt.NDArray[np.uint8]) -> Image:
@@ -175,16 +177,18 @@ def _viridis(values: npt.NDArray[np.uint8]) -> Image:
 
 
 def _image(msg: Any) -> tuple[Image, float] | None:
-    """An ``rgb8`` or ``32FC1`` image as RGB, with the depth range shown (m; 0 for colour)."""
-    h, w = int(msg.height), int(msg.width)
-    if msg.encoding == "rgb8":
-        data = np.frombuffer(bytes(msg.data), dtype=np.uint8)
-        rgb: Image = data.reshape(h, msg.step)[:, : w * 3].reshape(h, w, 3)
-        return rgb, 0.0
-    if msg.encoding == "32FC1":
-        d = _depth_metres(msg)
-        top_m = max(float(d.max()), 1e-6)
-        return _viridis((255 * np.clip(d / top_m, 0, 1)).astype(np.uint8)), top_m
+    """An ``rgb8`` or ``32FC1`` image as RGB, with the depth range shown (m; 0 for colour);
+    None for another encoding or a broken image."""
+    try:
+        if msg.encoding == "rgb8":
+            rgb: Image = decode.image_to_array(msg, expected=("rgb8",))
+            return rgb, 0.0
+        if msg.encoding == "32FC1":
+            d = _depth_metres(msg)
+            top_m = max(float(d.max()), 1e-6)
+            return _viridis((255 * np.clip(d / top_m, 0, 1)).astype(np.uint8)), top_m
+    except decode.ConversionError:
+        return None
     return None
 
 
@@ -266,8 +270,7 @@ class _View:
 
 def _grid(grid_msg: Any) -> npt.NDArray[np.int8]:
     """An OccupancyGrid's cells, row 0 at the origin's y."""
-    info = grid_msg.info
-    return np.asarray(grid_msg.data, np.int8).reshape(info.height, info.width)
+    return decode.msg_to_grid(grid_msg)
 
 
 def _bounds(run: _Run) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:

@@ -33,12 +33,20 @@ def message_resolution(resolution_m: float) -> float:
     return float(np.float32(resolution_m))
 
 
+def rooms_from_percent(room_ids: np.ndarray, percent: np.ndarray, labels: tuple[str, ...],
+                       resolution_m: float, origin: tuple[float, float]) -> RoomLayer:
+    """A room layer from per-cell room ids (uint8, 0: none) and confidences in whole percent
+    (uint8), as ``esc_interfaces/SemanticMap`` carries them (cell size in m, origin in m)."""
+    conf = percent.astype(np.float32) / np.float32(100.0)
+    return RoomLayer(room_ids.copy(), conf, labels, resolution_m, origin)
+
+
 def quantised_rooms(semantic: SemanticMap) -> RoomLayer:
     """The room layer with confidences read back from whole percent (and the float32 cell
     size of the map message)."""
-    conf = room_percent(semantic).astype(np.float32) / np.float32(100.0)
-    return RoomLayer(semantic.room_ids.copy(), conf, tuple(semantic.room_labels),
-                     message_resolution(semantic.resolution_m), semantic.origin)
+    return rooms_from_percent(semantic.room_ids, room_percent(semantic),
+                              tuple(semantic.room_labels),
+                              message_resolution(semantic.resolution_m), semantic.origin)
 
 
 def quantised_frontiers(frontiers: list[Frontier]) -> list[Frontier]:

@@ -1,7 +1,13 @@
 """Conversions between ROS messages and numpy / core types: the only place that does them.
 
-Every function validates what it reads and raises :class:`ConversionError` with a one-line
-reason (wrong encoding, size mismatch, NaN pose, ...), so nodes can log it and go on.
+Every message a node publishes is built here; decoding is :mod:`esc.decode` (ROS-free and
+duck-typed, shared with ``esc demo``'s bag report), re-exported here so that a node needs this
+module only. Every function validates what it reads and raises :class:`ConversionError` with a
+one-line reason (wrong encoding, size mismatch, NaN pose, ...), so nodes can log it and go on.
+
+Message packages: ``esc_interfaces`` is imported as a module (``esc_msg.SemanticMap``), so its
+types never share a name with the core types of the same meaning
+(:class:`esc.mapping.semantic.SemanticMap`, :class:`esc.mapping.frontiers.Frontier`).
 """
 
 from __future__ import annotations
@@ -13,38 +19,34 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Quaternion
+from geometry_msgs.msg import Point, PoseStamped, Quaternion, Twist
 from nav_msgs.msg import MapMetaData, OccupancyGrid, Odometry
 from sensor_msgs.msg import CameraInfo, Image
+from visualization_msgs.msg import Marker, MarkerArray
 
 from esc.camera import CameraIntrinsics
-from esc.frames import FrameError, Matrix, matrix_quaternion, quaternion_matrix
+from esc.decode import ENCODINGS
+from esc.decode import MAX_COORD_M as MAX_COORD_M
+from esc.decode import MAX_IMAGE_PIXELS as MAX_IMAGE_PIXELS
+from esc.decode import ConversionError as ConversionError
+from esc.decode import depth_to_metres as depth_to_metres
+from esc.decode import detections_from_msg as detections_from_msg
+from esc.decode import image_to_array as image_to_array
+from esc.decode import instance_table as instance_table
+from esc.decode import intrinsics_from_msg as intrinsics_from_msg
+from esc.decode import msg_to_grid as msg_to_grid
+from esc.decode import odometry_to_pose2d as odometry_to_pose2d
+from esc.decode import planner_view as planner_view
+from esc.decode import quaternion_to_yaw as quaternion_to_yaw
+from esc.decode import time_to_ns as time_to_ns
+from esc.decode import transform_to_matrix as transform_to_matrix
+from esc.frames import Matrix, matrix_quaternion
 from esc.gridcells import GridGeometry
+from esc.mapping.frontiers import Frontier
+from esc.mapping.semantic import SemanticMap
 from esc.perception.detection import Detection
-
-# Largest image we accept (elements), 4K RGB: protects the nodes from absurd messages.
-MAX_IMAGE_PIXELS = 4096 * 2160
-# Largest coordinate we accept in a pose (m): anything farther is a broken message.
-MAX_COORD_M = 1e6
-
-
-class ConversionError(ValueError):
-    """A message that cannot be converted, with a one-line reason."""
-
-
-_ENCODINGS: dict[str, tuple[np.dtype, int]] = {
-    "rgb8": (np.dtype(np.uint8), 3),
-    "bgr8": (np.dtype(np.uint8), 3),
-    "mono8": (np.dtype(np.uint8), 1),
-    "32FC1": (np.dtype(np.float32), 1),
-    "16UC1": (np.dtype(np.uint16), 1),
-    "32SC1": (np.dtype(np.int32), 1),
-}
-
-
-def time_to_ns(t: Time) -> int:
-    """A ``builtin_interfaces/Time`` in integer nanoseconds."""
-    return int(t.sec) * 1_000_000_000 + int(t.nanosec)
+from esc.planner.view import room_percent
+from esc_interfaces import msg as esc_msg
 
 
 def ns_to_time(ns: int) -> Time:
@@ -52,42 +54,14 @@ def ns_to_time(ns: int) -> Time:
     return Time(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000))
 
 
-def image_to_array(msg: Image, expected: tuple[str, ...] | None = None) -> npt.NDArray:
-    """The pixels of an image message as an (H, W) or (H, W, C) array (a copy).
-
-    :param expected: encodings the caller accepts; any known encoding when None.
-    :raises ConversionError: unknown or unexpected encoding, inconsistent size or step.
-    """
-    enc = msg.encoding
-    if enc not in _ENCODINGS:
-        raise ConversionError(f"unsupported image encoding {enc!r}")
-    if expected is not None and enc not in expected:
-        raise ConversionError(f"image encoding {enc!r}, expected one of {', '.join(expected)}")
-    dtype, channels = _ENCODINGS[enc]
-    h, w = int(msg.height), int(msg.width)
-    if h < 1 or w < 1 or h * w > MAX_IMAGE_PIXELS:
-        raise ConversionError(f"image size {w}x{h} outside 1..{MAX_IMAGE_PIXELS} pixels")
-    row = w * channels * dtype.itemsize
-    if msg.step < row:
-        raise ConversionError(f"image step {msg.step} < width * pixel size {row}")
-    data = msg.data
-    if len(data) != msg.step * h:
-        raise ConversionError(f"image data has {len(data)} bytes, expected step*height "
-                              f"{msg.step * h}")
-    buf = np.frombuffer(bytes(data), dtype=np.uint8).reshape(h, msg.step)[:, :row]
-    arr = buf.copy().view(dtype.newbyteorder(">" if msg.is_bigendian else "<"))
-    arr = arr.astype(dtype, copy=False)
-    return arr.reshape(h, w, channels) if channels > 1 else arr.reshape(h, w)
-
-
 def array_to_image(arr: npt.NDArray, encoding: str, stamp: Time, frame_id: str) -> Image:
     """An image message from an array whose dtype and channels match ``encoding``.
 
     :raises ConversionError: when the array does not fit the encoding.
     """
-    if encoding not in _ENCODINGS:
+    if encoding not in ENCODINGS:
         raise ConversionError(f"unsupported image encoding {encoding!r}")
-    dtype, channels = _ENCODINGS[encoding]
+    dtype, channels = ENCODINGS[encoding]
     a = np.ascontiguousarray(arr)
     if a.dtype != dtype:
         raise ConversionError(f"{encoding} needs dtype {dtype}, got {a.dtype}")
@@ -105,20 +79,6 @@ def array_to_image(arr: npt.NDArray, encoding: str, stamp: Time, frame_id: str) 
     return msg
 
 
-def depth_to_metres(msg: Image) -> npt.NDArray[np.float32]:
-    """A depth image in metres (NaN = no reading): 32FC1 metres, or 16UC1 millimetres with 0 for
-    no reading (what RealSense, Kinect-style and OAK drivers publish, REP 118).
-
-    :raises ConversionError: another encoding, or a size that does not match its fields.
-    """
-    from esc.mapping.mapper import depth_from_16uc1
-
-    raw = image_to_array(msg, expected=("32FC1", "16UC1"))
-    if msg.encoding == "16UC1":
-        return depth_from_16uc1(raw)
-    return raw
-
-
 def camera_info_msg(k: CameraIntrinsics, stamp: Time, frame_id: str) -> CameraInfo:
     """A ``CameraInfo`` for an undistorted pinhole camera (plumb_bob, zero distortion)."""
     msg = CameraInfo()
@@ -133,28 +93,9 @@ def camera_info_msg(k: CameraIntrinsics, stamp: Time, frame_id: str) -> CameraIn
     return msg
 
 
-def intrinsics_from_msg(msg: CameraInfo) -> CameraIntrinsics:
-    """Intrinsics from a ``CameraInfo`` (its K matrix).
-
-    :raises ConversionError: for a zero or non-finite K, or a zero size.
-    """
-    k = list(msg.k)
-    if len(k) != 9 or not all(math.isfinite(v) for v in k):
-        raise ConversionError("camera_info K is not 9 finite numbers")
-    try:
-        return CameraIntrinsics(int(msg.width), int(msg.height), k[0], k[4], k[2], k[5])
-    except ValueError as exc:
-        raise ConversionError(f"camera_info: {exc}") from None
-
-
 def yaw_to_quaternion(yaw: float) -> Quaternion:
     """A rotation about +z by ``yaw`` radians."""
     return Quaternion(x=0.0, y=0.0, z=math.sin(yaw / 2.0), w=math.cos(yaw / 2.0))
-
-
-def quaternion_to_yaw(q: Quaternion) -> float:
-    """Yaw (rotation about +z, radians in (-pi, pi]) of a quaternion."""
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 def odometry_msg(x: float, y: float, yaw: float, vx: float, wz: float, stamp: Time,
@@ -170,43 +111,6 @@ def odometry_msg(x: float, y: float, yaw: float, vx: float, wz: float, stamp: Ti
     msg.twist.twist.linear.x = float(vx)
     msg.twist.twist.angular.z = float(wz)
     return msg
-
-
-def odometry_to_pose2d(msg: Odometry) -> tuple[float, float, float]:
-    """``(x, y, yaw)`` of an odometry message, metres and radians.
-
-    :raises ConversionError: for a non-finite pose or a non-unit quaternion.
-    """
-    p, q = msg.pose.pose.position, msg.pose.pose.orientation
-    vals = (p.x, p.y, p.z, q.x, q.y, q.z, q.w)
-    if not all(math.isfinite(v) for v in vals):
-        raise ConversionError("odometry pose is not finite")
-    if not all(abs(v) <= MAX_COORD_M for v in (p.x, p.y, p.z)):
-        raise ConversionError(f"odometry position beyond {MAX_COORD_M:g} m")
-    if not all(abs(v) <= 2.0 for v in (q.x, q.y, q.z, q.w)):  # squares must not overflow
-        raise ConversionError("odometry quaternion is not a unit quaternion")
-    norm = math.sqrt(q.x**2 + q.y**2 + q.z**2 + q.w**2)
-    if abs(norm - 1.0) > 1e-3:
-        raise ConversionError(f"odometry quaternion norm {norm:.4f} is not 1")
-    return float(p.x), float(p.y), quaternion_to_yaw(q)
-
-
-def transform_to_matrix(msg: Any) -> Matrix:
-    """The 4x4 ``parent_T_child`` of a ``geometry_msgs/TransformStamped``.
-
-    :raises ConversionError: for a non-finite translation or a non-unit rotation.
-    """
-    v, q = msg.transform.translation, msg.transform.rotation
-    if not all(math.isfinite(a) and abs(a) < 1e9 for a in (v.x, v.y, v.z)):
-        raise ConversionError("translation is not finite")
-    try:
-        r = quaternion_matrix(q.x, q.y, q.z, q.w)
-    except FrameError as exc:
-        raise ConversionError(str(exc)) from None
-    t = np.eye(4)
-    t[:3, :3] = r
-    t[:3, 3] = (v.x, v.y, v.z)
-    return t
 
 
 def matrix_to_transform(t: Matrix, parent: str, child: str, stamp: Time) -> Any:
@@ -247,18 +151,6 @@ def grid_to_msg(grid: npt.NDArray[np.int8], resolution_m: float, origin_xy: tupl
     return msg
 
 
-def msg_to_grid(msg: OccupancyGrid) -> npt.NDArray[np.int8]:
-    """The (height, width) int8 array of an ``OccupancyGrid``.
-
-    :raises ConversionError: when the data length does not match width * height.
-    """
-    h, w = int(msg.info.height), int(msg.info.width)
-    data = np.asarray(msg.data, dtype=np.int8)
-    if data.size != h * w:
-        raise ConversionError(f"grid data has {data.size} cells, expected {w}x{h}")
-    return data.reshape(h, w)
-
-
 def detections_msg(detections: list[Detection], header: object) -> Any:
     """A ``Detection2DArray`` of core detections (one hypothesis each, class id = the phrase):
     vision_msgs' type when installed, else esc_interfaces' copy of it
@@ -289,84 +181,12 @@ def detection_info_msg(stamp: Time, frame_id: str, goal: str, object_phrases: li
                        room_phrases: list[str], backend: str, model: str,
                        threshold: float) -> Any:
     """The ``esc_interfaces/DetectionInfo`` that says what the detections mean."""
-    from esc_interfaces.msg import DetectionInfo
-
-    msg = DetectionInfo()
+    msg = esc_msg.DetectionInfo()
     msg.header.stamp, msg.header.frame_id = stamp, frame_id
     msg.goal = goal
     msg.object_phrases, msg.room_phrases = list(object_phrases), list(room_phrases)
     msg.backend, msg.model, msg.threshold = backend, model, float(threshold)
     return msg
-
-
-def instance_table(msg: Any) -> tuple[dict[int, str], dict[int, str], dict[int, str]]:
-    """Categories, room types and room names by instance id of an ``InstanceTable``."""
-    n = len(msg.ids)
-    if not (len(msg.categories) == len(msg.room_types) == len(msg.rooms) == n):
-        raise ConversionError(f"instance table with {n} ids but {len(msg.categories)} "
-                              f"categories, {len(msg.room_types)} room types and "
-                              f"{len(msg.rooms)} rooms")
-    ids = [int(i) for i in msg.ids]
-    return (dict(zip(ids, msg.categories, strict=True)),
-            dict(zip(ids, msg.room_types, strict=True)),
-            dict(zip(ids, msg.rooms, strict=True)))
-
-
-def detections_from_msg(msg: Any) -> list[Detection]:
-    """Core detections of a ``Detection2DArray``: each one's best hypothesis."""
-    out = []
-    for det in msg.detections:
-        if not det.results:
-            continue
-        hyp = max(det.results, key=lambda r: r.hypothesis.score).hypothesis
-        b = det.bbox
-        out.append(Detection(hyp.class_id, float(hyp.score),
-                             (float(b.center.position.x), float(b.center.position.y),
-                              float(b.size_x), float(b.size_y))))
-    return out
-
-
-def planner_view(grid_msg: Any, semantic_msg: Any, frontiers_msg: Any) -> Any:
-    """The planner's :class:`esc.planner.policy.MapView` of one step's three map messages.
-
-    :raises ConversionError: when their sizes or frames disagree.
-    """
-    from esc.mapping.frontiers import Frontier
-    from esc.planner.groundings import RoomLayer, SemanticObject
-    from esc.planner.policy import MapView
-
-    grid = msg_to_grid(grid_msg)
-    info = grid_msg.info
-    res = float(info.resolution)
-    if not (math.isfinite(res) and res > 0):
-        raise ConversionError(f"map resolution must be a positive number of metres, got {res}")
-    origin = (float(info.origin.position.x), float(info.origin.position.y))
-    geometry = GridGeometry(origin, res)
-    frames = {grid_msg.header.frame_id, semantic_msg.header.frame_id,
-              frontiers_msg.header.frame_id}
-    if len(frames) != 1:
-        raise ConversionError(f"map, semantic map and frontiers in different frames {frames}")
-    n = grid.size
-    if len(semantic_msg.room_ids) not in (0, n) or len(semantic_msg.room_confidence) not in (
-            0, n):
-        raise ConversionError(f"semantic map layers of {len(semantic_msg.room_ids)} cells for "
-                              f"a {grid.shape[1]}x{grid.shape[0]} map")
-    rooms = None
-    if len(semantic_msg.room_ids) == n and semantic_msg.room_labels:
-        ids = np.frombuffer(bytes(semantic_msg.room_ids), np.uint8).reshape(grid.shape)
-        conf = np.frombuffer(bytes(semantic_msg.room_confidence), np.uint8).reshape(
-            grid.shape).astype(np.float32) / np.float32(100.0)
-        rooms = RoomLayer(ids.copy(), conf, tuple(semantic_msg.room_labels), res, origin)
-    objects = [SemanticObject(o.label, float(o.score), float(o.position.x),
-                              float(o.position.y)) for o in semantic_msg.objects
-               if math.isfinite(o.position.x) and math.isfinite(o.position.y)]
-    fronts = []
-    for f in frontiers_msg.frontiers:
-        x, y = float(f.position.x), float(f.position.y)
-        i, j = geometry.cell(x, y)
-        fronts.append(Frontier(int(f.id), (x, y), int(f.size_cells), float(f.path_distance_m),
-                               (i, j)))
-    return MapView(grid, res, origin, fronts, objects, rooms)
 
 
 SEMANTIC_MARKER_STRIDE = 4  # room cells drawn: one in 4 x 4 (0.2 m at 5 cm cells)
@@ -397,8 +217,6 @@ def semantic_markers(semantic: Any, header: Any, stride: int = SEMANTIC_MARKER_S
     :param semantic: an :class:`esc.mapping.semantic.SemanticMap`.
     :param header: the header of the navigation map it belongs to (frame ``map``).
     """
-    from visualization_msgs.msg import Marker, MarkerArray
-
     arr = MarkerArray()
     clear = Marker()
     clear.header, clear.action = header, Marker.DELETEALL
@@ -427,8 +245,6 @@ def semantic_markers(semantic: Any, header: Any, stride: int = SEMANTIC_MARKER_S
     geom = GridGeometry(semantic.origin, semantic.resolution_m)
     ids = np.asarray(semantic.room_ids)
     sub = ids[::stride, ::stride]
-    from geometry_msgs.msg import Point
-
     for k, label in enumerate(semantic.room_labels, start=1):
         i, j = np.nonzero(sub == k)
         if i.size == 0:
@@ -458,3 +274,233 @@ def semantic_markers(semantic: Any, header: Any, stride: int = SEMANTIC_MARKER_S
         t.text = label
         arr.markers.append(t)
     return arr
+
+
+# -- mapping_node -----------------------------------------------------------------------------
+def semantic_map_msg(semantic: SemanticMap, grid_msg: OccupancyGrid) -> esc_msg.SemanticMap:
+    """An ``esc_interfaces/SemanticMap`` of a core semantic map, with the header and grid
+    geometry of its navigation map ``grid_msg``: object instances (positions in m in the
+    map's frame, float32 scores) and per-cell room ids and confidences in whole percent
+    (:func:`esc.planner.view.room_percent`)."""
+    sem = esc_msg.SemanticMap()
+    sem.header, sem.info = grid_msg.header, grid_msg.info
+    for inst in semantic.instances:
+        o = esc_msg.ObjectInstance()
+        o.id, o.label, o.score, o.observations = (inst.id, inst.label, inst.score,
+                                                  inst.observations)
+        o.position = Point(x=inst.position[0], y=inst.position[1], z=inst.position[2])
+        sem.objects.append(o)
+    sem.room_labels = list(semantic.room_labels)
+    sem.room_ids = semantic.room_ids.tobytes()
+    sem.room_confidence = room_percent(semantic).tobytes()
+    return sem
+
+
+def frontier_msg(f: Frontier) -> esc_msg.Frontier:
+    """An ``esc_interfaces/Frontier`` of a mapped frontier (no score yet: ``total_loss`` NaN;
+    a candidate when its path distance is finite)."""
+    m = esc_msg.Frontier()
+    m.id = f.id
+    m.position = Point(x=f.position[0], y=f.position[1], z=0.0)
+    m.size_cells = f.size_cells
+    m.path_distance_m = f.path_distance_m
+    m.candidate = math.isfinite(f.path_distance_m)
+    m.total_loss = math.nan
+    return m
+
+
+def frontier_array_msg(fronts: list[Frontier], header: Any) -> esc_msg.FrontierArray:
+    """The ``/esc/frontiers`` message: every frontier of one map, under its header."""
+    out = esc_msg.FrontierArray()
+    out.header = header
+    out.frontiers = [frontier_msg(f) for f in fronts]
+    return out
+
+
+FRONTIER_MARKER_M = (0.1, 0.01, 0.6)  # sphere diameter: base, per frontier cell, largest
+
+
+def frontier_markers(fronts: list[Frontier], header: Any) -> MarkerArray:
+    """RViz spheres for ``/esc/frontiers/markers`` (namespace ``frontiers``, which the first
+    marker clears), one per frontier, larger for longer frontiers."""
+    base, per_cell, largest = FRONTIER_MARKER_M
+    arr = MarkerArray()
+    clear = Marker()  # this node's namespace only
+    clear.header, clear.ns, clear.action = header, "frontiers", Marker.DELETEALL
+    arr.markers.append(clear)
+    for f in fronts:
+        m = Marker()
+        m.header, m.ns, m.id = header, "frontiers", f.id
+        m.type, m.action = Marker.SPHERE, Marker.ADD
+        m.pose.position.x, m.pose.position.y = f.position
+        m.pose.orientation.w = 1.0
+        s = min(largest, base + per_cell * f.size_cells)
+        m.scale.x = m.scale.y = m.scale.z = s
+        m.color.r, m.color.g, m.color.b, m.color.a = 0.1, 0.6, 1.0, 0.8
+        arr.markers.append(m)
+    return arr
+
+
+# -- planner_node -----------------------------------------------------------------------------
+def pose_stamped_msg(x: float, y: float, yaw: float, stamp: Time,
+                     frame_id: str) -> PoseStamped:
+    """A planar ``PoseStamped``: position (m) and heading ``yaw`` (rad) in ``frame_id``."""
+    pose = PoseStamped()
+    pose.header.stamp, pose.header.frame_id = stamp, frame_id
+    pose.pose.position.x, pose.pose.position.y = float(x), float(y)
+    pose.pose.orientation = yaw_to_quaternion(yaw)
+    return pose
+
+
+def nav_action_msg(action: int, stamp_ns: int | None = None) -> esc_msg.NavAction:
+    """An ``esc_interfaces/NavAction`` (``action``: :class:`esc.actions.NavAction`'s number),
+    stamped with the observation it answers when ``stamp_ns`` is given."""
+    msg = esc_msg.NavAction(action=int(action))
+    if stamp_ns is not None:
+        msg.header.stamp = ns_to_time(stamp_ns)
+    return msg
+
+
+def twist_msg(linear_x: float, angular_z: float) -> Twist:
+    """A planar ``Twist``: forward speed (m/s) and turn rate (rad/s, counter-clockwise)."""
+    cmd = Twist()
+    cmd.linear.x, cmd.angular.z = float(linear_x), float(angular_z)
+    return cmd
+
+
+def scored_frontiers_msg(choice: Any, header: Any, solver: str) -> esc_msg.FrontierArray:
+    """``/esc/frontiers/scored``: every candidate of a frontier choice
+    (:class:`esc.planner.policy.FrontierChoice`) with its total loss and one loss per rule
+    (``rule_names``, sorted), and which one was chosen."""
+    arr = esc_msg.FrontierArray()
+    arr.header = header
+    names = sorted({n for cand in choice.candidates for n in cand.rules})
+    arr.rule_names = names
+    arr.method, arr.solver = choice.method, solver
+    arr.has_choice, arr.chosen_id = True, int(choice.index)
+    for i, cand in enumerate(choice.candidates):
+        m = esc_msg.Frontier()
+        m.id = i
+        m.position.x, m.position.y = float(cand.x), float(cand.y)
+        m.path_distance_m = float(cand.path_m)
+        m.candidate = True
+        m.total_loss = float(cand.loss)
+        m.rule_losses = [float(cand.rules.get(n, 0.0)) for n in names]
+        arr.frontiers.append(m)
+    return arr
+
+
+def scored_frontier_markers(choice: Any, header: Any) -> MarkerArray:
+    """RViz spheres for ``/esc/frontiers/scored/markers`` (namespace ``scored_frontiers``,
+    cleared first): the chosen candidate large and green, the others small and orange."""
+    markers = MarkerArray()
+    clear = Marker()  # this node's namespace only: mapping's frontiers stay
+    clear.header, clear.ns, clear.action = header, "scored_frontiers", Marker.DELETEALL
+    markers.markers.append(clear)
+    for i, cand in enumerate(choice.candidates):
+        mk = Marker()
+        mk.header, mk.ns, mk.id = header, "scored_frontiers", i
+        mk.type, mk.action = Marker.SPHERE, Marker.ADD
+        mk.pose.position.x, mk.pose.position.y = float(cand.x), float(cand.y)
+        mk.pose.orientation.w = 1.0
+        mk.scale.x = mk.scale.y = mk.scale.z = 0.5 if i == choice.index else 0.25
+        mk.color.a = 1.0
+        mk.color.g = 1.0 if i == choice.index else 0.4
+        mk.color.r = 0.0 if i == choice.index else 1.0
+        markers.markers.append(mk)
+    return markers
+
+
+def find_object_feedback(phase: str, path_length_m: float, steps: int,
+                         target_xy: tuple[float, float] | None, distance_remaining_m: float,
+                         frame_id: str) -> Any:
+    """The ``find_object`` action's feedback: the search's phase, path so far (m), steps, the
+    current target in ``frame_id`` (``has_frontier`` false without one) and Nav2's distance
+    remaining (m, NaN when Nav2 does not drive)."""
+    from esc_interfaces.action import FindObject
+
+    fb = FindObject.Feedback()
+    fb.phase = phase
+    fb.path_length_m = float(path_length_m)
+    fb.steps = steps
+    fb.has_frontier = target_xy is not None
+    fb.distance_remaining_m = distance_remaining_m
+    if target_xy is not None:
+        fb.current_frontier.header.frame_id = frame_id
+        fb.current_frontier.pose.position.x = float(target_xy[0])
+        fb.current_frontier.pose.position.y = float(target_xy[1])
+    return fb
+
+
+def find_object_result(success: bool, reason: str, path_length_m: float, steps: int,
+                       goal_xy: tuple[float, float] | None = None) -> Any:
+    """The ``find_object`` action's result; ``goal_xy``: where the goal was detected (m)."""
+    from esc_interfaces.action import FindObject
+
+    result = FindObject.Result()
+    result.success, result.reason = success, reason
+    if goal_xy is not None:
+        result.goal_detected = True
+        result.goal_position.x, result.goal_position.y = (float(v) for v in goal_xy)
+    result.path_length_m = float(path_length_m)
+    result.steps = steps
+    return result
+
+
+# -- reasoning_node ---------------------------------------------------------------------------
+def prior_table_msg(result: Any, stamp: Time) -> esc_msg.PriorTable:
+    """An ``esc_interfaces/PriorTable`` of a :class:`esc.reasoning.service.PriorResult`."""
+    table = esc_msg.PriorTable()
+    table.header.stamp = stamp
+    table.goal, table.kind = result.goal, result.kind
+    table.labels = list(result.candidates)
+    table.scores = [float(s) for s in result.scores]
+    table.backend, table.model, table.prompt_version = (result.backend, result.model,
+                                                        result.prompt_version)
+    return table
+
+
+def prior_scores(msg: Any) -> dict[str, float]:
+    """Score per label of a ``PriorTable``.
+
+    :raises ConversionError: when labels and scores disagree or a score is outside [0, 1].
+    """
+    if len(msg.labels) != len(msg.scores) or not all(0.0 <= s <= 1.0 for s in msg.scores):
+        raise ConversionError("labels and scores disagree or a score is outside [0, 1]")
+    return dict(zip(msg.labels, msg.scores, strict=True))
+
+
+# -- sim_bridge_node --------------------------------------------------------------------------
+NO_DISTANCE_M = 1e9  # what an infinite distance is written as (no path to the goal)
+
+
+def episode_metrics_msg(episode: Any, reason: str, result: Any,
+                        stamp: Time) -> esc_msg.EpisodeMetrics:
+    """``/sim/episode_metrics`` of an episode (:class:`esc.sim.episodes.Episode`) that ended
+    for ``reason``, with its :class:`esc.sim.metrics.EpisodeResult`; infinite distances are
+    written as :data:`NO_DISTANCE_M`."""
+    m = esc_msg.EpisodeMetrics()
+    m.header.stamp = stamp
+    m.episode_id, m.house_seed, m.goal = episode.episode_id, episode.house_seed, episode.goal
+    m.reason, m.success, m.spl, m.softspl = reason, result.success, result.spl, result.softspl
+    m.d0_m, m.distance_to_goal_m = result.d0_m, min(result.distance_to_goal_m, NO_DISTANCE_M)
+    m.path_length_m, m.steps = result.path_length_m, result.steps
+    m.goal_ever_in_view, m.stuck = result.goal_ever_in_view, result.stuck
+    m.frontier_distances_m = [min(d, NO_DISTANCE_M) for d in result.frontier_distances_m]
+    return m
+
+
+def instance_table_msg(house_seed: int, instances: list[Any], stamp: Time,
+                       frame_id: str = "map") -> esc_msg.InstanceTable:
+    """``/sim/semantic/instance_table``: category, room and room type of every instance id
+    of the simulated house (``instances``: :class:`esc.sim.world` instances, sorted by id)."""
+    t = esc_msg.InstanceTable()
+    t.header.stamp = stamp
+    t.header.frame_id = frame_id
+    t.house_seed = house_seed
+    items = sorted(instances, key=lambda i: i.id)
+    t.ids = [i.id for i in items]
+    t.categories = [i.category for i in items]
+    t.rooms = [i.room for i in items]
+    t.room_types = [i.room_type for i in items]
+    return t
