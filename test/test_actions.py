@@ -122,7 +122,7 @@ def test_the_floor_maps_where_it_is_when_the_camera_tilts(room: World) -> None:
     room.act(NavAction.LOOK_DOWN)
     _, down, _ = room.render()
     tilted = Mapper(mcfg)
-    tilted.update(down, k, pose, map_t_camera=room.map_T_optical())
+    tilted.update(down, k, pose, map_T_camera=room.map_T_optical())
     same = camera_pose(dataclasses.replace(mcfg, camera_pitch_deg=30.0), pose)
     assert np.allclose(same, room.map_T_optical())
     flat = Mapper(mcfg)

@@ -43,7 +43,7 @@ def test_mount_height_offset_and_tilt() -> None:
                                        1.2 - 2 * math.sin(math.radians(30))], atol=1e-12)
 
 
-def test_map_T_camera_is_the_planar_pose_times_the_mount() -> None:  # noqa: N802
+def test_map_T_camera_is_the_planar_pose_times_the_mount() -> None:
     t = map_T_camera(1.0, -2.0, 0.5, 0.7, math.radians(10), forward_m=0.2)
     want = planar_T(1.0, -2.0, 0.5) @ CameraMount(0.7, 0.2, 10.0).base_T_optical()
     np.testing.assert_allclose(t, want)

@@ -29,22 +29,20 @@ import math
 import time
 from typing import Any
 
-from geometry_msgs.msg import Point
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rclpy.clock import Clock, ClockType
 from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import String
-from visualization_msgs.msg import Marker, MarkerArray
+from visualization_msgs.msg import MarkerArray
 
 from esc.camera import CameraIntrinsics
-from esc.frames import Matrix, pose2d
+from esc.frames import pose2d
 from esc.goals import GoalError, GoalState
 from esc.mapping.config import MappingConfig
-from esc.mapping.frontiers import Frontier
 from esc.mapping.mapper import Mapper, camera_pose
-from esc.mapping.semantic import SemanticMap as SemanticGrid
-from esc.mapping.semantic import fuse_frame
-from esc.planner.view import room_percent
+from esc.mapping.schedule import DepthFrame, FramePose, FrameSchedule, Located
+from esc.mapping.semantic import SemanticMap, fuse_frame
+from esc.pose_source import PoseSource
 from esc.ros import convert
 from esc.ros.lifecycle import ManagedNode
 from esc.ros.msgtypes import detection_classes
@@ -52,20 +50,16 @@ from esc.ros.node import run
 from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
-from esc.ros.tf import HAVE_TF2, TF2_MISSING, TfInput
+from esc.ros.tf import HAVE_TF2, TF2_MISSING, TfInput, say_source, tf_input
 from esc.sync import CLOCK_BACK_TOLERANCE_NS, ClockWatch, Pose2D, StampBuffer, pose_at
-from esc_interfaces.msg import Frontier as FrontierMsg
-from esc_interfaces.msg import FrontierArray, ObjectInstance, SemanticMap
+from esc_interfaces import msg as esc_msg
 
 POSE_BUFFER = 400  # odometry messages kept for the poses of depth frames (8 s at 50 Hz)
-DEPTH_FRAMES_KEPT = 30  # depth frames kept for detections that come after them (3 s at 10 Hz)
-DETECTIONS_KEPT = 30  # detection arrays kept while their depth frame or pose is on its way
 EDGE_WARN_M = 1.0  # say so when the robot comes closer than this to the map's edge
 HOUSEKEEPING_S = 0.02  # period of the steady timer that maps, publishes and times out
-FramePose = tuple[Pose2D, Matrix]  # robot (x, y, yaw) and map_T_camera of one depth frame
 # Why a depth frame found no pose: the drop counter's word and the status line's words.
 NO_POSE = {
-    "wait": ("tf_late", "its transform did not arrive within tf_timeout_s"),
+    "late": ("tf_late", "its transform did not arrive within tf_timeout_s"),
     "too_old": ("tf_too_old", "its transform is no longer in the tf2 cache"),
     "unconnected": ("tf_unconnected", "no transform between the frames"),
     "bad": ("tf_bad", "tf2 refused the lookup"),
@@ -75,7 +69,10 @@ NO_POSE = {
 
 
 class MappingNode(ManagedNode):
-    """Maps of the explored house. A lifecycle node (:mod:`esc.ros.lifecycle`)."""
+    """Maps of the explored house. A lifecycle node (:mod:`esc.ros.lifecycle`); which frame
+    is mapped when is :class:`esc.mapping.schedule.FrameSchedule`, which calls back the
+    ``locate``, ``map_frame``, ``no_pose``, ``fuse``, ``publish``, ``drop`` and ``warn``
+    methods here (:class:`esc.mapping.schedule.ScheduleHooks`)."""
 
     def __init__(self, **kwargs: Any) -> None:
         """Build the node; ``kwargs`` go to ``rclpy.node.Node`` (context, overrides). With
@@ -89,43 +86,28 @@ class MappingNode(ManagedNode):
 
     def setup(self) -> None:
         """Configure: parameters, the maps, publishers and subscriptions."""
-        self.config = declare_config(self, MappingConfig)
+        c = self.config = declare_config(self, MappingConfig)
         self.status = StatusReporter(self)
-        self.mapper = Mapper(self.config)
+        self.mapper = Mapper(c)
         self.intrinsics: CameraIntrinsics | None = None
         self.goal = GoalState()
         self._poses: StampBuffer[Pose2D] = StampBuffer(POSE_BUFFER)
-        # Every received depth frame (metres, header stamp, arrival time), for its detections.
-        self._depths: StampBuffer[tuple[Any, Any, float, str]] = StampBuffer(DEPTH_FRAMES_KEPT)
-        self._frame_poses: StampBuffer[FramePose] = StampBuffer(DEPTH_FRAMES_KEPT)
-        self._pending: int | None = None  # the newest depth frame not mapped yet
-        self._mapped = -1  # stamp of the newest mapped frame
-        self._dets: StampBuffer[dict[str, Any]] = StampBuffer(DETECTIONS_KEPT)
+        self.schedule = FrameSchedule(c.lockstep, c.detection_timeout_s, c.publish_period_s,
+                                      self)
         self._stamps = ClockWatch(CLOCK_BACK_TOLERANCE_NS)
-        # Lockstep: the mapped frame whose maps wait for its detections (stamp, since).
-        self._waiting: tuple[int, float] | None = None
-        # Live: maps changed since the last publication: (stamp, pose, arrival or None).
-        self._dirty: tuple[Any, Pose2D, float | None] | None = None
-        self._last_publish = -math.inf
         self._last_depth = -1.0
         self.semantic = self._new_semantic()
         self._edge_warned = False
-        self._source_said = ""  # the last pose-source line on /esc/status
-        self._tf_absent = False  # auto: no TF came within tf_timeout_s, /odom is used
         self._jump_cleared = -1  # the jump (its second stamp) that cleared the maps last
-        self.tf: TfInput | None = None
-        if self.config.pose_source != "odom":
-            if HAVE_TF2:
-                self.tf = TfInput(self, self.config.max_jump_m, self._on_tf, self.status.error)
-            elif self.config.pose_source == "tf":
-                raise ValueError("pose_source tf: " + TF2_MISSING.split(" (")[0])
-            else:
-                self._tf_absent = True
-                self._say_source("odom", TF2_MISSING, warn=True)
+        self.source = PoseSource(c.pose_source, HAVE_TF2, c.tf_timeout_s)
+        self.tf: TfInput | None = tf_input(self, self.source, c.max_jump_m, self._on_tf,
+                                           self.status.error)
+        if c.pose_source == "auto" and not HAVE_TF2:
+            say_source(self.status, self.source, "odom", TF2_MISSING, warn=True)
         self._pub_map = self.create_publisher(OccupancyGrid, "/esc/map", pub_qos("/esc/map"))
-        self._pub_sem = self.create_publisher(SemanticMap, "/esc/semantic_map",
+        self._pub_sem = self.create_publisher(esc_msg.SemanticMap, "/esc/semantic_map",
                                               pub_qos("/esc/semantic_map"))
-        self._pub_front = self.create_publisher(FrontierArray, "/esc/frontiers",
+        self._pub_front = self.create_publisher(esc_msg.FrontierArray, "/esc/frontiers",
                                                 pub_qos("/esc/frontiers"))
         self._pub_sem_markers = self.create_publisher(
             MarkerArray, "/esc/semantic_map/markers", pub_qos("/esc/semantic_map/markers"))
@@ -143,13 +125,12 @@ class MappingNode(ManagedNode):
         self.create_subscription(detection2d_array, "/esc/detections/rooms", self._on_rooms,
                                  sub_qos("/esc/detections/rooms"))
         # Steady, not the node's clock: it must run while a lockstep clock stands still.
-        self.create_timer(HOUSEKEEPING_S, self._housekeeping,
+        self.create_timer(HOUSEKEEPING_S, self.schedule.housekeeping,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.status.start_stats(self._stale)
-        mode = "lockstep" if self.config.lockstep else "live"
-        self.status.ok(f"mapping ({mode}): {self.config.size_m:g} m grid of "
-                       f"{self.config.resolution_m:g} m cells over {self._extent()} in "
-                       f"{self.config.map_frame!r}, camera pose from "
+        mode = "lockstep" if c.lockstep else "live"
+        self.status.ok(f"mapping ({mode}): {c.size_m:g} m grid of {c.resolution_m:g} m cells "
+                       f"over {self._extent()} in {c.map_frame!r}, camera pose from "
                        f"{'/odom' if self.tf is None else 'TF'}", phase="mapping")
 
     def _stale(self) -> tuple[str, ...]:
@@ -159,9 +140,9 @@ class MappingNode(ManagedNode):
         return ("/camera/depth/image_raw",)
 
     # -- state -----------------------------------------------------------------------------
-    def _new_semantic(self) -> SemanticGrid:
+    def _new_semantic(self) -> SemanticMap:
         c = self.config
-        return SemanticGrid((c.cells, c.cells), c.resolution_m, (c.origin_x_m, c.origin_y_m))
+        return SemanticMap((c.cells, c.cells), c.resolution_m, (c.origin_x_m, c.origin_y_m))
 
     def _clear(self, why: str, keep_inputs: bool = False, warn: bool = False) -> None:
         """Forget the maps (and, unless ``keep_inputs``, the buffered inputs); ``warn``: an
@@ -170,13 +151,7 @@ class MappingNode(ManagedNode):
         self.semantic = self._new_semantic()
         if not keep_inputs:
             self._poses.clear()
-            self._depths.clear()
-            self._dets.clear()
-            self._frame_poses.clear()
-            self._pending = None
-        self._mapped = -1
-        self._waiting = None
-        self._dirty = None
+        self.schedule.clear(keep_inputs)
         self._edge_warned = False
         (self.status.warn if warn else self.status.ok)(f"{why}: maps cleared")
 
@@ -195,6 +170,8 @@ class MappingNode(ManagedNode):
             self.intrinsics = convert.intrinsics_from_msg(msg)
         except convert.ConversionError as exc:
             self.status.error(f"ignored camera_info: {exc}")
+            return
+        self.schedule.ready = True
 
     def _same_epoch(self, stream: str, stamp_ns: int) -> bool:
         """False for a message from before the clock went back (dropped); a stamp that goes
@@ -225,32 +202,18 @@ class MappingNode(ManagedNode):
                         keep_inputs=True, warn=True)
             self._poses.clear()  # the poses before the jump are in another frame
         self._poses.put(stamp_ns, pose)
-        if self.config.lockstep:  # live: the housekeeping timer maps the newest frame
-            self._integrate_pending()
-        self._fuse_ready()
+        self.schedule.pose_arrived()
 
     def _on_objects(self, msg: Any) -> None:
-        self._on_detections(msg, "objects")
+        self.schedule.add_detections(convert.time_to_ns(msg.header.stamp), "objects", msg)
 
     def _on_rooms(self, msg: Any) -> None:
-        self._on_detections(msg, "rooms")
+        self.schedule.add_detections(convert.time_to_ns(msg.header.stamp), "rooms", msg)
 
     def _on_tf(self) -> None:
-        """A /tf or /tf_static message was taken in."""
-        if self._tf_absent:
-            self._tf_absent = False  # TF has come: it wins over /odom from the next frame
+        """A /tf or /tf_static message was taken in (the pose source knows already)."""
         if self.config.lockstep:
-            self._integrate_pending()
-            self._fuse_ready()
-
-    def _on_detections(self, msg: Any, kind: str) -> None:
-        stamp_ns = convert.time_to_ns(msg.header.stamp)
-        got = self._dets.get(stamp_ns) or {}
-        got[kind] = msg
-        evicted = self._dets.put(stamp_ns, got)
-        if evicted is not None:
-            self.status.stats.drop("detections_unmatched")
-        self._fuse_ready()
+            self.schedule.pose_arrived()
 
     def _on_depth(self, msg: Image) -> None:
         self._last_depth = time.monotonic()
@@ -267,40 +230,12 @@ class MappingNode(ManagedNode):
         stamp_ns = convert.time_to_ns(msg.header.stamp)
         if not self._same_epoch("depth", stamp_ns):
             return
-        if stamp_ns <= self._mapped or stamp_ns in self._depths:
-            self.status.stats.drop("repeat")  # a re-sent frame (lockstep): mapped once
-            return
-        self._depths.put(stamp_ns, (depth, msg.header.stamp, time.monotonic(),
-                                    self.config.camera_frame or msg.header.frame_id))
-        if self.config.lockstep:  # every frame, in order: the oldest one not mapped yet
-            if self._pending is None or stamp_ns < self._pending:
-                self._pending = stamp_ns
-        else:
-            if self._pending is not None and self._pending < stamp_ns:
-                self.status.stats.drop("stale")  # the older frame was never mapped
-            if self._pending is None or self._pending < stamp_ns:
-                self._pending = stamp_ns
-        if self.config.lockstep:
-            self._integrate_pending()
-        # Live: not here. Frames that queued while the node was busy are all taken in first
-        # (cheaply), then the housekeeping timer maps the newest of them.
+        self.schedule.add_depth(stamp_ns, DepthFrame(
+            depth, msg.header.stamp, time.monotonic(),
+            self.config.camera_frame or msg.header.frame_id))
 
-    # -- mapping ---------------------------------------------------------------------------
-    def _pose(self, stamp_ns: int) -> tuple[Pose2D | None, str]:
-        c = self.config
-        found = pose_at(self._poses, stamp_ns, round(c.sync_tolerance_s * 1e9),
-                        round(c.pose_gap_s * 1e9))
-        return found.pose, found.reason
-
-    def _say_source(self, state: str, line: str, warn: bool = False, error: bool = False
-                    ) -> None:
-        """One status line per change of where poses come from (or why they do not)."""
-        if state == self._source_said:
-            return
-        self._source_said = state
-        (self.status.error if error else self.status.warn if warn else self.status.ok)(line)
-
-    def _tf_pose(self, stamp_ns: int, camera_frame: str) -> tuple[FramePose | None, str, str]:
+    # -- poses -----------------------------------------------------------------------------
+    def _tf_pose(self, stamp_ns: int, camera_frame: str) -> Located:
         """Robot pose and camera pose of a frame from tf2: (pose, reason, detail)."""
         assert self.tf is not None
         c = self.config
@@ -316,83 +251,34 @@ class MappingNode(ManagedNode):
             return None, base.reason, base.detail
         return (pose2d(base.matrix), cam.matrix), "ok", ""
 
-    def _locate(self, stamp_ns: int, camera_frame: str, arrived: float
-                ) -> tuple[FramePose | None, str, str]:
+    def locate(self, stamp_ns: int, camera_frame: str, arrived_s: float) -> Located:
         """Where the robot and the camera were at a depth frame's stamp: (pose, reason,
-        detail); reason ``wait`` while its transform or odometry may still come."""
+        detail); reason ``wait`` while its transform or odometry may still come, ``late``
+        when its transform did not come in time."""
         c = self.config
-        if self.tf is not None and not self._tf_absent:
+        if self.tf is not None and self.source.uses_tf:
             if not camera_frame:
                 return None, "no_frame", ""
             found, why, detail = self._tf_pose(stamp_ns, camera_frame)
             if found is not None:
-                self._say_source("tf", f"camera pose from TF: {c.map_frame} -> {camera_frame}")
+                say_source(self.status, self.source, "tf",
+                           f"camera pose from TF: {c.map_frame} -> {camera_frame}")
                 return found, "ok", ""
-            waited = time.monotonic() - arrived
-            if why == "no_tf" and c.pose_source == "auto":
-                if waited < c.tf_timeout_s:
-                    return None, "wait", detail
-                self._tf_absent = True
-                self._say_source("odom", f"no TF on /tf or /tf_static within "
-                                 f"{c.tf_timeout_s:g} s: the camera pose comes from /odom and "
-                                 "the camera_* parameters", warn=True)
-            elif why in ("wait", "no_tf"):
-                return (None, "wait", detail) if waited < c.tf_timeout_s else (None, "wait",
-                                                                                "late:" + detail)
-            else:
+            verdict = self.source.after_miss(why, time.monotonic() - arrived_s)
+            if verdict in ("wait", "late"):
+                return None, verdict, detail
+            if verdict == "drop":
                 return None, why, detail
-        pose, why = self._pose(stamp_ns)
-        if pose is None:
-            return None, why, ""
-        return (pose, camera_pose(c, pose)), "ok", ""
+            say_source(self.status, self.source, "odom", f"no TF on /tf or /tf_static within "
+                       f"{c.tf_timeout_s:g} s: the camera pose comes from /odom and the "
+                       "camera_* parameters", warn=True)
+        found_odom = pose_at(self._poses, stamp_ns, round(c.sync_tolerance_s * 1e9),
+                             round(c.pose_gap_s * 1e9))
+        if found_odom.pose is None:
+            return None, found_odom.reason, ""
+        return (found_odom.pose, camera_pose(c, found_odom.pose)), "ok", ""
 
-    def _integrate_pending(self) -> None:
-        """Map the pending depth frame once its pose is known (live: the newest; lockstep:
-        the oldest not mapped yet, then the next)."""
-        if self._pending is None or self.intrinsics is None:
-            return
-        if self.config.lockstep and self._waiting is not None:
-            return  # the previous frame's maps are still waiting for its detections
-        stamp_ns = self._pending
-        frame = self._depths.get(stamp_ns)
-        if frame is None:
-            self._pending = self._next_pending(stamp_ns)
-            return
-        depth, stamp, arrived, camera_frame = frame
-        found, why, detail = self._locate(stamp_ns, camera_frame, arrived)
-        if found is None:
-            if why == "wait" and not detail.startswith("late:"):
-                return  # its transform or odometry is on its way
-            self._pending = self._next_pending(stamp_ns)
-            self._say_no_pose(why, detail.removeprefix("late:"), camera_frame)
-            return
-        self._pending = self._next_pending(stamp_ns)
-        pose, map_t_camera = found
-        self._clear_after_jump(stamp_ns)
-        try:
-            self.mapper.update(depth, self.intrinsics, pose, check_jump=False,
-                               map_t_camera=map_t_camera)
-        except ValueError as exc:  # size mismatch with camera_info, non-finite pose
-            self.status.stats.drop("bad_input")
-            self.status.error(f"dropped a depth frame: {exc}")
-            return
-        self._mapped = stamp_ns
-        self._frame_poses.put(stamp_ns, found)
-        self._check_edge(pose)
-        if self.config.lockstep:
-            self._waiting = (stamp_ns, time.monotonic())
-        else:
-            self._dirty = (stamp, pose, arrived)
-        self._fuse_ready()
-
-    def _next_pending(self, done_ns: int) -> int | None:
-        """Lockstep: the oldest received frame after ``done_ns`` (None live: only the newest
-        frame is ever mapped, and a newer one replaces it when it comes)."""
-        if not self.config.lockstep:
-            return None
-        return min((s for s in self._depths.stamps() if s > done_ns), default=None)
-
-    def _say_no_pose(self, why: str, detail: str, camera_frame: str) -> None:
+    def no_pose(self, why: str, detail: str, camera_frame: str) -> None:
         """Count a depth frame dropped for want of a pose; say why once per kind."""
         if why in NO_POSE:
             word, text = NO_POSE[why]
@@ -400,18 +286,36 @@ class MappingNode(ManagedNode):
             line = (f"dropping depth frames: {text} ({self.config.map_frame} -> "
                     f"{camera_frame or '?'}{'; ' + detail if detail else ''}); mapping resumes "
                     "when TF does")
-            self._say_source(word, line, error=why in ("unconnected", "no_frame"), warn=True)
-        else:  # odometry: too_old, gap
+            say_source(self.status, self.source, word, line,
+                       error=why in ("unconnected", "no_frame"), warn=True)
+        else:  # odometry: gap
             self.status.stats.drop("no_pose")
             self.status.warn(f"dropped a depth frame: no odometry around its stamp "
                              f"({why.replace('_', ' ')})")
 
+    # -- mapping ---------------------------------------------------------------------------
+    def map_frame(self, stamp_ns: int, frame: DepthFrame, found: FramePose) -> bool:
+        """Integrate a depth frame at its pose; False (and said) when it is refused."""
+        assert self.intrinsics is not None
+        pose, map_T_camera = found
+        self._clear_after_jump(stamp_ns)
+        try:
+            self.mapper.update(frame.depth, self.intrinsics, pose, check_jump=False,
+                               map_T_camera=map_T_camera)
+        except ValueError as exc:  # size mismatch with camera_info, non-finite pose
+            self.status.stats.drop("bad_input")
+            self.status.error(f"dropped a depth frame: {exc}")
+            return False
+        self._check_edge(pose)
+        return True
+
     def _clear_after_jump(self, stamp_ns: int) -> None:
         """A frame after a TF jump: the maps so far are in the frame before it (a teleport,
         an odometry reset, a relocalisation): clear them, as for an odometry jump."""
-        if self.tf is None or self._mapped < 0:
+        mapped = self.schedule.mapped
+        if self.tf is None or mapped < 0:
             return
-        jump = self.tf.jump_since(self._mapped)
+        jump = self.tf.jump_since(mapped)
         if jump is None or jump.after_ns > stamp_ns or jump.after_ns == self._jump_cleared:
             return
         self._jump_cleared = jump.after_ns
@@ -419,64 +323,20 @@ class MappingNode(ManagedNode):
                     f"than {self.config.max_jump_m:g} m) between two messages",
                     keep_inputs=True, warn=True)
 
-    def _fuse_ready(self) -> None:
-        """Fuse every pair of detection arrays (objects and rooms) whose depth frame is mapped
-        or skipped as stale, with that frame's depth and pose. Lockstep: the waiting frame's
-        maps go out once its pair is in; live: the next publication shows them."""
-        if self.intrinsics is None:
-            return
-        c = self.config
-        for stamp_ns, got in self._dets.items():
-            if len(got) < 2 or stamp_ns > self._mapped:
-                continue  # its partner array or its frame is still on its way
-            frame = self._depths.get(stamp_ns)
-            found = self._frame_poses.get(stamp_ns)
-            if found is None and frame is not None:  # a frame skipped as stale: no waiting
-                found, _, _ = self._locate(stamp_ns, frame[3], -math.inf)
-            self._dets.pop(stamp_ns)
-            if frame is None or found is None:
-                self.status.stats.drop("detections_unmatched")
-                continue
-            fuse_frame(self.semantic, convert.detections_from_msg(got["objects"]),
-                       convert.detections_from_msg(got["rooms"]), frame[0], self.intrinsics,
-                       found[1], c.depth_max_m)
-            if c.lockstep:
-                if self._waiting is not None and self._waiting[0] == stamp_ns:
-                    self._publish_waiting()
-            elif self._dirty is None:  # the newest maps are out: publish them again with these
-                last = self._depths.get(self._mapped)
-                mapped = self._frame_poses.get(self._mapped)
-                if last is not None and mapped is not None:
-                    self._dirty = (last[1], mapped[0], None)
+    def fuse(self, objects: Any, rooms: Any, frame: DepthFrame, found: FramePose) -> None:
+        """Fuse a frame's object and room detections into the semantic map."""
+        assert self.intrinsics is not None
+        fuse_frame(self.semantic, convert.detections_from_msg(objects),
+                   convert.detections_from_msg(rooms), frame.depth, self.intrinsics,
+                   found[1], self.config.depth_max_m)
 
-    def _publish_waiting(self) -> None:
-        assert self._waiting is not None
-        stamp_ns, _ = self._waiting
-        self._waiting = None
-        frame = self._depths.get(stamp_ns)
-        found = self._frame_poses.get(stamp_ns)
-        if frame is not None and found is not None:
-            self._publish(frame[1], found[0], frame[2])
-        self._integrate_pending()
+    def drop(self, reason: str) -> None:
+        """Count a dropped input."""
+        self.status.stats.drop(reason)
 
-    def _housekeeping(self) -> None:
-        """Live: publish what changed once ``publish_period_s`` has passed. Lockstep: publish
-        a frame whose detections did not come in time (perception down or slow)."""
-        now = time.monotonic()
-        self._integrate_pending()  # a frame may have waited out its TF timeout
-        if self.config.lockstep:
-            if self._waiting is not None and \
-                    now - self._waiting[1] > self.config.detection_timeout_s:
-                self.status.stats.drop("detections_late")
-                self.status.warn(f"published a map without detections: none within "
-                                 f"{self.config.detection_timeout_s:g} s (is perception_node "
-                                 "running?)")
-                self._publish_waiting()
-            return
-        if self._dirty is not None and now - self._last_publish >= self.config.publish_period_s:
-            stamp, pose, arrived = self._dirty
-            self._dirty = None
-            self._publish(stamp, pose, arrived)
+    def warn(self, line: str) -> None:
+        """A warning on /esc/status."""
+        self.status.warn(line)
 
     def _check_edge(self, pose: tuple[float, float, float]) -> None:
         """Say once per goal when the robot is off or at the edge of the fixed grid (a
@@ -499,70 +359,24 @@ class MappingNode(ManagedNode):
                 f"[{c.origin_y_m:g}, {c.origin_y_m + c.size_m:g}] m")
 
     # -- outputs ---------------------------------------------------------------------------
-    def _publish(self, stamp: Any, pose: Pose2D, arrived: float | None) -> None:
-        """Publish the maps as of the frame of ``stamp`` (robot at ``pose``); ``arrived``:
+    def publish(self, stamp: Any, pose: Pose2D, arrived_s: float | None) -> float:
+        """Publish the maps as of the frame of ``stamp`` (robot at ``pose``); ``arrived_s``:
         when that frame came in (monotonic s), for the latency figure (None: a republication
-        for detections)."""
+        for detections). Returns when they went out (monotonic s)."""
         c = self.config
-        grid = self.mapper.grid()
-        grid_msg = convert.grid_to_msg(grid, c.resolution_m, (c.origin_x_m, c.origin_y_m),
-                                       stamp, c.map_frame)
+        grid_msg = convert.grid_to_msg(self.mapper.grid(), c.resolution_m,
+                                       (c.origin_x_m, c.origin_y_m), stamp, c.map_frame)
         self._pub_map.publish(grid_msg)
-        self._pub_sem.publish(self._semantic_msg(grid_msg))
+        self._pub_sem.publish(convert.semantic_map_msg(self.semantic, grid_msg))
         if self._pub_sem_markers.get_subscription_count():  # RViz's view, when someone looks
             self._pub_sem_markers.publish(convert.semantic_markers(self.semantic,
                                                                    grid_msg.header))
         fronts = self.mapper.frontiers(pose[:2])
-        out = FrontierArray()
-        out.header = grid_msg.header
-        out.frontiers = [self._frontier_msg(f) for f in fronts]
-        self._pub_front.publish(out)
-        self._pub_markers.publish(self._markers(fronts, grid_msg.header))
-        self._last_publish = time.monotonic()
-        self.status.stats.done(None if arrived is None else self._last_publish - arrived)
-
-    def _semantic_msg(self, grid_msg: OccupancyGrid) -> SemanticMap:
-        sem = SemanticMap()
-        sem.header, sem.info = grid_msg.header, grid_msg.info
-        for inst in self.semantic.instances:
-            o = ObjectInstance()
-            o.id, o.label, o.score, o.observations = (inst.id, inst.label, inst.score,
-                                                      inst.observations)
-            o.position = Point(x=inst.position[0], y=inst.position[1], z=inst.position[2])
-            sem.objects.append(o)
-        sem.room_labels = list(self.semantic.room_labels)
-        sem.room_ids = self.semantic.room_ids.tobytes()
-        conf = room_percent(self.semantic)
-        sem.room_confidence = conf.tobytes()
-        return sem
-
-    @staticmethod
-    def _frontier_msg(f: Frontier) -> FrontierMsg:
-        m = FrontierMsg()
-        m.id = f.id
-        m.position = Point(x=f.position[0], y=f.position[1], z=0.0)
-        m.size_cells = f.size_cells
-        m.path_distance_m = f.path_distance_m
-        m.candidate = math.isfinite(f.path_distance_m)
-        m.total_loss = math.nan
-        return m
-
-    def _markers(self, fronts: list[Frontier], header: Any) -> MarkerArray:
-        arr = MarkerArray()
-        clear = Marker()  # this node's namespace only
-        clear.header, clear.ns, clear.action = header, "frontiers", Marker.DELETEALL
-        arr.markers.append(clear)
-        for f in fronts:
-            m = Marker()
-            m.header, m.ns, m.id = header, "frontiers", f.id
-            m.type, m.action = Marker.SPHERE, Marker.ADD
-            m.pose.position.x, m.pose.position.y = f.position
-            m.pose.orientation.w = 1.0
-            s = min(0.6, 0.1 + 0.01 * f.size_cells)
-            m.scale.x = m.scale.y = m.scale.z = s
-            m.color.r, m.color.g, m.color.b, m.color.a = 0.1, 0.6, 1.0, 0.8
-            arr.markers.append(m)
-        return arr
+        self._pub_front.publish(convert.frontier_array_msg(fronts, grid_msg.header))
+        self._pub_markers.publish(convert.frontier_markers(fronts, grid_msg.header))
+        now = time.monotonic()
+        self.status.stats.done(None if arrived_s is None else now - arrived_s)
+        return now
 
 
 def main(args: list[str] | None = None) -> int:

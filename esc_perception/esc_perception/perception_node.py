@@ -44,7 +44,7 @@ from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
 from esc.sync import CLOCK_BACK_TOLERANCE_NS, ClockWatch, StampBuffer, StampJoin
-from esc_interfaces.msg import DetectionInfo, InstanceTable
+from esc_interfaces import msg as esc_msg
 
 FRAMES_KEPT = 4  # colour/depth/semantic frames kept per stream while their partners come
 CAMERA_STALE_S = 2.0  # the colour stream is reported stale after this long without a frame
@@ -76,7 +76,7 @@ class PerceptionNode(ManagedNode):
             detection2d_array, "/esc/detections/objects", pub_qos("/esc/detections/objects"))
         self._pub_room = self.create_publisher(
             detection2d_array, "/esc/detections/rooms", pub_qos("/esc/detections/rooms"))
-        self._pub_info = self.create_publisher(DetectionInfo, "/esc/detections/info",
+        self._pub_info = self.create_publisher(esc_msg.DetectionInfo, "/esc/detections/info",
                                                pub_qos("/esc/detections/info"))
         self._info_sent: tuple[str, str] | None = None
         self.detector: Detector | None = None
@@ -98,7 +98,7 @@ class PerceptionNode(ManagedNode):
                                      sub_qos("/camera/depth/image_raw"))
             self.create_subscription(Image, "/sim/semantic/instances", self._on_semantic,
                                      sub_qos("/sim/semantic/instances"))
-            self.create_subscription(InstanceTable, "/sim/semantic/instance_table",
+            self.create_subscription(esc_msg.InstanceTable, "/sim/semantic/instance_table",
                                      self._on_table, sub_qos("/sim/semantic/instance_table"))
         self.status.start_stats(self._stale)
         t0 = time.monotonic()
@@ -141,7 +141,7 @@ class PerceptionNode(ManagedNode):
         self.status.ok(f"goal {update.goal!r}{added}: {len(self.object_phrases)} object "
                        "phrases", phase="grounding")
 
-    def _on_table(self, msg: InstanceTable) -> None:
+    def _on_table(self, msg: Any) -> None:
         try:
             self._table = convert.instance_table(msg)
         except convert.ConversionError as exc:

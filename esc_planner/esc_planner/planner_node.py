@@ -49,14 +49,22 @@ from rclpy.node import Node
 from rclpy.task import Future
 from sensor_msgs.msg import CameraInfo
 from std_msgs.msg import String
-from visualization_msgs.msg import Marker, MarkerArray
+from visualization_msgs.msg import MarkerArray
 
 from esc.frames import planar_T, pose2d
 from esc.goals import GoalError, GoalState, parse_goal
 from esc.planner.config import PlannerConfig
 from esc.planner.goalpose import GoalPoseDriver, NavStep
-from esc.planner.policy import NO_FRONTIER_REASON, Action, Agent, FrontierChoice, make_agent
+from esc.planner.policy import (
+    FIRST_EXPLORE_STEP,
+    NO_FRONTIER_REASON,
+    Action,
+    Agent,
+    FrontierChoice,
+    make_agent,
+)
 from esc.planner.view import far_goal_bearing
+from esc.pose_source import PoseSource
 from esc.ros import convert
 from esc.ros.lifecycle import ManagedNode
 from esc.ros.msgtypes import detection_classes
@@ -65,16 +73,16 @@ from esc.ros.node import run
 from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
-from esc.ros.tf import HAVE_TF2, TF2_MISSING, TfInput
+from esc.ros.tf import HAVE_TF2, TfInput, say_source, tf_input
 from esc.sync import CLOCK_BACK_TOLERANCE_NS, ClockWatch, Pose2D, StampBuffer, StampJoin
-from esc_interfaces.action import FindObject
-from esc_interfaces.msg import Frontier as FrontierMsg
-from esc_interfaces.msg import FrontierArray, NavAction, PriorTable, SemanticMap
+from esc_interfaces import action as esc_action
+from esc_interfaces import msg as esc_msg
 
 KEEP = 8  # messages kept per topic while waiting for the others of the same stamp
 NEEDS_PRIOR = ("esc", "esc-object", "esc-room")
 MAPS = ("map", "semantic", "frontiers")
 NO_FRONTIER_MAPS = 3  # live: maps that must agree on it before the search ends
+FEEDBACK_PERIOD_S = 0.2  # find_object: wall time between two feedback messages
 
 
 class PlannerNode(ManagedNode):
@@ -98,7 +106,7 @@ class PlannerNode(ManagedNode):
             self._nav = Nav2Client(self, c.nav2_action, c.nav2_behavior_tree, c.map_frame)
         self.status = StatusReporter(self)
         self.goal = GoalState()
-        self.priors: dict[str, PriorTable] = {}
+        self.priors: dict[str, Any] = {}  # esc_msg.PriorTable by kind
         self.agent: Agent | None = None
         self.driver: GoalPoseDriver | None = None
         self.last_action: Action | None = None
@@ -122,37 +130,35 @@ class PlannerNode(ManagedNode):
         self._last_xy: tuple[float, float] | None = None
         self._no_frontier_maps: set[int] = set()
         self._result: Future | None = None
-        self._source_said = ""
         self._bad_maps = False  # the last step found the maps inconsistent
-        self.tf: TfInput | None = None
-        if c.pose_source != "odom":
-            if HAVE_TF2:
-                self.tf = TfInput(self, c.max_jump_m, on_error=self.status.error)
-            elif c.pose_source == "tf":
-                raise ValueError("pose_source tf: " + TF2_MISSING.split(" (")[0])
+        # The planner decides on each odometry message and cannot wait for TF: wait 0 s.
+        self.source = PoseSource(c.pose_source, HAVE_TF2, wait_s=0.0)
+        self.tf: TfInput | None = tf_input(self, self.source, c.max_jump_m,
+                                           on_error=self.status.error)
         self._pub_cmd = self.create_publisher(Twist, "/cmd_vel", pub_qos("/cmd_vel"))
-        self._pub_action = self.create_publisher(NavAction, "/esc/action",
+        self._pub_action = self.create_publisher(esc_msg.NavAction, "/esc/action",
                                                  pub_qos("/esc/action"))
         self._pub_frontier = self.create_publisher(PoseStamped, "/esc/frontier",
                                                    pub_qos("/esc/frontier"))
-        self._pub_scored = self.create_publisher(FrontierArray, "/esc/frontiers/scored",
+        self._pub_scored = self.create_publisher(esc_msg.FrontierArray, "/esc/frontiers/scored",
                                                  pub_qos("/esc/frontiers/scored"))
         self._pub_markers = self.create_publisher(MarkerArray, "/esc/frontiers/scored/markers",
                                                   pub_qos("/esc/frontiers/scored/markers"))
         self._pub_goal = self.create_publisher(String, "/esc/goal", pub_qos("/esc/goal"))
         self.create_subscription(String, "/esc/goal", self._on_goal, sub_qos("/esc/goal"))
-        self.create_subscription(PriorTable, "/esc/prior", self._on_prior, sub_qos("/esc/prior"))
+        self.create_subscription(esc_msg.PriorTable, "/esc/prior", self._on_prior,
+                                 sub_qos("/esc/prior"))
         self.create_subscription(OccupancyGrid, "/esc/map", self._on_map, sub_qos("/esc/map"))
-        self.create_subscription(SemanticMap, "/esc/semantic_map", self._on_semantic,
+        self.create_subscription(esc_msg.SemanticMap, "/esc/semantic_map", self._on_semantic,
                                  sub_qos("/esc/semantic_map"))
-        self.create_subscription(FrontierArray, "/esc/frontiers", self._on_frontiers,
+        self.create_subscription(esc_msg.FrontierArray, "/esc/frontiers", self._on_frontiers,
                                  sub_qos("/esc/frontiers"))
         self.create_subscription(Odometry, "/odom", self._on_odom, sub_qos("/odom"))
         self.create_subscription(detection_classes()[0], "/esc/detections/objects",
                                  self._on_dets, sub_qos("/esc/detections/objects"))
         self.create_subscription(CameraInfo, "/camera/camera_info", self._on_info,
                                  sub_qos("/camera/camera_info"))
-        self._action = ActionServer(self, FindObject, "find_object", self._execute,
+        self._action = ActionServer(self, esc_action.FindObject, "find_object", self._execute,
                                     goal_callback=self._accept, cancel_callback=self._cancel)
         if not c.lockstep:
             self.create_timer(c.control_period_s, self._tick)
@@ -176,7 +182,7 @@ class PlannerNode(ManagedNode):
         if c.drive == "cmd_vel" and c.action_space == "continuous":
             self._pub_cmd.publish(Twist())
         elif c.drive == "cmd_vel":
-            self._pub_action.publish(NavAction(action=NavAction.STOP))
+            self._pub_action.publish(convert.nav_action_msg(esc_msg.NavAction.STOP))
         if self._nav is not None:
             self._nav.cancel()
         self.status.ok("deactivated: the robot is stopped", phase="inactive")
@@ -223,11 +229,11 @@ class PlannerNode(ManagedNode):
         self._decided_pose = -2
         self._maps_at = -1
 
-    def _on_prior(self, msg: PriorTable) -> None:
-        if len(msg.labels) != len(msg.scores) or not all(
-                0.0 <= s <= 1.0 for s in msg.scores):
-            self.status.error(f"ignored a {msg.kind} prior: labels and scores disagree or a "
-                              "score is outside [0, 1]")
+    def _on_prior(self, msg: Any) -> None:
+        try:
+            convert.prior_scores(msg)
+        except convert.ConversionError as exc:
+            self.status.error(f"ignored a {msg.kind} prior: {exc}")
             return
         self.priors[msg.kind] = msg
         self._try_act()
@@ -272,10 +278,10 @@ class PlannerNode(ManagedNode):
     def _on_map(self, msg: OccupancyGrid) -> None:
         self._on_maps("map", msg)
 
-    def _on_semantic(self, msg: SemanticMap) -> None:
+    def _on_semantic(self, msg: Any) -> None:
         self._on_maps("semantic", msg)
 
-    def _on_frontiers(self, msg: FrontierArray) -> None:
+    def _on_frontiers(self, msg: Any) -> None:
         self._on_maps("frontiers", msg)
 
     def _on_dets(self, msg: Any) -> None:
@@ -311,33 +317,29 @@ class PlannerNode(ManagedNode):
     def _in_map(self, pose: Pose2D, odom_frame: str, stamp: int) -> Pose2D | None:
         """An odometry pose in ``map_frame``: moved by tf2's ``map_frame -> odom_frame`` at
         its stamp (or the newest: it changes slowly), as it is without TF (auto, odom)."""
-        c = self.config
+        c, status, source = self.config, self.status, self.source
         if self.tf is None or odom_frame == c.map_frame:
             return pose
         if not odom_frame:
-            self._say_source("no_frame", "odometry without a frame_id: its pose is taken as "
-                             f"{c.map_frame}", warn=True)
+            say_source(status, source, "no_frame", "odometry without a frame_id: its pose is "
+                       f"taken as {c.map_frame}", warn=True)
+            return pose
+        if not source.uses_tf:  # auto, and no TF has come since the fallback
             return pose
         look = self.tf.lookup(c.map_frame, odom_frame, stamp)
         if look.matrix is None and look.reason in ("wait", "too_old"):
             look = self.tf.lookup(c.map_frame, odom_frame, None)
         if look.matrix is not None:
-            self._say_source("tf", f"robot pose in {c.map_frame} from TF {c.map_frame} -> "
-                             f"{odom_frame}")
+            say_source(status, source, "tf", f"robot pose in {c.map_frame} from TF "
+                       f"{c.map_frame} -> {odom_frame}")
             return pose2d(look.matrix @ planar_T(*pose))
-        if look.reason == "no_tf" and c.pose_source == "auto":
-            self._say_source("odom", f"no TF yet: the robot pose is the odometry's "
-                             f"({odom_frame} taken as {c.map_frame})", warn=True)
+        if source.after_miss(look.reason, waited_s=0.0) == "odom":
+            say_source(status, source, "odom", f"no TF yet: the robot pose is the odometry's "
+                       f"({odom_frame} taken as {c.map_frame})", warn=True)
             return pose
-        self._say_source(look.reason, f"holding still: no robot pose in {c.map_frame} "
-                         f"({look.detail})", error=look.reason != "no_tf")
+        say_source(status, source, look.reason, f"holding still: no robot pose in "
+                   f"{c.map_frame} ({look.detail})", error=look.reason != "no_tf")
         return None
-
-    def _say_source(self, state: str, line: str, warn: bool = False, error: bool = False
-                    ) -> None:
-        if state != self._source_said:
-            self._source_said = state
-            (self.status.error if error else self.status.warn if warn else self.status.ok)(line)
 
     # -- acting ------------------------------------------------------------------------------
     def _ensure_agent(self, pose: Pose2D) -> bool:
@@ -350,10 +352,8 @@ class PlannerNode(ManagedNode):
                               "waiting_prior")
             return False
         obj, room = mine.get("object"), mine.get("room")
-        self.agent = make_agent(c, self.goal.goal,
-                                dict(zip(obj.labels, obj.scores, strict=True)) if obj else {},
-                                dict(zip(room.labels, room.scores, strict=True)) if room else {},
-                                pose)
+        self.agent = make_agent(c, self.goal.goal, convert.prior_scores(obj) if obj else {},
+                                convert.prior_scores(room) if room else {}, pose)
         if c.drive in ("goal_pose", "navigate_to_pose"):
             self.driver = GoalPoseDriver(self.agent,
                                          stack_reports_arrival=c.drive == "navigate_to_pose")
@@ -492,21 +492,15 @@ class PlannerNode(ManagedNode):
         if action.stop:
             self._finish(action)
             return
-        if c.action_space == "discrete" and action.discrete is not None:
-            msg = NavAction(action=int(action.discrete))
-            msg.header.stamp = convert.ns_to_time(stamp)
-            self.path_length_m += abs(action.forward_m)
-            self._pub_action.publish(msg)
-            if self.agent is not None and self.agent.state.steps == 13:
-                self.status.ok("look-around done: exploring", phase="explore")
-            return
-        cmd = Twist()
-        vmax, wmax = c.max_linear_mps, math.radians(c.max_angular_dps)
-        cmd.linear.x = float(max(-vmax, min(vmax, action.forward_m / c.control_period_s)))
-        cmd.angular.z = float(max(-wmax, min(wmax, action.turn_rad / c.control_period_s)))
         self.path_length_m += abs(action.forward_m)
-        self._pub_cmd.publish(cmd)
-        if self.agent is not None and self.agent.state.steps == 13:
+        if c.action_space == "discrete" and action.discrete is not None:
+            self._pub_action.publish(convert.nav_action_msg(action.discrete, stamp))
+        else:
+            vmax, wmax = c.max_linear_mps, math.radians(c.max_angular_dps)
+            self._pub_cmd.publish(convert.twist_msg(
+                max(-vmax, min(vmax, action.forward_m / c.control_period_s)),
+                max(-wmax, min(wmax, action.turn_rad / c.control_period_s))))
+        if self.agent is not None and self.agent.state.steps == FIRST_EXPLORE_STEP:
             self.status.ok("look-around done: exploring", phase="explore")
 
     def _unconfirmed_end(self, action: Action, stamp: int) -> bool:
@@ -536,11 +530,8 @@ class PlannerNode(ManagedNode):
             return
         if nav.new_target and nav.target is not None:
             x, y, yaw = nav.target
-            pose = PoseStamped()
-            pose.header.stamp = self.get_clock().now().to_msg()
-            pose.header.frame_id = self.config.map_frame
-            pose.pose.position.x, pose.pose.position.y = float(x), float(y)
-            pose.pose.orientation = convert.yaw_to_quaternion(yaw)
+            pose = convert.pose_stamped_msg(x, y, yaw, self.get_clock().now().to_msg(),
+                                            self.config.map_frame)
             self._pub_frontier.publish(pose)
             if self._nav is not None:
                 self._nav.send(pose, nav.phase)
@@ -575,44 +566,13 @@ class PlannerNode(ManagedNode):
 
     def _publish_choice(self, choice: FrontierChoice, stamp: int,
                         publish_pose: bool = True) -> None:
-        header_stamp = convert.ns_to_time(stamp)
-        pose = PoseStamped()
-        pose.header.stamp, pose.header.frame_id = header_stamp, self.config.map_frame
-        pose.pose.position.x, pose.pose.position.y = float(choice.x), float(choice.y)
-        pose.pose.orientation.w = 1.0
+        pose = convert.pose_stamped_msg(choice.x, choice.y, 0.0, convert.ns_to_time(stamp),
+                                        self.config.map_frame)
         if publish_pose:
             self._pub_frontier.publish(pose)
-        arr = FrontierArray()
-        arr.header = pose.header
-        names = sorted({n for cand in choice.candidates for n in cand.rules})
-        arr.rule_names = names
-        arr.method, arr.solver = choice.method, self.config.solver
-        arr.has_choice, arr.chosen_id = True, int(choice.index)
-        markers = MarkerArray()
-        clear = Marker()  # this node's namespace only: mapping's frontiers stay
-        clear.header, clear.ns, clear.action = pose.header, "scored_frontiers", Marker.DELETEALL
-        markers.markers.append(clear)
-        for i, cand in enumerate(choice.candidates):
-            m = FrontierMsg()
-            m.id = i
-            m.position.x, m.position.y = float(cand.x), float(cand.y)
-            m.path_distance_m = float(cand.path_m)
-            m.candidate = True
-            m.total_loss = float(cand.loss)
-            m.rule_losses = [float(cand.rules.get(n, 0.0)) for n in names]
-            arr.frontiers.append(m)
-            mk = Marker()
-            mk.header, mk.ns, mk.id = pose.header, "scored_frontiers", i
-            mk.type, mk.action = Marker.SPHERE, Marker.ADD
-            mk.pose.position.x, mk.pose.position.y = float(cand.x), float(cand.y)
-            mk.pose.orientation.w = 1.0
-            mk.scale.x = mk.scale.y = mk.scale.z = 0.5 if i == choice.index else 0.25
-            mk.color.a = 1.0
-            mk.color.g = 1.0 if i == choice.index else 0.4
-            mk.color.r = 0.0 if i == choice.index else 1.0
-            markers.markers.append(mk)
-        self._pub_scored.publish(arr)
-        self._pub_markers.publish(markers)
+        self._pub_scored.publish(convert.scored_frontiers_msg(choice, pose.header,
+                                                              self.config.solver))
+        self._pub_markers.publish(convert.scored_frontier_markers(choice, pose.header))
         self.status.ok(f"frontier ({choice.x:.2f}, {choice.y:.2f}) of {len(choice.candidates)}"
                        f" (loss {choice.loss:.3f})", phase="explore")
 
@@ -633,42 +593,27 @@ class PlannerNode(ManagedNode):
         self._pub_goal.publish(String(data=name))
         self._on_goal(String(data=name))
         self._result = Future()
-        result = FindObject.Result()
         while not self._result.done():
+            steps = self.agent.state.steps if self.agent else 0
             if handle.is_cancel_requested:
                 self.goal.end()
                 self._hold()
                 self.status.ok("find_object cancelled: stopped", phase="done")
                 handle.canceled()
-                result.success, result.reason = False, "cancelled"
-                result.path_length_m = float(self.path_length_m)
-                result.steps = self.agent.state.steps if self.agent else 0
-                return result
-            fb = FindObject.Feedback()
-            fb.phase = self.last_action.phase if self.last_action else "starting"
-            fb.path_length_m = float(self.path_length_m)
-            fb.steps = self.agent.state.steps if self.agent else 0
+                return convert.find_object_result(False, "cancelled", self.path_length_m, steps)
             target = self.agent.state.target if self.agent else None
-            fb.has_frontier = target is not None
-            fb.distance_remaining_m = (self._nav.distance_remaining_m if self._nav is not None
-                                       else math.nan)
-            if target is not None:
-                fb.current_frontier.header.frame_id = self.config.map_frame
-                fb.current_frontier.pose.position.x = float(target.xy[0])
-                fb.current_frontier.pose.position.y = float(target.xy[1])
-            handle.publish_feedback(fb)
-            await _sleep(self, 0.2)
+            handle.publish_feedback(convert.find_object_feedback(
+                self.last_action.phase if self.last_action else "starting",
+                self.path_length_m, steps, target.xy if target is not None else None,
+                self._nav.distance_remaining_m if self._nav is not None else math.nan,
+                self.config.map_frame))
+            await _sleep(self, FEEDBACK_PERIOD_S)
         action: Action = self._result.result()
         handle.succeed()
-        result.success = action.reason == "at the goal"
-        if self.agent is not None and self.agent.state.goal_xy is not None:
-            result.goal_detected = True
-            result.goal_position.x, result.goal_position.y = (
-                float(v) for v in self.agent.state.goal_xy)
-        result.reason = action.reason
-        result.path_length_m = float(self.path_length_m)
-        result.steps = self.agent.state.steps if self.agent else 0
-        return result
+        goal_xy = self.agent.state.goal_xy if self.agent is not None else None
+        return convert.find_object_result(action.reason == "at the goal", action.reason,
+                                          self.path_length_m,
+                                          self.agent.state.steps if self.agent else 0, goal_xy)
 
 
 async def _sleep(node: Node, seconds: float) -> None:

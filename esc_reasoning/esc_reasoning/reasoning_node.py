@@ -20,12 +20,13 @@ from esc.perception.prompts import with_goal
 from esc.reasoning.backend import PriorError
 from esc.reasoning.config import ReasoningConfig
 from esc.reasoning.service import PriorResult, PriorService, check_goal, non_english
+from esc.ros import convert
 from esc.ros.lifecycle import ManagedNode
 from esc.ros.node import run
 from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
-from esc_interfaces.msg import PriorTable
+from esc_interfaces import msg as esc_msg
 
 TOP_LOGGED = 3
 
@@ -55,7 +56,8 @@ class ReasoningNode(ManagedNode):
         self.config = declare_config(self, ReasoningConfig)
         self.status = StatusReporter(self)
         self.service = PriorService(self.config)
-        self._pub = self.create_publisher(PriorTable, "/esc/prior", pub_qos("/esc/prior"))
+        self._pub = self.create_publisher(esc_msg.PriorTable, "/esc/prior",
+                                          pub_qos("/esc/prior"))
         self.create_subscription(String, "/esc/goal", self._on_goal, sub_qos("/esc/goal"))
         self.goal = ""  # the goal of the tables now published
         odd = non_english([*self.config.object_candidates, *self.config.room_candidates])
@@ -79,8 +81,8 @@ class ReasoningNode(ManagedNode):
             return
         results = []
         try:
-            for kind, cands in ((PriorTable.KIND_OBJECT, self.config.object_candidates),
-                                (PriorTable.KIND_ROOM, self.config.room_candidates)):
+            for kind, cands in ((esc_msg.PriorTable.KIND_OBJECT, self.config.object_candidates),
+                                (esc_msg.PriorTable.KIND_ROOM, self.config.room_candidates)):
                 results.append(self.service.table(goal, list(with_goal(cands, "")), kind))
         except PriorError as exc:
             self.status.error(f"no prior for {goal!r} from {self.config.backend}: {exc}; the "
@@ -92,14 +94,7 @@ class ReasoningNode(ManagedNode):
             return
         stamp = self.get_clock().now().to_msg()
         for r in results:
-            table = PriorTable()
-            table.header.stamp = stamp
-            table.goal, table.kind = r.goal, r.kind
-            table.labels = list(r.candidates)
-            table.scores = [float(s) for s in r.scores]
-            table.backend, table.model, table.prompt_version = r.backend, r.model, \
-                r.prompt_version
-            self._pub.publish(table)
+            self._pub.publish(convert.prior_table_msg(r, stamp))
         self.goal = goal
         obj, room = results
         how = "from the cache" if all(r.cached for r in results) else (

@@ -54,7 +54,7 @@ from esc.sim.house import generate_house
 from esc.sim.metrics import EpisodeMeter, StepInfo, goal_pixel_fraction
 from esc.sim.navgrid import NavGrid
 from esc.sim.world import World
-from esc_interfaces.msg import EpisodeMetrics, InstanceTable, NavAction
+from esc_interfaces import msg as esc_msg
 from esc_interfaces.srv import ResetEpisode
 
 # Commands beyond these are refused as absurd (the step clips sane ones to its limits).
@@ -87,9 +87,10 @@ class SimBridgeNode(GuardedNode):
         self._pub_clock = self.create_publisher(Clock, "/clock", pub_qos("/clock"))
         self._pub_sem = self.create_publisher(Image, "/sim/semantic/instances",
                                               pub_qos("/sim/semantic/instances"))
-        self._pub_table = self.create_publisher(InstanceTable, "/sim/semantic/instance_table",
+        self._pub_table = self.create_publisher(esc_msg.InstanceTable,
+                                                "/sim/semantic/instance_table",
                                                 pub_qos("/sim/semantic/instance_table"))
-        self._pub_metrics = self.create_publisher(EpisodeMetrics, "/sim/episode_metrics",
+        self._pub_metrics = self.create_publisher(esc_msg.EpisodeMetrics, "/sim/episode_metrics",
                                                   pub_qos("/sim/episode_metrics"))
         self._pub_tf: Any = None
         tf_line = "no TF (publish_tf false)"
@@ -110,7 +111,7 @@ class SimBridgeNode(GuardedNode):
                            f"(camera {m.height_m:g} m up, {m.forward_m:g} m forward, tilted "
                            f"{m.pitch_deg:g} deg) -> {OPTICAL_FRAME}")
         self.create_subscription(Twist, "/cmd_vel", self._on_cmd, sub_qos("/cmd_vel"))
-        self.create_subscription(NavAction, "/esc/action", self._on_action,
+        self.create_subscription(esc_msg.NavAction, "/esc/action", self._on_action,
                                  sub_qos("/esc/action"))
         self._action: int | None = None  # realtime: the discrete action of the next tick
         self.create_subscription(PoseStamped, "/esc/frontier", self._on_frontier,
@@ -119,12 +120,13 @@ class SimBridgeNode(GuardedNode):
         self.create_service(Trigger, "/sim/stop", self._on_stop)
         # Steady timers: this node is the clock of the graph (it never uses simulated time).
         steady = RclClock(clock_type=ClockType.STEADY_TIME)
+        self._repeat_timer: Any = None  # lockstep: restarted by every observation
         if self.config.mode == "realtime":
             self.create_timer(1.0 / self.config.rate_hz, self._tick, clock=steady)
         else:
-            self.create_timer(self.config.lockstep_repeat_s, self._repeat, clock=steady)
+            self._repeat_timer = self.create_timer(self.config.lockstep_repeat_s, self._repeat,
+                                                   clock=steady)
         self._cmd_steps = 0  # realtime: steps the current command has lasted
-        self._since_obs = 0
         self._publish_table()
         if self.config.episode_id:
             ok, msg = self._start_episode(self.config.episode_split, self.config.episode_id)
@@ -161,10 +163,10 @@ class SimBridgeNode(GuardedNode):
         else:
             self._cmd, self._cmd_steps = cmd, 0
 
-    def _on_action(self, msg: NavAction) -> None:
-        if msg.action == NavAction.STOP:
+    def _on_action(self, msg: Any) -> None:
+        if msg.action == esc_msg.NavAction.STOP:
             return  # STOP ends the episode through /sim/stop (the referee's call)
-        if msg.action > NavAction.LOOK_DOWN:
+        if msg.action > esc_msg.NavAction.LOOK_DOWN:
             self.status.warn(f"refused an unknown /esc/action {msg.action} (0 STOP .. 5 "
                              "LOOK_DOWN); the robot holds still")
             return
@@ -266,17 +268,9 @@ class SimBridgeNode(GuardedNode):
     def _finish(self, reason: str) -> None:
         assert self._meter is not None and self._episode is not None
         r = self._meter.result()
-        m = EpisodeMetrics()
-        m.header.stamp = self._stamp()
-        m.episode_id, m.house_seed, m.goal = (self._episode.episode_id,
-                                              self._episode.house_seed, self._episode.goal)
-        m.reason, m.success, m.spl, m.softspl = reason, r.success, r.spl, r.softspl
-        m.d0_m, m.distance_to_goal_m = r.d0_m, min(r.distance_to_goal_m, 1e9)
-        m.path_length_m, m.steps = r.path_length_m, r.steps
-        m.goal_ever_in_view, m.stuck = r.goal_ever_in_view, r.stuck
-        m.frontier_distances_m = [min(d, 1e9) for d in r.frontier_distances_m]
-        self._pub_metrics.publish(m)
-        self.status.ok(f"episode {m.episode_id} over ({reason}): success={r.success} "
+        self._pub_metrics.publish(convert.episode_metrics_msg(self._episode, reason, r,
+                                                              self._stamp()))
+        self.status.ok(f"episode {self._episode.episode_id} over ({reason}): success={r.success} "
                        f"spl={r.spl:.3f} softspl={r.softspl:.3f} steps={r.steps}",
                        phase="episode_over")
 
@@ -292,11 +286,11 @@ class SimBridgeNode(GuardedNode):
         self._advance(self._cmd, action)
 
     def _repeat(self) -> None:
+        """Lockstep: no answer for ``lockstep_repeat_s`` since the last observation (the
+        timer restarts with each one): the frame may be lost, send it again."""
         if self._meter is not None and self._meter.done:
             return  # the episode is over: nothing to answer until the next reset
-        self._since_obs += 1
-        if self._since_obs >= 1:  # no answer for lockstep_repeat_s: the frame may be lost
-            self._publish_observation(0.0, 0.0, advance_clock=False)
+        self._publish_observation(0.0, 0.0, advance_clock=False)
 
     def _advance(self, cmd: Twist, action: int | None = None) -> None:
         dt = self.config.step_period_s
@@ -314,7 +308,8 @@ class SimBridgeNode(GuardedNode):
         return convert.ns_to_time(round(self._step * self.config.step_period_s * 1e9))
 
     def _publish_observation(self, vx: float, wz: float, advance_clock: bool = True) -> None:
-        self._since_obs = 0
+        if self._repeat_timer is not None:
+            self._repeat_timer.reset()  # lockstep_repeat_s from now without an answer
         stamp = self._stamp()
         # Pose and intrinsics first, then the clock (a node ticking on simulated time decides
         # on the pose of the new step, not the previous one), then the images that need them
@@ -357,16 +352,8 @@ class SimBridgeNode(GuardedNode):
         ]))
 
     def _publish_table(self) -> None:
-        t = InstanceTable()
-        t.header.stamp = self._stamp()
-        t.header.frame_id = "map"
-        t.house_seed = self.world.house.seed
-        items = sorted(self.world.instances.values(), key=lambda i: i.id)
-        t.ids = [i.id for i in items]
-        t.categories = [i.category for i in items]
-        t.rooms = [i.room for i in items]
-        t.room_types = [i.room_type for i in items]
-        self._pub_table.publish(t)
+        self._pub_table.publish(convert.instance_table_msg(
+            self.world.house.seed, self.world.instances.values(), self._stamp(), MAP_FRAME))
 
     def destroy_node(self) -> None:
         """Close the PyBullet client with the node."""

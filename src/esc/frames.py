@@ -79,7 +79,7 @@ class CameraMount:
     forward_m: float = 0.0
     pitch_deg: float = 0.0
 
-    def base_T_link(self) -> Matrix:  # noqa: N802 - the frame notation a_T_b
+    def base_T_link(self) -> Matrix:
         """``base_link ← camera_link``: the mount (translation, then the tilt about y)."""
         p = math.radians(self.pitch_deg)
         cp, sp = math.cos(p), math.sin(p)
@@ -88,14 +88,14 @@ class CameraMount:
         t[:3, 3] = (self.forward_m, 0.0, self.height_m)
         return t
 
-    def base_T_optical(self) -> Matrix:  # noqa: N802
+    def base_T_optical(self) -> Matrix:
         """``base_link ← camera_color_optical_frame``."""
         link_t_opt = np.eye(4)
         link_t_opt[:3, :3] = LINK_R_OPTICAL
         return self.base_T_link() @ link_t_opt
 
 
-def planar_T(x: float, y: float, yaw: float) -> Matrix:  # noqa: N802
+def planar_T(x: float, y: float, yaw: float) -> Matrix:
     """A planar pose ``(x, y, yaw)`` (m, rad) as a 4x4 transform (z = 0)."""
     c, s = math.cos(yaw), math.sin(yaw)
     t = np.eye(4)

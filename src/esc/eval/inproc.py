@@ -225,7 +225,7 @@ class InprocRunner:
             # The camera's pose as TF gives it: the mount, tilted by any LOOK action.
             cam = camera_pose(dataclasses.replace(
                 mcfg, camera_pitch_deg=world.mount().pitch_deg), pose)
-            mapper.update(depth, k, pose, map_t_camera=cam)
+            mapper.update(depth, k, pose, map_T_camera=cam)
             fuse_frame(semantic, dets_o, dets_r, depth, k, cam, mcfg.depth_max_m)
             grid = mapper.grid()
             rooms_layer = (truth.seen(grid) if truth is not None else

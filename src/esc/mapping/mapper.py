@@ -54,10 +54,10 @@ class Mapper:
 
     def update(self, depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
                pose: tuple[float, float, float], check_jump: bool = True,
-               map_t_camera: npt.NDArray[np.float64] | None = None) -> UpdateResult:
+               map_T_camera: npt.NDArray[np.float64] | None = None) -> UpdateResult:
         """Integrate one depth frame taken at robot pose ``(x, y, yaw)`` (map frame).
 
-        ``map_t_camera``: the optical frame's pose in ``map`` at the frame's stamp (from TF);
+        ``map_T_camera``: the optical frame's pose in ``map`` at the frame's stamp (from TF);
         None: from ``pose`` and the ``camera_*`` parameters.
 
         With ``check_jump``, a pose more than ``max_jump_m`` from the previous frame's clears
@@ -75,7 +75,7 @@ class Mapper:
             self.map = self._new_map()
             cleared = True
         c = self.config
-        t = camera_pose(c, pose) if map_t_camera is None else map_t_camera
+        t = camera_pose(c, pose) if map_T_camera is None else map_T_camera
         if not np.isfinite(t).all():
             raise ValueError("camera pose is not finite")
         floor, obstacle, n = depth_cells(depth_m, k, t, c.depth_max_m, c.floor_band_m,

@@ -16,7 +16,7 @@ from esc.camera import CameraIntrinsics
 from esc.frames import CameraMount, planar_T
 
 
-def map_T_camera(x: float, y: float, yaw: float, camera_height_m: float,  # noqa: N802
+def map_T_camera(x: float, y: float, yaw: float, camera_height_m: float,
                  pitch: float = 0.0, forward_m: float = 0.0) -> npt.NDArray[np.float64]:
     """Pose of a forward-looking camera on a planar robot at ``(x, y, yaw)`` (m, rad).
 
@@ -36,7 +36,7 @@ def map_T_camera(x: float, y: float, yaw: float, camera_height_m: float,  # noqa
 
 
 def back_project(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
-                 map_t_camera: npt.NDArray[np.float64], max_depth_m: float,
+                 map_T_camera: npt.NDArray[np.float64], max_depth_m: float,
                  stride: int = 1, window: tuple[int, int, int, int] | None = None
                  ) -> npt.NDArray[np.float32]:
     """Points of the valid depth pixels in the ``map`` frame.
@@ -73,8 +73,8 @@ def back_project(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
         vi, ui = vi + v0, ui + u0
     xo = (us[ui] - np.float32(k.cx)) * (z / np.float32(k.fx))
     yo = (vs[vi] - np.float32(k.cy)) * (z / np.float32(k.fy))
-    r = map_t_camera[:3, :3].astype(np.float32)
-    t = map_t_camera[:3, 3].astype(np.float32)
+    r = map_T_camera[:3, :3].astype(np.float32)
+    t = map_T_camera[:3, 3].astype(np.float32)
     out = np.empty((z.size, 3), np.float32)
     for row in range(3):
         out[:, row] = r[row, 0] * xo + r[row, 1] * yo + r[row, 2] * z + t[row]
@@ -82,7 +82,7 @@ def back_project(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
 
 
 def depth_cells(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
-                map_t_camera: npt.NDArray[np.float64], max_depth_m: float, floor_band_m: float,
+                map_T_camera: npt.NDArray[np.float64], max_depth_m: float, floor_band_m: float,
                 robot_top_m: float, resolution_m: float, origin: tuple[float, float],
                 cells: tuple[int, int], stride: int = 1
                 ) -> tuple[npt.NDArray[np.int32], npt.NDArray[np.int32], int]:
@@ -104,8 +104,8 @@ def depth_cells(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
     rows, cols = cells
     rx = (np.arange(0, k.width, stride, dtype=np.float32) - np.float32(k.cx)) / np.float32(k.fx)
     ry = (np.arange(0, k.height, stride, dtype=np.float32) - np.float32(k.cy)) / np.float32(k.fy)
-    r = map_t_camera[:3, :3].astype(np.float32)
-    t = map_t_camera[:3, 3].astype(np.float32)
+    r = map_T_camera[:3, :3].astype(np.float32)
+    t = map_T_camera[:3, 3].astype(np.float32)
     inv = np.float32(1.0 / resolution_m)
     # Column and row parts of each coordinate, scaled to cells (x, y) or kept in metres (z).
     ax = (r[0, 0] * rx + r[0, 2]) * inv
@@ -132,7 +132,7 @@ def depth_cells(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
 
 
 def visible_free_rays(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
-                      map_t_camera: npt.NDArray[np.float64], max_depth_m: float,
+                      map_T_camera: npt.NDArray[np.float64], max_depth_m: float,
                       floor_band_m: float, robot_top_m: float, resolution_m: float
                       ) -> npt.NDArray[np.float32]:
     """Floor points along each image column's ray, up to the first obstacle it sees.
@@ -154,8 +154,8 @@ def visible_free_rays(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
     vs = np.arange(k.height, dtype=np.float32)[:, None]
     xo = (us[None, :] - np.float32(k.cx)) * (z / np.float32(k.fx))
     yo = (vs - np.float32(k.cy)) * (z / np.float32(k.fy))
-    r = map_t_camera[:3, :3].astype(np.float32)
-    t = map_t_camera[:3, 3].astype(np.float32)
+    r = map_T_camera[:3, :3].astype(np.float32)
+    t = map_T_camera[:3, 3].astype(np.float32)
     px = r[0, 0] * xo + r[0, 1] * yo + r[0, 2] * z
     py = r[1, 0] * xo + r[1, 1] * yo + r[1, 2] * z
     pz = r[2, 0] * xo + r[2, 1] * yo + r[2, 2] * z + t[2]

@@ -52,10 +52,10 @@ def box_center_depth(depth_m: npt.NDArray[np.floating], cx: float, cy: float,
 
 
 def pixel_to_map(u: float, v: float, z: float, k: CameraIntrinsics,
-                 map_t_camera: npt.NDArray[np.float64]) -> tuple[float, float, float]:
+                 map_T_camera: npt.NDArray[np.float64]) -> tuple[float, float, float]:
     """Map-frame point of pixel ``(u, v)`` at z-depth ``z``."""
     p = np.array([(u - k.cx) * z / k.fx, (v - k.cy) * z / k.fy, z, 1.0])
-    q = map_t_camera @ p
+    q = map_T_camera @ p
     return float(q[0]), float(q[1]), float(q[2])
 
 
@@ -139,7 +139,7 @@ class SemanticMap:
 
     def add_room_box(self, label: str, score: float, depth_m: npt.NDArray[np.floating],
                      box: tuple[float, float, float, float], k: CameraIntrinsics,
-                     map_t_camera: npt.NDArray[np.float64], max_depth_m: float) -> int:
+                     map_T_camera: npt.NDArray[np.float64], max_depth_m: float) -> int:
         """Project every valid pixel of a room box ``(cx, cy, size_x, size_y)`` (px)."""
         cx, cy, sx, sy = box
         h, w = depth_m.shape
@@ -147,7 +147,7 @@ class SemanticMap:
         v0, v1 = max(int(cy - sy / 2), 0), min(math.ceil(cy + sy / 2), h)
         if u0 >= u1 or v0 >= v1:
             return 0
-        pts = back_project(depth_m, k, map_t_camera, max_depth_m, window=(u0, u1, v0, v1))
+        pts = back_project(depth_m, k, map_T_camera, max_depth_m, window=(u0, u1, v0, v1))
         return self.add_room(label, score, pts[:, :2])
 
 
@@ -165,7 +165,7 @@ def _unique_cells(flat: npt.NDArray[np.integer]) -> npt.NDArray[np.int64]:
 
 def fuse_detections(semantic: SemanticMap, detections: Sequence[Detection], rooms: bool,
                     depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
-                    map_t_camera: npt.NDArray[np.float64], max_depth_m: float) -> int:
+                    map_T_camera: npt.NDArray[np.float64], max_depth_m: float) -> int:
     """Put one frame's object (or room) detections into ``semantic``; return how many went in.
 
     Object boxes whose centre has no depth within range are skipped (the long-range rule).
@@ -175,23 +175,23 @@ def fuse_detections(semantic: SemanticMap, detections: Sequence[Detection], room
         if not all(math.isfinite(v) for v in (*d.box, d.score)):
             continue
         if rooms:
-            used += semantic.add_room_box(d.label, d.score, depth_m, d.box, k, map_t_camera,
+            used += semantic.add_room_box(d.label, d.score, depth_m, d.box, k, map_T_camera,
                                           max_depth_m) > 0
             continue
         z = box_center_depth(depth_m, *d.box, max_depth_m)
         if math.isfinite(z):
             semantic.add_object(d.label, d.score, pixel_to_map(d.box[0], d.box[1], z, k,
-                                                               map_t_camera))
+                                                               map_T_camera))
             used += 1
     return used
 
 
 def fuse_frame(semantic: SemanticMap, objects: Sequence[Detection], rooms: Sequence[Detection],
                depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
-               map_t_camera: npt.NDArray[np.float64], max_depth_m: float) -> None:
+               map_T_camera: npt.NDArray[np.float64], max_depth_m: float) -> None:
     """Fuse one frame's object and room detections (perception's order) with the depth frame
     and the camera pose in ``map`` (``map_T_camera``, from TF or
     :func:`esc.mapping.mapper.camera_pose`) of the same stamp. mapping_node and the in-process
     evaluator both call this, so they cannot drift apart."""
-    fuse_detections(semantic, objects, False, depth_m, k, map_t_camera, max_depth_m)
-    fuse_detections(semantic, rooms, True, depth_m, k, map_t_camera, max_depth_m)
+    fuse_detections(semantic, objects, False, depth_m, k, map_T_camera, max_depth_m)
+    fuse_detections(semantic, rooms, True, depth_m, k, map_T_camera, max_depth_m)

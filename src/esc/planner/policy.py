@@ -54,6 +54,7 @@ from esc.planner.groundings import RoomLayer, SemanticObject, ground
 from esc.planner.psl import Rule, rules_for, solve
 
 LOOK_AROUND_STEPS = 12
+FIRST_EXPLORE_STEP = LOOK_AROUND_STEPS + 1  # the first step after the look-around
 NO_FRONTIER_REASON = "no reachable frontier left"  # the STOP reason when nothing is left
 TURN_STEP = math.radians(30.0)
 FORWARD_STEP_M = 0.25

@@ -28,6 +28,7 @@ from typing import Any
 from rclpy.node import Node
 
 from esc.frames import Matrix
+from esc.pose_source import PoseSource
 from esc.ros import convert
 from esc.sync import CLOCK_BACK_TOLERANCE_NS, ClockWatch
 
@@ -219,6 +220,30 @@ class TfInput:
             if len(words) == 6 and words[0] == "Frame":
                 out.update((words[1], words[5]))
         return out
+
+
+def tf_input(node: Node, source: PoseSource, max_jump_m: float,
+             on_update: Callable[[], None] | None = None,
+             on_error: Callable[[str], None] | None = None) -> TfInput | None:
+    """The node's :class:`TfInput` when ``source`` reads TF (None: poses from odometry). Each
+    TF message taken in tells ``source`` (:meth:`PoseSource.tf_arrived`), then ``on_update``."""
+    if not source.reads_tf:
+        return None
+
+    def update() -> None:
+        source.tf_arrived()
+        if on_update is not None:
+            on_update()
+
+    return TfInput(node, max_jump_m, update, on_error)
+
+
+def say_source(status: Any, source: PoseSource, state: str, line: str, warn: bool = False,
+               error: bool = False) -> None:
+    """One status line (``status``: a :class:`esc.ros.status.StatusReporter`) per change of
+    where poses come from, or why they do not (``state``)."""
+    if source.changed(state):
+        (status.error if error else status.warn if warn else status.ok)(line)
 
 
 def tf_message(transforms: list[Any]) -> Any:

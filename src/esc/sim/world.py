@@ -104,7 +104,7 @@ class World:
         m = self.config.mount()
         return CameraMount(m.height_m, m.forward_m, m.pitch_deg + self.tilt_deg)
 
-    def map_T_optical(self) -> npt.NDArray[np.float64]:  # noqa: N802 - the frame notation
+    def map_T_optical(self) -> npt.NDArray[np.float64]:
         """``map ← camera_color_optical_frame`` at the current pose and tilt."""
         t: npt.NDArray[np.float64] = planar_T(*self.pose) @ self.mount().base_T_optical()
         return t
