@@ -1,6 +1,9 @@
 # Default parameters of the whole graph (ROS 2 parameter-file format).
 # `esc launch` passes this file to every node; `esc launch --params FILE` replaces it.
-# Every parameter is listed with its default; see docs/parameters.md for descriptions and ranges.
+# It sets only the values the graph depends on (the simulator's camera and mode, the detector,
+# the map size, the prior backend, the method); every other parameter keeps its default.
+# All of them, with defaults, ranges and descriptions, are in docs/parameters.md (generated
+# from the code: `esc info --params`); test_config checks every name and value set here.
 # The simulator is the graph's clock (/clock); every other node runs on simulated time. On a
 # robot, set use_sim_time: false (or leave it out).
 /**:
