@@ -56,7 +56,7 @@ from esc.planner.outcome import StopReason
 from esc.planner.psl import Rule, rules_for
 
 LOOK_AROUND_STEPS = 12
-NO_FRONTIER_REASON = StopReason.NO_FRONTIER  # kept for planner_node; StopReason is the type
+FIRST_EXPLORE_STEP = LOOK_AROUND_STEPS + 1  # the first step after the look-around
 TURN_STEP = math.radians(30.0)
 FORWARD_STEP_M = 0.25
 
@@ -280,7 +280,7 @@ class Agent:
                 self.on_choice(self, pose, view)
             choice = self.choose_frontier(pose, view)
             if choice is None:
-                return None, Action(stop=True, phase="done", reason=NO_FRONTIER_REASON)
+                return None, Action(stop=True, phase="done", reason=StopReason.NO_FRONTIER)
             c = self.config
             s.target = _Target("frontier", (choice.x, choice.y), s.steps,
                                max(c.frontier_budget_min_steps,
