@@ -9,35 +9,14 @@ from esc.commands import UserError, emit_json
 
 
 def cmd_bench_render(args: argparse.Namespace) -> int:
-    import time
-    from collections.abc import Callable
-    from functools import partial
-
-    import numpy as np
-
-    from esc.sim.config import SimConfig
-    from esc.sim.world import World
+    from esc.eval.benchmarks import render_speed
 
     res: dict[str, Any] = {"frames": args.frames, "house_seed": args.seed}
     ratios: dict[str, float] = {}
     for w, h in ((640, 480), (320, 240)):
-        world = World(SimConfig(image_width=w, image_height=h, house_seed=args.seed,
-                                renderer=args.renderer))
-        world.render()  # warm-up
-        paths: dict[str, Callable[[], object]] = {
-            "reference": world.render_reference, "current": world.render,
-            "no_segmentation": partial(world.render, segmentation=False)}
-        times: dict[str, list[float]] = {name: [] for name in paths}
-        for _ in range(args.frames):
-            world.step(0.0, 0.5)
-            for name, fn in paths.items():  # interleaved: machine noise hits each alike
-                t0 = time.perf_counter()
-                fn()
-                times[name].append(time.perf_counter() - t0)
-        res["renderer"] = world.renderer
-        world.close()
-        med = {name: float(np.median(v)) for name, v in times.items()}
-        size = f"{w}x{h}"
+        r = render_speed(args.seed, args.frames, w, h, args.renderer)
+        med, size = r.median_s, f"{w}x{h}"
+        res["renderer"] = r.renderer
         res[f"fps_{size}"] = round(1.0 / med["current"], 1)
         res[f"ms_median_{size}"] = round(1000 * med["current"], 2)
         res[f"fps_{size}_reference"] = round(1.0 / med["reference"], 1)
@@ -221,96 +200,53 @@ def cmd_bench_graph(args: argparse.Namespace) -> int:
 
 
 def cmd_bench_mapping(args: argparse.Namespace) -> int:
-    import time
-
     import numpy as np
 
-    from esc.camera import CameraIntrinsics
-    from esc.eval.mapping_quality import sweep_house
-    from esc.mapping.config import MappingConfig
-    from esc.mapping.frontiers import extract_frontiers, extract_frontiers_reference
-    from esc.mapping.mapper import Mapper
-    from esc.sim.config import SimConfig
-    from esc.sim.world import World
+    from esc.eval.benchmarks import mapping_accuracy, mapping_speed
 
     res: dict[str, Any] = {}
-    # One map update from a real 640x480 depth frame of a simulated house.
-    sim = SimConfig(house_seed=args.seeds[0])
-    world = World(sim)
-    _, depth, _ = world.render()
-    k: CameraIntrinsics = world.intrinsics
-    pose = world.pose
-    world.close()
-    mapper, reference = Mapper(MappingConfig()), Mapper(MappingConfig())
-    times, ref_times = [], []
-    for _ in range(args.repeat):  # interleaved: machine noise hits both alike
-        t0 = time.perf_counter()
-        mapper.update(depth, k, pose)
-        times.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        reference.update_reference(depth, k, pose)
-        ref_times.append(time.perf_counter() - t0)
-    res["update_ms_median"] = round(1000 * float(np.median(times)), 2)
-    res["update_ms_median_reference"] = round(1000 * float(np.median(ref_times)), 2)
+    speed = mapping_speed(args.seeds[0], args.repeat)
+    upd, fr = speed.update_s, speed.frontier_s
+    res["update_ms_median"] = round(1000 * upd["current"], 2)
+    res["update_ms_median_reference"] = round(1000 * upd["reference"], 2)
     ratios = {"update": round(res["update_ms_median"] / res["update_ms_median_reference"], 4)}
     print(f"map update, 640x480 depth -> 40 m x 40 m grid at 5 cm: median "
           f"{res['update_ms_median']} ms; reference (first implementation) "
           f"{res['update_ms_median_reference']} ms: x{1 / ratios['update']:.1f} "
-          f"({args.repeat} runs; same grid: {bool((mapper.grid() == reference.grid()).all())})",
-          flush=True)
-    # Frontier extraction + FMM path distances on a 40 m x 40 m map (800 x 800 cells).
-    rng = np.random.default_rng(0)
-    grid = np.full((800, 800), -1, np.int8)
-    grid[200:600, 200:600] = 0
-    for _ in range(60):  # furniture and walls
-        i, j = rng.integers(200, 590, 2)
-        grid[i:i + rng.integers(2, 30), j:j + rng.integers(2, 30)] = 100
-    times, ref_times = [], []
-    for _ in range(args.repeat):
-        t0 = time.perf_counter()
-        fronts = extract_frontiers(grid, 0.05, (-20.0, -20.0), (0.0, 0.0), 0.18, 5)
-        times.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        extract_frontiers_reference(grid, 0.05, (-20.0, -20.0), (0.0, 0.0), 0.18, 5)
-        ref_times.append(time.perf_counter() - t0)
-    res["frontier_ms_median"] = round(1000 * float(np.median(times)), 2)
-    res["frontier_ms_median_reference"] = round(1000 * float(np.median(ref_times)), 2)
+          f"({args.repeat} runs; same grid: {speed.same_grid})", flush=True)
+    res["frontier_ms_median"] = round(1000 * fr["current"], 2)
+    res["frontier_ms_median_reference"] = round(1000 * fr["reference"], 2)
     ratios["frontier"] = round(res["frontier_ms_median"] / res["frontier_ms_median_reference"],
                                4)
     res["ratio_to_reference"] = ratios
-    print(f"frontiers with path distances, 800 x 800 cells ({len(fronts)} clusters, 400 x 400 "
-          f"known): median {res['frontier_ms_median']} ms; reference "
+    print(f"frontiers with path distances, 800 x 800 cells ({speed.clusters} clusters, 400 x "
+          f"400 known): median {res['frontier_ms_median']} ms; reference "
           f"{res['frontier_ms_median_reference']} ms: x{1 / ratios['frontier']:.1f} "
           f"({args.repeat} runs; esc bench decision times whole decisions on recorded maps)",
           flush=True)
-    # Accuracy: scripted sweep of whole houses (ground truth from the simulator), with the
-    # sim detector on perfect settings feeding the semantic map.
-    ious, errors, surface, rooms_ok, rooms_n, seen, mapped = [], [], [], 0, 0, 0, 0
-    for seed in args.seeds:
-        r = sweep_house(seed, SimConfig(house_seed=seed, image_width=args.width,
-                                        image_height=args.height), semantic=True)
-        ious.append(r.free_iou)
-        errors += r.object_errors_m
-        surface += r.object_surface_errors_m
-        rooms_ok, rooms_n = rooms_ok + r.room_correct_cells, rooms_n + r.room_labelled_cells
-        seen, mapped = seen + r.objects_true_seen, mapped + r.objects_mapped
-        print(f"house {seed}: {r.frames} frames, free IoU {r.free_iou:.3f} (precision "
+
+    def house(r: Any) -> None:
+        print(f"house {r.house_seed}: {r.frames} frames, free IoU {r.free_iou:.3f} (precision "
               f"{r.free_precision:.3f}, recall {r.free_recall:.3f}); objects: {r.objects_mapped} "
               f"instances from {r.objects_true_seen} true objects detected, error to centre "
               f"median {np.median(r.object_errors_m):.2f} m, to footprint "
               f"{np.median(r.object_surface_errors_m):.2f} m; rooms: "
               f"{r.room_labelled_cells / max(r.mapped_free_cells, 1):.0%} of mapped free cells "
               f"labelled, {r.room_accuracy:.3f} right", flush=True)
-    res["free_iou"] = round(float(np.median(ious)), 4)
-    res["free_iou_per_house"] = {str(s): round(v, 4) for s, v in zip(args.seeds, ious,
-                                                                     strict=True)}
+
+    # Accuracy: scripted sweep of whole houses (ground truth from the simulator), with the
+    # sim detector on perfect settings feeding the semantic map.
+    acc = mapping_accuracy(list(args.seeds), args.width, args.height, progress=house)
+    errors, surface = acc.object_errors_m, acc.object_surface_errors_m
+    res["free_iou"] = round(float(np.median(list(acc.free_iou.values()))), 4)
+    res["free_iou_per_house"] = {str(s): round(v, 4) for s, v in acc.free_iou.items()}
     res["object_error_m_median"] = round(float(np.median(errors)), 3) if errors else None
     res["object_footprint_error_m_median"] = (round(float(np.median(surface)), 3)
                                               if surface else None)
-    res["instances_per_true_object"] = round(mapped / max(seen, 1), 2)
-    res["room_accuracy"] = round(rooms_ok / max(rooms_n, 1), 4)
-    print(f"over {len(ious)} houses: free-space IoU median {res['free_iou']}; object error "
-          f"median {res['object_error_m_median']} m to the centre, "
+    res["instances_per_true_object"] = round(acc.objects_mapped / max(acc.objects_seen, 1), 2)
+    res["room_accuracy"] = round(acc.rooms_correct / max(acc.rooms_labelled, 1), 4)
+    print(f"over {len(acc.free_iou)} houses: free-space IoU median {res['free_iou']}; object "
+          f"error median {res['object_error_m_median']} m to the centre, "
           f"{res['object_footprint_error_m_median']} m to the footprint "
           f"({res['instances_per_true_object']} instances per true object); room accuracy "
           f"{res['room_accuracy']}", flush=True)
@@ -323,20 +259,14 @@ def cmd_bench_perception(args: argparse.Namespace) -> int:
     """Sim detector: time per frame, precision and recall at each named noise level."""
     import numpy as np
 
-    from esc.eval.detector_quality import DetectorQuality, score_frames, sweep_frames
-    from esc.perception.sim_detector import NOISE_LEVELS
-    from esc.text import PhraseEmbedder
+    from esc.eval.benchmarks import detector_quality_by_level
 
-    embedder = PhraseEmbedder()
-    totals = {name: DetectorQuality() for name in NOISE_LEVELS}
-    for seed in args.seeds:
-        sweep = sweep_frames(seed, args.width, args.height)  # rendered once for every level
-        for name, noise in NOISE_LEVELS.items():
-            q = score_frames(sweep, noise, embedder=embedder)
-            totals[name].add(q)
-            print(f"{name}, house {seed}: {q.frames} frames, precision {q.precision:.3f}, "
-                  f"recall {q.recall:.3f}, detect median {np.median(q.detect_ms):.1f} ms",
-                  flush=True)
+    def house(name: str, seed: int, q: Any) -> None:
+        print(f"{name}, house {seed}: {q.frames} frames, precision {q.precision:.3f}, "
+              f"recall {q.recall:.3f}, detect median {np.median(q.detect_ms):.1f} ms",
+              flush=True)
+
+    totals = detector_quality_by_level(list(args.seeds), args.width, args.height, house)
     res: dict[str, Any] = {}
     for name, tot in totals.items():
         res[f"{name}_precision"] = round(tot.precision, 4)
