@@ -166,11 +166,11 @@ class MappingNode(ManagedNode):
             self._clear(f"new goal {update.goal!r}")
 
     def _on_info(self, msg: CameraInfo) -> None:
-        try:
-            self.intrinsics = convert.intrinsics_from_msg(msg)
-        except convert.ConversionError as exc:
-            self.status.error(f"ignored camera_info: {exc}")
+        intrinsics = self.status.decode(convert.intrinsics_from_msg,
+                                        msg, "ignored camera_info", drop=None)
+        if intrinsics is None:
             return
+        self.intrinsics = intrinsics
         self.schedule.ready = True
 
     def _same_epoch(self, stream: str, stamp_ns: int) -> bool:
@@ -185,11 +185,9 @@ class MappingNode(ManagedNode):
         return True
 
     def _on_odom(self, msg: Odometry) -> None:
-        try:
-            pose = convert.odometry_to_pose2d(msg)
-        except convert.ConversionError as exc:
-            self.status.stats.drop("bad_odometry")
-            self.status.error(f"ignored odometry: {exc}")
+        pose = self.status.decode(convert.odometry_to_pose2d,
+                                  msg, "ignored odometry", drop="bad_odometry")
+        if pose is None:
             return
         stamp_ns = convert.time_to_ns(msg.header.stamp)
         if not self._same_epoch("odom", stamp_ns):
@@ -217,11 +215,9 @@ class MappingNode(ManagedNode):
 
     def _on_depth(self, msg: Image) -> None:
         self._last_depth = time.monotonic()
-        try:
-            depth = convert.depth_to_metres(msg)
-        except convert.ConversionError as exc:
-            self.status.stats.drop("bad_input")
-            self.status.error(f"dropped a depth frame: {exc}")
+        depth = self.status.decode(convert.depth_to_metres,
+                                   msg, "dropped a depth frame", drop="bad_input")
+        if depth is None:
             return
         if self.intrinsics is None:
             self.status.stats.drop("no_camera_info")

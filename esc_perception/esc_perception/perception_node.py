@@ -142,11 +142,11 @@ class PerceptionNode(ManagedNode):
                        "phrases", phase="grounding")
 
     def _on_table(self, msg: Any) -> None:
-        try:
-            self._table = convert.instance_table(msg)
-        except convert.ConversionError as exc:
-            self.status.error(f"ignored the instance table: {exc}")
+        table = self.status.decode(convert.instance_table,
+                                   msg, "ignored the instance table", drop=None)
+        if table is None:
             return
+        self._table = table
         self._house_seed = int(msg.house_seed)
         self._try()
 
@@ -170,31 +170,25 @@ class PerceptionNode(ManagedNode):
         self._try()
 
     def _on_image(self, msg: Image) -> None:
-        try:
-            rgb = convert.image_to_array(msg, expected=("rgb8", "bgr8"))
-        except convert.ConversionError as exc:
-            self.status.stats.drop("bad_input")
-            self.status.error(f"dropped a colour frame: {exc}")
+        rgb = self.status.decode(lambda m: convert.image_to_array(m, expected=("rgb8", "bgr8")),
+                                 msg, "dropped a colour frame", drop="bad_input")
+        if rgb is None:
             return
         if msg.encoding == "bgr8":
             rgb = rgb[..., ::-1].copy()
         self._put("rgb", msg, rgb)
 
     def _on_depth(self, msg: Image) -> None:
-        try:
-            depth = convert.depth_to_metres(msg)
-        except convert.ConversionError as exc:
-            self.status.stats.drop("bad_input")
-            self.status.error(f"dropped a depth frame: {exc}")
+        depth = self.status.decode(convert.depth_to_metres,
+                                   msg, "dropped a depth frame", drop="bad_input")
+        if depth is None:
             return
         self._put("depth", msg, depth)
 
     def _on_semantic(self, msg: Image) -> None:
-        try:
-            ids = convert.image_to_array(msg, expected=("32SC1",))
-        except convert.ConversionError as exc:
-            self.status.stats.drop("bad_input")
-            self.status.error(f"dropped a semantic frame: {exc}")
+        ids = self.status.decode(lambda m: convert.image_to_array(m, expected=("32SC1",)),
+                                 msg, "dropped a semantic frame", drop="bad_input")
+        if ids is None:
             return
         self._put("semantic", msg, ids)
 

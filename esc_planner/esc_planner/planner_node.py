@@ -288,11 +288,9 @@ class PlannerNode(ManagedNode):
         self._dets.put(convert.time_to_ns(msg.header.stamp), msg)
 
     def _on_odom(self, msg: Odometry) -> None:
-        try:
-            pose = convert.odometry_to_pose2d(msg)
-        except convert.ConversionError as exc:
-            self.status.stats.drop("bad_odometry")
-            self.status.error(f"ignored odometry: {exc}")
+        pose = self.status.decode(convert.odometry_to_pose2d,
+                                  msg, "ignored odometry", drop="bad_odometry")
+        if pose is None:
             return
         stamp = convert.time_to_ns(msg.header.stamp)
         if not self._same_epoch("odom", stamp):

@@ -4,16 +4,20 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from typing import Any, TypeVar
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
+from esc.decode import ConversionError
 from esc.ros.qos import pub_qos
 from esc.stats import LineLimiter, NodeStats, StatsSnapshot, safe_line
 from esc_interfaces.msg import Status
 
 STATS_PERIOD_S = 5.0  # wall time between two statistics lines of a node
 LINE_PERIOD_S = 5.0  # wall time: one WARN/ERROR line of a kind per period
+
+T = TypeVar("T")
 
 
 class StatusReporter:
@@ -113,3 +117,16 @@ class StatusReporter:
     def error(self, message: str, phase: str | None = None) -> None:
         """Publish an ERROR line."""
         self.report(Status.ERROR, message, phase)
+
+    def decode(self, convert: Callable[[Any], T], msg: Any, what: str,
+               drop: str | None = "bad_input") -> T | None:
+        """``convert(msg)``, or None after an ERROR line ``"{what}: {why}"`` (and a drop
+        counted under ``drop``, unless None) when the message fails its checks
+        (:class:`esc.decode.ConversionError`): bad input is logged and the node goes on."""
+        try:
+            return convert(msg)
+        except ConversionError as exc:
+            if drop is not None:
+                self.stats.drop(drop)
+            self.error(f"{what}: {exc}")
+            return None
