@@ -21,13 +21,13 @@ from esc.config import fields_of
 from esc.eval.failures import classify
 from esc.eval.record import EpisodeRecord
 from esc.eval.rows import Row, parse_row
-from esc.eval.scenes import mapping_for_sim
+from esc.eval.scenes import FrameMaker, mapping_for_sim
 from esc.mapping.config import MappingConfig
 from esc.mapping.frontiers import Frontier
 from esc.mapping.mapper import Mapper, camera_pose
 from esc.mapping.semantic import SemanticMap, fuse_frame
 from esc.perception.config import PerceptionConfig
-from esc.perception.detection import SemanticFrame, detect_frame
+from esc.perception.detection import detect_frame
 from esc.perception.prompts import with_goal
 from esc.perception.sim_detector import SimDetector, SimNoise, noise_level
 from esc.planner.config import PlannerConfig
@@ -244,9 +244,7 @@ class InprocRunner:
                            odometry_pose(ep.start), counterfactual=True)
         agent.reuse_field = self.fast
         agent.on_choice = on_choice
-        cats = {i.id: i.category for i in world.instances.values()}
-        types = {i.id: i.room_type for i in world.instances.values()}
-        rooms = {i.id: i.room for i in world.instances.values()}
+        frame_of = FrameMaker(world)
         goal_ids = {i.id for i in world.instances.values() if i.category == goal}
         k = world.intrinsics
         trajectory: list[list[float]] = []
@@ -260,7 +258,7 @@ class InprocRunner:
             trajectory.append([round(pose[0], 4), round(pose[1], 4), round(pose[2], 4)])
             # The bridge's stamp of this frame (the detector's per-frame noise is seeded by it).
             stamp_ns = round(step * world.config.step_period_s * 1e9)
-            frame = SemanticFrame(ids, depth, cats, types, rooms, house.seed, stamp_ns)
+            frame = frame_of(ids, depth, stamp_ns)
             # As perception_node and mapping_node do it (the same functions).
             dets_o, dets_r = detect_frame(self.detector, rgb, objects, rooms_prompt, frame,
                                           pcfg.threshold)
