@@ -43,10 +43,6 @@ from typing import Any
 
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import OccupancyGrid, Odometry
-from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
-from rclpy.task import Future
 from sensor_msgs.msg import CameraInfo
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
@@ -55,6 +51,7 @@ from esc.frames import planar_T, pose2d
 from esc.goals import GoalError, GoalState, parse_goal
 from esc.planner.config import PlannerConfig
 from esc.planner.goalpose import GoalPoseDriver, NavStep
+from esc.planner.inputs import NO_FRONTIER_MAPS, PlannerInputs, pose_jump
 from esc.planner.methods import reads_prior
 from esc.planner.outcome import StopReason
 from esc.planner.policy import (
@@ -67,6 +64,7 @@ from esc.planner.policy import (
 from esc.planner.view import far_goal_bearing
 from esc.pose_source import PoseSource
 from esc.ros import convert
+from esc.ros.find_object import FindObjectServer, Progress
 from esc.ros.lifecycle import ManagedNode
 from esc.ros.msgtypes import detection_classes
 from esc.ros.nav2 import Nav2Client
@@ -75,14 +73,8 @@ from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
 from esc.ros.tf import HAVE_TF2, TfInput, say_source, tf_input
-from esc.sync import CLOCK_BACK_TOLERANCE_NS, ClockWatch, Pose2D, StampBuffer, StampJoin
-from esc_interfaces import action as esc_action
+from esc.sync import Pose2D
 from esc_interfaces import msg as esc_msg
-
-KEEP = 8  # messages kept per topic while waiting for the others of the same stamp
-MAPS = ("map", "semantic", "frontiers")
-NO_FRONTIER_MAPS = 3  # live: maps that must agree on it before the search ends
-FEEDBACK_PERIOD_S = 0.2  # find_object: wall time between two feedback messages
 
 
 class PlannerNode(ManagedNode):
@@ -113,23 +105,9 @@ class PlannerNode(ManagedNode):
         self.path_length_m = 0.0
         self.pose: Pose2D | None = None
         self._fx_cx: tuple[float, float] | None = None
-        drops = self.status.stats.drops
-        # Lockstep: odometry and maps of one stamp; live: the three maps of one stamp.
-        self._join = StampJoin(("odom", *MAPS) if c.lockstep else MAPS, KEEP, drops)
-        self._answered = -1
-        self._dets: StampBuffer[Any] = StampBuffer(KEEP)  # Detection2DArray
-        self._used_dets = -1
-        self._frames: StampBuffer[float] = StampBuffer(64)  # camera frame stamp -> arrival
-        self._decided_on = -1  # map stamp of the last decision (live)
-        self._pose_stamp, self._decided_pose = -1, -2  # newest odometry / last decision's
-        self._stamps = ClockWatch(CLOCK_BACK_TOLERANCE_NS)
-        self._odom_at = -1  # node-clock ns of the newest odometry
-        self._maps_at = -1  # node-clock ns of the newest complete maps
-        self._stale: tuple[str, ...] = ()
-        self._waiting_said = ""
+        self.inputs = PlannerInputs(c.lockstep, c.odom_timeout_s, c.maps_timeout_s,
+                                    self.status.stats.drops)
         self._last_xy: tuple[float, float] | None = None
-        self._no_frontier_maps: set[int] = set()
-        self._result: Future | None = None
         self._bad_maps = False  # the last step found the maps inconsistent
         # The planner decides on each odometry message and cannot wait for TF: wait 0 s.
         self.source = PoseSource(c.pose_source, HAVE_TF2, wait_s=0.0)
@@ -158,11 +136,10 @@ class PlannerNode(ManagedNode):
                                  self._on_dets, sub_qos("/esc/detections/objects"))
         self.create_subscription(CameraInfo, "/camera/camera_info", self._on_info,
                                  sub_qos("/camera/camera_info"))
-        self._action = ActionServer(self, esc_action.FindObject, "find_object", self._execute,
-                                    goal_callback=self._accept, cancel_callback=self._cancel)
+        self._action = FindObjectServer(self, self, c.map_frame)
         if not c.lockstep:
             self.create_timer(c.control_period_s, self._tick)
-        self.status.start_stats(lambda: self._stale)
+        self.status.start_stats(lambda: self.inputs.stale)
         if c.goal:  # latched for the other nodes, as esc launch --goal does
             try:
                 goal = parse_goal(c.goal)
@@ -212,7 +189,7 @@ class PlannerNode(ManagedNode):
         self.priors = {k: v for k, v in self.priors.items() if v.goal == update.goal}
         self.path_length_m, self.last_action = 0.0, None
         if update.goal != before:  # mapping clears its maps for another goal: so do we
-            self._restart_inputs()
+            self.inputs.restart()
         self._restart_search()
         self.status.ok(f"goal {update.goal!r}: looking around", phase="look_around")
         self._try_act()  # lockstep: an observation that came before the goal is answered
@@ -220,14 +197,7 @@ class PlannerNode(ManagedNode):
     def _restart_search(self) -> None:
         """A fresh agent at the next step (same goal)."""
         self.agent, self.driver = None, None
-        self._no_frontier_maps: set[int] = set()
-
-    def _restart_inputs(self) -> None:
-        self._join.clear()
-        self._dets.clear()
-        self._answered, self._used_dets, self._decided_on = -1, -1, -1
-        self._decided_pose = -2
-        self._maps_at = -1
+        self.inputs.restart_search()
 
     def _on_prior(self, msg: Any) -> None:
         try:
@@ -245,20 +215,15 @@ class PlannerNode(ManagedNode):
         except convert.ConversionError:
             return
         self._fx_cx = (k.fx, k.cx)
-        stamp = convert.time_to_ns(msg.header.stamp)
-        if stamp not in self._frames:
-            self._frames.put(stamp, time.monotonic())
+        self.inputs.put_frame(convert.time_to_ns(msg.header.stamp), time.monotonic())
 
     def _same_epoch(self, stream: str, stamp: int) -> bool:
         """False for a message from before the clock went back (dropped); a stamp that goes
         back restarts the inputs and, while a search runs, the search."""
-        epoch = self._stamps.observe(stream, stamp)
+        epoch = self.inputs.epoch(stream, stamp)
         if epoch == "old":
-            self.status.stats.drop("old_epoch")
             return False
         if epoch == "new_epoch":
-            self._restart_inputs()
-            self._frames.clear()
             if self.goal.running:
                 self._restart_search()
             self.status.warn("stamps went backwards (a new episode or a bag played in a "
@@ -270,9 +235,7 @@ class PlannerNode(ManagedNode):
         stamp = convert.time_to_ns(msg.header.stamp)
         if not self._same_epoch("maps", stamp):
             return
-        self._join.put(stream, stamp, msg)
-        if not self.config.lockstep and self._join.newest_complete() == stamp:
-            self._maps_at = self._now_ns()
+        self.inputs.put_map(stream, stamp, msg, self._now_ns())
         self._try_act()
 
     def _on_map(self, msg: OccupancyGrid) -> None:
@@ -285,7 +248,7 @@ class PlannerNode(ManagedNode):
         self._on_maps("frontiers", msg)
 
     def _on_dets(self, msg: Any) -> None:
-        self._dets.put(convert.time_to_ns(msg.header.stamp), msg)
+        self.inputs.put_dets(convert.time_to_ns(msg.header.stamp), msg)
 
     def _on_odom(self, msg: Odometry) -> None:
         pose = self.status.decode(convert.odometry_to_pose2d,
@@ -300,16 +263,14 @@ class PlannerNode(ManagedNode):
             self.status.stats.drop("no_tf")
             return
         pose = in_map
-        if self.pose is not None and math.dist(pose[:2], self.pose[:2]) > \
-                self.config.max_jump_m and self.goal.running and self.agent is not None:
+        jump = pose_jump(self.pose, pose, self.config.max_jump_m)
+        if jump is not None and self.goal.running and self.agent is not None:
             self._restart_search()
-            self.status.warn(f"the pose jumped {math.dist(pose[:2], self.pose[:2]):.2f} m "
+            self.status.warn(f"the pose jumped {jump:.2f} m "
                              f"(more than {self.config.max_jump_m:g} m): search restarted")
         self.pose = pose
-        self._pose_stamp = stamp
-        self._odom_at = self._now_ns()
+        self.inputs.put_odom(stamp, self._now_ns(), pose)
         if self.config.lockstep:
-            self._join.put("odom", stamp, pose)
             self._try_act()
 
     def _in_map(self, pose: Pose2D, odom_frame: str, stamp: int) -> Pose2D | None:
@@ -358,20 +319,17 @@ class PlannerNode(ManagedNode):
         return True
 
     def _say_waiting(self, line: str, phase: str) -> None:
-        if line != self._waiting_said:
-            self._waiting_said = line
+        if self.inputs.new_waiting(line):
             self.status.warn(line, phase=phase)
 
     def _bearing(self, stamp: int | None) -> float | None:
         """The far-goal bearing of a detection array not used before: the frame's own
         (lockstep, ``stamp`` given), or the newest one (live)."""
-        if stamp is not None:
-            key, dets = stamp, self._dets.get(stamp)
-        else:
-            key, dets = self._dets.newest() or (-1, None)
-        if dets is None or self._fx_cx is None or key <= self._used_dets:
+        if self._fx_cx is None:
             return None
-        self._used_dets = key
+        dets = self.inputs.unused_dets(stamp)
+        if dets is None:
+            return None
         return far_goal_bearing(convert.detections_from_msg(dets), self.goal.goal,
                                 *self._fx_cx)
 
@@ -380,58 +338,38 @@ class PlannerNode(ManagedNode):
         first (with the simulator's lockstep there is one at a time; a replayed bag may
         deliver the next before this one is answered, and every one must be answered)."""
         while self.config.lockstep and self.goal.running:
-            stamp = self._join.oldest_complete(after=self._answered)
-            if stamp is None:
+            observation = self.inputs.lockstep_next()
+            if observation is None:
                 return
-            parts = self._join.peek(stamp)
+            stamp, parts = observation
             pose: Pose2D = parts["odom"]  # type: ignore[assignment]
             answered = self._step(pose, parts, stamp, self._bearing(stamp))
-            # Not answered: waiting (priors), or inconsistent maps on the newest observation
-            # (a new try when inputs change); inconsistent maps with a newer one waiting: skip.
-            if not answered and (not self._bad_maps
-                                 or self._join.newest_complete(after=stamp) is None):
+            if not self.inputs.lockstep_done(stamp, answered, self._bad_maps):
                 return
-            self._answered = stamp
-            self._join.take(stamp)
-
-    def _stale_inputs(self) -> tuple[str, ...]:
-        now, c = self._now_ns(), self.config
-        stale = []
-        if self._odom_at < 0 or now - self._odom_at > c.odom_timeout_s * 1e9:
-            stale.append("/odom")
-        if self._maps_at < 0 or now - self._maps_at > c.maps_timeout_s * 1e9:
-            stale.append("/esc/map")
-        return tuple(stale)
 
     def _tick(self) -> None:
         """Live: one decision on the newest maps and pose, or hold still."""
         if not self.goal.running:
-            self._stale = ()
+            self.inputs.idle()
             return
-        stale = self._stale_inputs()
-        started = self._odom_at >= 0 and self._maps_at >= 0
-        if stale:
+        check = self.inputs.check(self._now_ns())
+        if check.stale:
             self._hold()
-            if not started:  # nothing came yet: waiting, not a failure
-                self._say_waiting(f"waiting for {', '.join(stale)}", "waiting_inputs")
-            elif stale != self._stale:
-                self.status.warn(f"holding still: stale input {', '.join(stale)} (no message "
-                                 "within its timeout)", phase="stale")
-            self._stale = stale if started else ()
+            if not check.started:  # nothing came yet: waiting, not a failure
+                self._say_waiting(f"waiting for {', '.join(check.stale)}", "waiting_inputs")
+            elif check.newly_stale:
+                self.status.warn(f"holding still: stale input {', '.join(check.stale)} (no "
+                                 "message within its timeout)", phase="stale")
             return
-        if self._stale:
-            self.status.ok(f"inputs back ({', '.join(self._stale)}): resuming", phase="explore")
-            self._stale = ()
-        stamp = self._join.newest_complete()
-        if stamp is None or self.pose is None:
+        if check.back:
+            self.status.ok(f"inputs back ({', '.join(check.back)}): resuming", phase="explore")
+        sample = self.inputs.live_next(self.pose is not None)
+        if sample is None:
             return
-        if self._pose_stamp == self._decided_pose:
-            self.status.stats.drop("no_new_pose")  # never decide twice on one pose: the
-            return  # first command may still be on its way (the robot then stands one step)
-        parts = self._join.peek(stamp)
-        arrived = self._frames.get(stamp) if stamp != self._decided_on else None
+        stamp, parts, arrived = sample
+        assert self.pose is not None
         if self._step(self.pose, parts, stamp, self._bearing(None)):
-            self._decided_on, self._decided_pose = stamp, self._pose_stamp
+            self.inputs.decided(stamp)
             self.status.stats.done(None if arrived is None else time.monotonic() - arrived)
 
     def _step(self, pose: Pose2D, parts: dict[str, Any], stamp: int,
@@ -476,8 +414,7 @@ class PlannerNode(ManagedNode):
         if self._nav is not None:
             self._nav.cancel()  # the search is over: Nav2 stops driving
         self.status.ok(f"STOP: {action.reason}", phase="done")
-        if self._result is not None and not self._result.done():
-            self._result.set_result(action)
+        self._action.finish(action.reason)
 
     def _apply(self, action: Action, stamp: int) -> None:
         c = self.config
@@ -506,10 +443,7 @@ class PlannerNode(ManagedNode):
         ``NO_FRONTIER_MAPS`` different maps (live maps lag the robot: a map whose frontiers
         are all unreachable from the pose it was made at may be followed by one that has
         some). Lockstep decides on the first, as the benchmark's agent does."""
-        if self.config.lockstep or action.reason != StopReason.NO_FRONTIER:
-            return False
-        self._no_frontier_maps.add(stamp)
-        if len(self._no_frontier_maps) >= NO_FRONTIER_MAPS:
+        if not self.inputs.unconfirmed_no_frontier(action.reason, stamp):
             return False
         self.status.warn(f"{StopReason.NO_FRONTIER} on this map; holding still until "
                          f"{NO_FRONTIER_MAPS} maps agree", phase="explore")
@@ -574,57 +508,31 @@ class PlannerNode(ManagedNode):
         self.status.ok(f"frontier ({choice.x:.2f}, {choice.y:.2f}) of {len(choice.candidates)}"
                        f" (loss {choice.loss:.3f})", phase="explore")
 
-    # -- FindObject --------------------------------------------------------------------------
-    def _accept(self, request: Any) -> GoalResponse:
-        try:
-            parse_goal(request.object_name)
-        except GoalError as exc:
-            self.status.error(f"find_object refused: {exc}")
-            return GoalResponse.REJECT
-        return GoalResponse.ACCEPT
-
-    def _cancel(self, _handle: Any) -> CancelResponse:
-        return CancelResponse.ACCEPT
-
-    async def _execute(self, handle: Any) -> Any:
-        name = parse_goal(handle.request.object_name)
+    # -- FindObject hooks (esc.ros.find_object) ---------------------------------------------
+    def start_search(self, name: str) -> None:
+        """find_object: search for ``name``, as a goal on ``/esc/goal`` would."""
         self._pub_goal.publish(String(data=name))
         self._on_goal(String(data=name))
-        self._result = Future()
-        while not self._result.done():
-            steps = self.agent.state.steps if self.agent else 0
-            if handle.is_cancel_requested:
-                self.goal.end()
-                self._hold()
-                self.status.ok("find_object cancelled: stopped", phase="done")
-                handle.canceled()
-                return convert.find_object_result(False, StopReason.CANCELLED,
-                                                  self.path_length_m, steps)
-            target = self.agent.state.target if self.agent else None
-            handle.publish_feedback(convert.find_object_feedback(
-                self.last_action.phase if self.last_action else "starting",
-                self.path_length_m, steps, target.xy if target is not None else None,
-                self._nav.distance_remaining_m if self._nav is not None else math.nan,
-                self.config.map_frame))
-            await _sleep(self, FEEDBACK_PERIOD_S)
-        action: Action = self._result.result()
-        handle.succeed()
-        goal_xy = self.agent.state.goal_xy if self.agent is not None else None
-        return convert.find_object_result(action.reason == StopReason.AT_GOAL, action.reason,
-                                          self.path_length_m,
-                                          self.agent.state.steps if self.agent else 0, goal_xy)
 
+    def cancel_search(self) -> None:
+        """find_object cancelled: the search ends and the robot stops."""
+        self.goal.end()
+        self._hold()
+        self.status.ok("find_object cancelled: stopped", phase="done")
 
-async def _sleep(node: Node, seconds: float) -> None:
-    """Yield to the executor for ``seconds`` of wall time inside a coroutine callback (a
-    steady timer: simulated time stands still in lockstep once the robot has stopped)."""
-    fut: Future = Future()
-    timer = node.create_timer(seconds, lambda: fut.done() or fut.set_result(True),
-                              clock=Clock(clock_type=ClockType.STEADY_TIME))
-    try:
-        await fut
-    finally:
-        node.destroy_timer(timer)
+    def search_progress(self) -> Progress:
+        """Where the search stands, for find_object's feedback and result."""
+        state = self.agent.state if self.agent is not None else None
+        target = state.target if state is not None else None
+        return Progress(self.last_action.phase if self.last_action else "starting",
+                        self.path_length_m, state.steps if state is not None else 0,
+                        target.xy if target is not None else None,
+                        self._nav.distance_remaining_m if self._nav is not None else math.nan,
+                        state.goal_xy if state is not None else None)
+
+    def refuse_goal(self, line: str) -> None:
+        """find_object refused a goal: say why."""
+        self.status.error(line)
 
 
 def main(args: list[str] | None = None) -> int:
