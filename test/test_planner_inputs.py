@@ -1,12 +1,16 @@
-"""planner_node's input bookkeeping (esc.planner.inputs), on literal stamps.
+"""planner_node's input bookkeeping (esc.planner.inputs) and prior tables (esc.planner.priors),
+on literal stamps.
 
 Stamps are integer nanoseconds; ``now_ns`` is the node clock. A second is 10**9.
 """
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
+from esc.actions import velocity_command
 from esc.planner.inputs import (
     KEEP,
     MAPS,
@@ -16,6 +20,7 @@ from esc.planner.inputs import (
     pose_jump,
 )
 from esc.planner.outcome import StopReason
+from esc.planner.priors import PriorTables
 from esc.sync import CLOCK_BACK_TOLERANCE_NS
 
 S = 1_000_000_000
@@ -245,3 +250,26 @@ def test_a_pose_jump_is_a_planar_distance_above_the_limit(
         jump: float | None) -> None:
     assert pose_jump(before, pose, max_jump_m=0.5) == (None if jump is None
                                                        else pytest.approx(jump))
+
+
+# -- prior tables (esc.planner.priors) and the velocity of a step (esc.actions) -------------
+def test_a_search_that_reads_priors_waits_for_both_tables_of_its_goal() -> None:
+    tables = PriorTables()
+    assert tables.missing("bed", "esc") and not tables.missing("bed", "gow")
+    assert tables.scores("bed") == ({}, {})
+    tables.put("object", "bed", {"pillow": 0.9})
+    tables.put("room", "sofa", {"living room": 1.0})  # another goal's table
+    assert tables.missing("bed", "esc")
+    tables.put("room", "bed", {"bedroom": 1.0})  # the newest table of a kind wins
+    assert not tables.missing("bed", "esc")
+    assert tables.scores("bed") == ({"pillow": 0.9}, {"bedroom": 1.0})
+    tables.put("object", "sofa", {"cushion": 0.8})
+    tables.keep("sofa")  # a new goal: the bed's tables go
+    assert tables.scores("bed") == ({}, {}) and tables.scores("sofa") == ({"cushion": 0.8}, {})
+
+
+def test_a_continuous_step_is_a_velocity_clipped_to_the_limits() -> None:
+    assert velocity_command(0.1, 0.2, 0.5, max_linear_mps=1.0, max_angular_dps=90.0) == \
+        pytest.approx((0.2, 0.4))
+    v, w = velocity_command(-2.0, -3.0, 0.5, max_linear_mps=1.0, max_angular_dps=90.0)
+    assert (v, w) == (-1.0, -math.pi / 2)

@@ -9,6 +9,7 @@ control step of at most 0.25 m and 30 degrees) is the robot's; ``action_space`` 
 
 from __future__ import annotations
 
+import math
 from enum import IntEnum
 
 ACTION_SPACES = ("discrete", "continuous")
@@ -37,3 +38,16 @@ class NavAction(IntEnum):
         except (KeyError, ValueError):
             names = ", ".join(f"{a.value} {a.name}" for a in cls)
             raise ValueError(f"unknown action {value!r}; the actions are {names}") from None
+
+
+def velocity_command(forward_m: float, turn_rad: float, period_s: float,
+                     max_linear_mps: float, max_angular_dps: float) -> tuple[float, float]:
+    """One continuous control step as the velocity held for ``period_s`` (s): forward speed
+    (m/s) and turn rate (rad/s, counter-clockwise), each clipped to its limit.
+
+    >>> velocity_command(0.25, -0.5, 0.5, max_linear_mps=0.3, max_angular_dps=90.0)
+    (0.3, -1.0)
+    """
+    vmax, wmax = max_linear_mps, math.radians(max_angular_dps)
+    return (max(-vmax, min(vmax, forward_m / period_s)),
+            max(-wmax, min(wmax, turn_rad / period_s)))
