@@ -32,27 +32,26 @@ as it is (docs/frames.md).
 
 The goal rule is :mod:`esc.goals`: re-sending the running goal changes nothing; a new goal,
 a pose jump above ``max_jump_m`` and stamps that go backwards restart the search state with a
-logged reason. The policy itself is :mod:`esc.planner.policy`.
+logged reason. The policy itself is :mod:`esc.planner.policy`; what is decided on when is
+:mod:`esc.planner.inputs`, the prior tables :mod:`esc.planner.priors`; the rclpy side of the
+action is :mod:`esc.ros.find_object`, of the publishers :mod:`esc.ros.drive`.
 """
 
 from __future__ import annotations
 
 import math
 import time
+from functools import partial
 from typing import Any
 
-from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import OccupancyGrid, Odometry
 from sensor_msgs.msg import CameraInfo
 from std_msgs.msg import String
-from visualization_msgs.msg import MarkerArray
 
-from esc.frames import planar_T, pose2d
 from esc.goals import GoalError, GoalState, parse_goal
 from esc.planner.config import PlannerConfig
 from esc.planner.goalpose import GoalPoseDriver, NavStep
 from esc.planner.inputs import NO_FRONTIER_MAPS, PlannerInputs, pose_jump
-from esc.planner.methods import reads_prior
 from esc.planner.outcome import StopReason
 from esc.planner.policy import (
     FIRST_EXPLORE_STEP,
@@ -61,9 +60,11 @@ from esc.planner.policy import (
     FrontierChoice,
     make_agent,
 )
+from esc.planner.priors import PriorTables
 from esc.planner.view import far_goal_bearing
 from esc.pose_source import PoseSource
 from esc.ros import convert
+from esc.ros.drive import DriveOutput
 from esc.ros.find_object import FindObjectServer, Progress
 from esc.ros.lifecycle import ManagedNode
 from esc.ros.msgtypes import detection_classes
@@ -72,7 +73,7 @@ from esc.ros.node import run
 from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
-from esc.ros.tf import HAVE_TF2, TfInput, say_source, tf_input
+from esc.ros.tf import HAVE_TF2, TfInput, odometry_in_map, tf_input
 from esc.sync import Pose2D
 from esc_interfaces import msg as esc_msg
 
@@ -98,7 +99,7 @@ class PlannerNode(ManagedNode):
             self._nav = Nav2Client(self, c.nav2_action, c.nav2_behavior_tree, c.map_frame)
         self.status = StatusReporter(self)
         self.goal = GoalState()
-        self.priors: dict[str, Any] = {}  # esc_msg.PriorTable by kind
+        self.priors = PriorTables()
         self.agent: Agent | None = None
         self.driver: GoalPoseDriver | None = None
         self.last_action: Action | None = None
@@ -113,24 +114,16 @@ class PlannerNode(ManagedNode):
         self.source = PoseSource(c.pose_source, HAVE_TF2, wait_s=0.0)
         self.tf: TfInput | None = tf_input(self, self.source, c.max_jump_m,
                                            on_error=self.status.error)
-        self._pub_cmd = self.create_publisher(Twist, "/cmd_vel", pub_qos("/cmd_vel"))
-        self._pub_action = self.create_publisher(esc_msg.NavAction, "/esc/action",
-                                                 pub_qos("/esc/action"))
-        self._pub_frontier = self.create_publisher(PoseStamped, "/esc/frontier",
-                                                   pub_qos("/esc/frontier"))
-        self._pub_scored = self.create_publisher(esc_msg.FrontierArray, "/esc/frontiers/scored",
-                                                 pub_qos("/esc/frontiers/scored"))
-        self._pub_markers = self.create_publisher(MarkerArray, "/esc/frontiers/scored/markers",
-                                                  pub_qos("/esc/frontiers/scored/markers"))
+        self.out = DriveOutput(self, c)
         self._pub_goal = self.create_publisher(String, "/esc/goal", pub_qos("/esc/goal"))
         self.create_subscription(String, "/esc/goal", self._on_goal, sub_qos("/esc/goal"))
         self.create_subscription(esc_msg.PriorTable, "/esc/prior", self._on_prior,
                                  sub_qos("/esc/prior"))
-        self.create_subscription(OccupancyGrid, "/esc/map", self._on_map, sub_qos("/esc/map"))
-        self.create_subscription(esc_msg.SemanticMap, "/esc/semantic_map", self._on_semantic,
-                                 sub_qos("/esc/semantic_map"))
-        self.create_subscription(esc_msg.FrontierArray, "/esc/frontiers", self._on_frontiers,
-                                 sub_qos("/esc/frontiers"))
+        for stream, kind, topic in (("map", OccupancyGrid, "/esc/map"),
+                                    ("semantic", esc_msg.SemanticMap, "/esc/semantic_map"),
+                                    ("frontiers", esc_msg.FrontierArray, "/esc/frontiers")):
+            self.create_subscription(kind, topic, partial(self._on_maps, stream),
+                                     sub_qos(topic))
         self.create_subscription(Odometry, "/odom", self._on_odom, sub_qos("/odom"))
         self.create_subscription(detection_classes()[0], "/esc/detections/objects",
                                  self._on_dets, sub_qos("/esc/detections/objects"))
@@ -155,11 +148,7 @@ class PlannerNode(ManagedNode):
         """Deactivated: the robot stops (a zero Twist, or STOP in the discrete action space)
         and a NavigateToPose goal is canceled; the search state stays for the next
         activation."""
-        c = self.config
-        if c.drive == "cmd_vel" and c.action_space == "continuous":
-            self._pub_cmd.publish(Twist())
-        elif c.drive == "cmd_vel":
-            self._pub_action.publish(convert.nav_action_msg(esc_msg.NavAction.STOP))
+        self.out.stop()
         if self._nav is not None:
             self._nav.cancel()
         self.status.ok("deactivated: the robot is stopped", phase="inactive")
@@ -186,7 +175,7 @@ class PlannerNode(ManagedNode):
             return
         if not update.new:
             return
-        self.priors = {k: v for k, v in self.priors.items() if v.goal == update.goal}
+        self.priors.keep(update.goal)
         self.path_length_m, self.last_action = 0.0, None
         if update.goal != before:  # mapping clears its maps for another goal: so do we
             self.inputs.restart()
@@ -201,11 +190,11 @@ class PlannerNode(ManagedNode):
 
     def _on_prior(self, msg: Any) -> None:
         try:
-            convert.prior_scores(msg)
+            scores = convert.prior_scores(msg)
         except convert.ConversionError as exc:
             self.status.error(f"ignored a {msg.kind} prior: {exc}")
             return
-        self.priors[msg.kind] = msg
+        self.priors.put(msg.kind, msg.goal, scores)
         self._try_act()
 
     # -- inputs ------------------------------------------------------------------------------
@@ -238,15 +227,6 @@ class PlannerNode(ManagedNode):
         self.inputs.put_map(stream, stamp, msg, self._now_ns())
         self._try_act()
 
-    def _on_map(self, msg: OccupancyGrid) -> None:
-        self._on_maps("map", msg)
-
-    def _on_semantic(self, msg: Any) -> None:
-        self._on_maps("semantic", msg)
-
-    def _on_frontiers(self, msg: Any) -> None:
-        self._on_maps("frontiers", msg)
-
     def _on_dets(self, msg: Any) -> None:
         self.inputs.put_dets(convert.time_to_ns(msg.header.stamp), msg)
 
@@ -258,7 +238,8 @@ class PlannerNode(ManagedNode):
         stamp = convert.time_to_ns(msg.header.stamp)
         if not self._same_epoch("odom", stamp):
             return
-        in_map = self._in_map(pose, msg.header.frame_id, stamp)
+        in_map = odometry_in_map(self.tf, self.source, self.status, self.config.map_frame,
+                                 pose, msg.header.frame_id, stamp)
         if in_map is None:
             self.status.stats.drop("no_tf")
             return
@@ -273,46 +254,16 @@ class PlannerNode(ManagedNode):
         if self.config.lockstep:
             self._try_act()
 
-    def _in_map(self, pose: Pose2D, odom_frame: str, stamp: int) -> Pose2D | None:
-        """An odometry pose in ``map_frame``: moved by tf2's ``map_frame -> odom_frame`` at
-        its stamp (or the newest: it changes slowly), as it is without TF (auto, odom)."""
-        c, status, source = self.config, self.status, self.source
-        if self.tf is None or odom_frame == c.map_frame:
-            return pose
-        if not odom_frame:
-            say_source(status, source, "no_frame", "odometry without a frame_id: its pose is "
-                       f"taken as {c.map_frame}", warn=True)
-            return pose
-        if not source.uses_tf:  # auto, and no TF has come since the fallback
-            return pose
-        look = self.tf.lookup(c.map_frame, odom_frame, stamp)
-        if look.matrix is None and look.reason in ("wait", "too_old"):
-            look = self.tf.lookup(c.map_frame, odom_frame, None)
-        if look.matrix is not None:
-            say_source(status, source, "tf", f"robot pose in {c.map_frame} from TF "
-                       f"{c.map_frame} -> {odom_frame}")
-            return pose2d(look.matrix @ planar_T(*pose))
-        if source.after_miss(look.reason, waited_s=0.0) == "odom":
-            say_source(status, source, "odom", f"no TF yet: the robot pose is the odometry's "
-                       f"({odom_frame} taken as {c.map_frame})", warn=True)
-            return pose
-        say_source(status, source, look.reason, f"holding still: no robot pose in "
-                   f"{c.map_frame} ({look.detail})", error=look.reason != "no_tf")
-        return None
-
     # -- acting ------------------------------------------------------------------------------
     def _ensure_agent(self, pose: Pose2D) -> bool:
         if self.agent is not None:
             return True
         c = self.config
-        mine = {k: v for k, v in self.priors.items() if v.goal == self.goal.goal}
-        if reads_prior(c.method) and not {"object", "room"} <= set(mine):
+        if self.priors.missing(self.goal.goal, c.method):
             self._say_waiting(f"waiting for the prior tables of {self.goal.goal!r}",
                               "waiting_prior")
             return False
-        obj, room = mine.get("object"), mine.get("room")
-        self.agent = make_agent(c, self.goal.goal, convert.prior_scores(obj) if obj else {},
-                                convert.prior_scores(room) if room else {}, pose)
+        self.agent = make_agent(c, self.goal.goal, *self.priors.scores(self.goal.goal), pose)
         if c.drive in ("goal_pose", "navigate_to_pose"):
             self.driver = GoalPoseDriver(self.agent,
                                          stack_reports_arrival=c.drive == "navigate_to_pose")
@@ -354,7 +305,7 @@ class PlannerNode(ManagedNode):
             return
         check = self.inputs.check(self._now_ns())
         if check.stale:
-            self._hold()
+            self.out.hold()
             if not check.started:  # nothing came yet: waiting, not a failure
                 self._say_waiting(f"waiting for {', '.join(check.stale)}", "waiting_inputs")
             elif check.newly_stale:
@@ -384,7 +335,7 @@ class PlannerNode(ManagedNode):
             self._bad_maps = True
             self.status.stats.drop("bad_maps")
             self.status.error(f"inconsistent maps at this step ({exc}): holding still")
-            self._hold()
+            self.out.hold()
             return False
         try:
             if self.driver is not None:
@@ -403,38 +354,26 @@ class PlannerNode(ManagedNode):
             return True
         return True
 
-    def _hold(self) -> None:
-        # Discrete: no action is no step (the simulator stands still until the next one).
-        if self.config.drive == "cmd_vel" and self.config.action_space == "continuous":
-            self._pub_cmd.publish(Twist())
-
     def _finish(self, action: Action) -> None:
         self.goal.end()
-        self._hold()
+        self.out.hold()
         if self._nav is not None:
             self._nav.cancel()  # the search is over: Nav2 stops driving
         self.status.ok(f"STOP: {action.reason}", phase="done")
         self._action.finish(action.reason)
 
     def _apply(self, action: Action, stamp: int) -> None:
-        c = self.config
         self.last_action = action
         if action.choice is not None:
             self._publish_choice(action.choice, stamp)
         if action.stop and self._unconfirmed_end(action, stamp):
-            self._hold()
+            self.out.hold()
             return
         if action.stop:
             self._finish(action)
             return
         self.path_length_m += abs(action.forward_m)
-        if c.action_space == "discrete" and action.discrete is not None:
-            self._pub_action.publish(convert.nav_action_msg(action.discrete, stamp))
-        else:
-            vmax, wmax = c.max_linear_mps, math.radians(c.max_angular_dps)
-            self._pub_cmd.publish(convert.twist_msg(
-                max(-vmax, min(vmax, action.forward_m / c.control_period_s)),
-                max(-wmax, min(wmax, action.turn_rad / c.control_period_s))))
+        self.out.command(action, stamp)
         if self.agent is not None and self.agent.state.steps == FIRST_EXPLORE_STEP:
             self.status.ok("look-around done: exploring", phase="explore")
 
@@ -462,9 +401,7 @@ class PlannerNode(ManagedNode):
             return
         if nav.new_target and nav.target is not None:
             x, y, yaw = nav.target
-            pose = convert.pose_stamped_msg(x, y, yaw, self.get_clock().now().to_msg(),
-                                            self.config.map_frame)
-            self._pub_frontier.publish(pose)
+            pose = self.out.target(x, y, yaw, self.get_clock().now().to_msg())
             if self._nav is not None:
                 self._nav.send(pose, nav.phase)
             where = "NavigateToPose" if self._nav is not None else "the navigation stack"
@@ -498,13 +435,7 @@ class PlannerNode(ManagedNode):
 
     def _publish_choice(self, choice: FrontierChoice, stamp: int,
                         publish_pose: bool = True) -> None:
-        pose = convert.pose_stamped_msg(choice.x, choice.y, 0.0, convert.ns_to_time(stamp),
-                                        self.config.map_frame)
-        if publish_pose:
-            self._pub_frontier.publish(pose)
-        self._pub_scored.publish(convert.scored_frontiers_msg(choice, pose.header,
-                                                              self.config.solver))
-        self._pub_markers.publish(convert.scored_frontier_markers(choice, pose.header))
+        self.out.choice(choice, stamp, publish_pose)
         self.status.ok(f"frontier ({choice.x:.2f}, {choice.y:.2f}) of {len(choice.candidates)}"
                        f" (loss {choice.loss:.3f})", phase="explore")
 
@@ -517,7 +448,7 @@ class PlannerNode(ManagedNode):
     def cancel_search(self) -> None:
         """find_object cancelled: the search ends and the robot stops."""
         self.goal.end()
-        self._hold()
+        self.out.hold()
         self.status.ok("find_object cancelled: stopped", phase="done")
 
     def search_progress(self) -> Progress:

@@ -27,10 +27,10 @@ from typing import Any
 
 from rclpy.node import Node
 
-from esc.frames import Matrix
+from esc.frames import Matrix, planar_T, pose2d
 from esc.pose_source import PoseSource
 from esc.ros import convert
-from esc.sync import CLOCK_BACK_TOLERANCE_NS, ClockWatch
+from esc.sync import CLOCK_BACK_TOLERANCE_NS, ClockWatch, Pose2D
 
 try:  # tf2 is optional: vendor-built or from a full ROS 2 install
     import tf2_py
@@ -244,6 +244,37 @@ def say_source(status: Any, source: PoseSource, state: str, line: str, warn: boo
     where poses come from, or why they do not (``state``)."""
     if source.changed(state):
         (status.error if error else status.warn if warn else status.ok)(line)
+
+
+def odometry_in_map(tf: TfInput | None, source: PoseSource, status: Any, map_frame: str,
+                    pose: Pose2D, odom_frame: str, stamp_ns: int) -> Pose2D | None:
+    """An odometry pose (x m, y m, yaw rad in ``odom_frame``) in ``map_frame``: moved by
+    tf2's ``map_frame -> odom_frame`` at ``stamp_ns`` (or the newest: it changes slowly), as
+    it is without TF (``tf`` None, ``pose_source`` auto while no TF has come, or odom). None
+    when there is no pose (said once on ``status`` through :func:`say_source`). A caller that
+    cannot wait for TF (the planner, ``wait_s`` 0)."""
+    if tf is None or odom_frame == map_frame:
+        return pose
+    if not odom_frame:
+        say_source(status, source, "no_frame", "odometry without a frame_id: its pose is "
+                   f"taken as {map_frame}", warn=True)
+        return pose
+    if not source.uses_tf:  # auto, and no TF has come since the fallback
+        return pose
+    look = tf.lookup(map_frame, odom_frame, stamp_ns)
+    if look.matrix is None and look.reason in ("wait", "too_old"):
+        look = tf.lookup(map_frame, odom_frame, None)
+    if look.matrix is not None:
+        say_source(status, source, "tf", f"robot pose in {map_frame} from TF "
+                   f"{map_frame} -> {odom_frame}")
+        return pose2d(look.matrix @ planar_T(*pose))
+    if source.after_miss(look.reason, waited_s=0.0) == "odom":
+        say_source(status, source, "odom", f"no TF yet: the robot pose is the odometry's "
+                   f"({odom_frame} taken as {map_frame})", warn=True)
+        return pose
+    say_source(status, source, look.reason, f"holding still: no robot pose in "
+               f"{map_frame} ({look.detail})", error=look.reason != "no_tf")
+    return None
 
 
 def tf_message(transforms: list[Any]) -> Any:
