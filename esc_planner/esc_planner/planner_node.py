@@ -32,30 +32,26 @@ as it is (docs/frames.md).
 
 The goal rule is :mod:`esc.goals`: re-sending the running goal changes nothing; a new goal,
 a pose jump above ``max_jump_m`` and stamps that go backwards restart the search state with a
-logged reason. The policy itself is :mod:`esc.planner.policy`.
+logged reason. The policy itself is :mod:`esc.planner.policy`; what is decided on when is
+:mod:`esc.planner.inputs`, the prior tables :mod:`esc.planner.priors`; the rclpy side of the
+action is :mod:`esc.ros.find_object`, of the publishers :mod:`esc.ros.drive`.
 """
 
 from __future__ import annotations
 
 import math
 import time
+from functools import partial
 from typing import Any
 
-from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import OccupancyGrid, Odometry
-from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
-from rclpy.task import Future
 from sensor_msgs.msg import CameraInfo
 from std_msgs.msg import String
-from visualization_msgs.msg import MarkerArray
 
-from esc.frames import planar_T, pose2d
 from esc.goals import GoalError, GoalState, parse_goal
 from esc.planner.config import PlannerConfig
 from esc.planner.goalpose import GoalPoseDriver, NavStep
-from esc.planner.methods import reads_prior
+from esc.planner.inputs import NO_FRONTIER_MAPS, PlannerInputs, pose_jump
 from esc.planner.outcome import StopReason
 from esc.planner.policy import (
     FIRST_EXPLORE_STEP,
@@ -64,9 +60,12 @@ from esc.planner.policy import (
     FrontierChoice,
     make_agent,
 )
+from esc.planner.priors import PriorTables
 from esc.planner.view import far_goal_bearing
 from esc.pose_source import PoseSource
 from esc.ros import convert
+from esc.ros.drive import DriveOutput
+from esc.ros.find_object import FindObjectServer, Progress
 from esc.ros.lifecycle import ManagedNode
 from esc.ros.msgtypes import detection_classes
 from esc.ros.nav2 import Nav2Client
@@ -74,15 +73,9 @@ from esc.ros.node import run
 from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
-from esc.ros.tf import HAVE_TF2, TfInput, say_source, tf_input
-from esc.sync import CLOCK_BACK_TOLERANCE_NS, ClockWatch, Pose2D, StampBuffer, StampJoin
-from esc_interfaces import action as esc_action
+from esc.ros.tf import HAVE_TF2, TfInput, odometry_in_map, tf_input
+from esc.sync import Pose2D
 from esc_interfaces import msg as esc_msg
-
-KEEP = 8  # messages kept per topic while waiting for the others of the same stamp
-MAPS = ("map", "semantic", "frontiers")
-NO_FRONTIER_MAPS = 3  # live: maps that must agree on it before the search ends
-FEEDBACK_PERIOD_S = 0.2  # find_object: wall time between two feedback messages
 
 
 class PlannerNode(ManagedNode):
@@ -106,63 +99,40 @@ class PlannerNode(ManagedNode):
             self._nav = Nav2Client(self, c.nav2_action, c.nav2_behavior_tree, c.map_frame)
         self.status = StatusReporter(self)
         self.goal = GoalState()
-        self.priors: dict[str, Any] = {}  # esc_msg.PriorTable by kind
+        self.priors = PriorTables()
         self.agent: Agent | None = None
         self.driver: GoalPoseDriver | None = None
         self.last_action: Action | None = None
         self.path_length_m = 0.0
         self.pose: Pose2D | None = None
         self._fx_cx: tuple[float, float] | None = None
-        drops = self.status.stats.drops
-        # Lockstep: odometry and maps of one stamp; live: the three maps of one stamp.
-        self._join = StampJoin(("odom", *MAPS) if c.lockstep else MAPS, KEEP, drops)
-        self._answered = -1
-        self._dets: StampBuffer[Any] = StampBuffer(KEEP)  # Detection2DArray
-        self._used_dets = -1
-        self._frames: StampBuffer[float] = StampBuffer(64)  # camera frame stamp -> arrival
-        self._decided_on = -1  # map stamp of the last decision (live)
-        self._pose_stamp, self._decided_pose = -1, -2  # newest odometry / last decision's
-        self._stamps = ClockWatch(CLOCK_BACK_TOLERANCE_NS)
-        self._odom_at = -1  # node-clock ns of the newest odometry
-        self._maps_at = -1  # node-clock ns of the newest complete maps
-        self._stale: tuple[str, ...] = ()
-        self._waiting_said = ""
+        self.inputs = PlannerInputs(c.lockstep, c.odom_timeout_s, c.maps_timeout_s,
+                                    self.status.stats.drops)
         self._last_xy: tuple[float, float] | None = None
-        self._no_frontier_maps: set[int] = set()
-        self._result: Future | None = None
         self._bad_maps = False  # the last step found the maps inconsistent
         # The planner decides on each odometry message and cannot wait for TF: wait 0 s.
         self.source = PoseSource(c.pose_source, HAVE_TF2, wait_s=0.0)
         self.tf: TfInput | None = tf_input(self, self.source, c.max_jump_m,
                                            on_error=self.status.error)
-        self._pub_cmd = self.create_publisher(Twist, "/cmd_vel", pub_qos("/cmd_vel"))
-        self._pub_action = self.create_publisher(esc_msg.NavAction, "/esc/action",
-                                                 pub_qos("/esc/action"))
-        self._pub_frontier = self.create_publisher(PoseStamped, "/esc/frontier",
-                                                   pub_qos("/esc/frontier"))
-        self._pub_scored = self.create_publisher(esc_msg.FrontierArray, "/esc/frontiers/scored",
-                                                 pub_qos("/esc/frontiers/scored"))
-        self._pub_markers = self.create_publisher(MarkerArray, "/esc/frontiers/scored/markers",
-                                                  pub_qos("/esc/frontiers/scored/markers"))
+        self.out = DriveOutput(self, c)
         self._pub_goal = self.create_publisher(String, "/esc/goal", pub_qos("/esc/goal"))
         self.create_subscription(String, "/esc/goal", self._on_goal, sub_qos("/esc/goal"))
         self.create_subscription(esc_msg.PriorTable, "/esc/prior", self._on_prior,
                                  sub_qos("/esc/prior"))
-        self.create_subscription(OccupancyGrid, "/esc/map", self._on_map, sub_qos("/esc/map"))
-        self.create_subscription(esc_msg.SemanticMap, "/esc/semantic_map", self._on_semantic,
-                                 sub_qos("/esc/semantic_map"))
-        self.create_subscription(esc_msg.FrontierArray, "/esc/frontiers", self._on_frontiers,
-                                 sub_qos("/esc/frontiers"))
+        for stream, kind, topic in (("map", OccupancyGrid, "/esc/map"),
+                                    ("semantic", esc_msg.SemanticMap, "/esc/semantic_map"),
+                                    ("frontiers", esc_msg.FrontierArray, "/esc/frontiers")):
+            self.create_subscription(kind, topic, partial(self._on_maps, stream),
+                                     sub_qos(topic))
         self.create_subscription(Odometry, "/odom", self._on_odom, sub_qos("/odom"))
         self.create_subscription(detection_classes()[0], "/esc/detections/objects",
                                  self._on_dets, sub_qos("/esc/detections/objects"))
         self.create_subscription(CameraInfo, "/camera/camera_info", self._on_info,
                                  sub_qos("/camera/camera_info"))
-        self._action = ActionServer(self, esc_action.FindObject, "find_object", self._execute,
-                                    goal_callback=self._accept, cancel_callback=self._cancel)
+        self._action = FindObjectServer(self, self, c.map_frame)
         if not c.lockstep:
             self.create_timer(c.control_period_s, self._tick)
-        self.status.start_stats(lambda: self._stale)
+        self.status.start_stats(lambda: self.inputs.stale)
         if c.goal:  # latched for the other nodes, as esc launch --goal does
             try:
                 goal = parse_goal(c.goal)
@@ -178,11 +148,7 @@ class PlannerNode(ManagedNode):
         """Deactivated: the robot stops (a zero Twist, or STOP in the discrete action space)
         and a NavigateToPose goal is canceled; the search state stays for the next
         activation."""
-        c = self.config
-        if c.drive == "cmd_vel" and c.action_space == "continuous":
-            self._pub_cmd.publish(Twist())
-        elif c.drive == "cmd_vel":
-            self._pub_action.publish(convert.nav_action_msg(esc_msg.NavAction.STOP))
+        self.out.stop()
         if self._nav is not None:
             self._nav.cancel()
         self.status.ok("deactivated: the robot is stopped", phase="inactive")
@@ -209,10 +175,10 @@ class PlannerNode(ManagedNode):
             return
         if not update.new:
             return
-        self.priors = {k: v for k, v in self.priors.items() if v.goal == update.goal}
+        self.priors.keep(update.goal)
         self.path_length_m, self.last_action = 0.0, None
         if update.goal != before:  # mapping clears its maps for another goal: so do we
-            self._restart_inputs()
+            self.inputs.restart()
         self._restart_search()
         self.status.ok(f"goal {update.goal!r}: looking around", phase="look_around")
         self._try_act()  # lockstep: an observation that came before the goal is answered
@@ -220,22 +186,15 @@ class PlannerNode(ManagedNode):
     def _restart_search(self) -> None:
         """A fresh agent at the next step (same goal)."""
         self.agent, self.driver = None, None
-        self._no_frontier_maps: set[int] = set()
-
-    def _restart_inputs(self) -> None:
-        self._join.clear()
-        self._dets.clear()
-        self._answered, self._used_dets, self._decided_on = -1, -1, -1
-        self._decided_pose = -2
-        self._maps_at = -1
+        self.inputs.restart_search()
 
     def _on_prior(self, msg: Any) -> None:
         try:
-            convert.prior_scores(msg)
+            scores = convert.prior_scores(msg)
         except convert.ConversionError as exc:
             self.status.error(f"ignored a {msg.kind} prior: {exc}")
             return
-        self.priors[msg.kind] = msg
+        self.priors.put(msg.kind, msg.goal, scores)
         self._try_act()
 
     # -- inputs ------------------------------------------------------------------------------
@@ -245,20 +204,15 @@ class PlannerNode(ManagedNode):
         except convert.ConversionError:
             return
         self._fx_cx = (k.fx, k.cx)
-        stamp = convert.time_to_ns(msg.header.stamp)
-        if stamp not in self._frames:
-            self._frames.put(stamp, time.monotonic())
+        self.inputs.put_frame(convert.time_to_ns(msg.header.stamp), time.monotonic())
 
     def _same_epoch(self, stream: str, stamp: int) -> bool:
         """False for a message from before the clock went back (dropped); a stamp that goes
         back restarts the inputs and, while a search runs, the search."""
-        epoch = self._stamps.observe(stream, stamp)
+        epoch = self.inputs.epoch(stream, stamp)
         if epoch == "old":
-            self.status.stats.drop("old_epoch")
             return False
         if epoch == "new_epoch":
-            self._restart_inputs()
-            self._frames.clear()
             if self.goal.running:
                 self._restart_search()
             self.status.warn("stamps went backwards (a new episode or a bag played in a "
@@ -270,22 +224,11 @@ class PlannerNode(ManagedNode):
         stamp = convert.time_to_ns(msg.header.stamp)
         if not self._same_epoch("maps", stamp):
             return
-        self._join.put(stream, stamp, msg)
-        if not self.config.lockstep and self._join.newest_complete() == stamp:
-            self._maps_at = self._now_ns()
+        self.inputs.put_map(stream, stamp, msg, self._now_ns())
         self._try_act()
 
-    def _on_map(self, msg: OccupancyGrid) -> None:
-        self._on_maps("map", msg)
-
-    def _on_semantic(self, msg: Any) -> None:
-        self._on_maps("semantic", msg)
-
-    def _on_frontiers(self, msg: Any) -> None:
-        self._on_maps("frontiers", msg)
-
     def _on_dets(self, msg: Any) -> None:
-        self._dets.put(convert.time_to_ns(msg.header.stamp), msg)
+        self.inputs.put_dets(convert.time_to_ns(msg.header.stamp), msg)
 
     def _on_odom(self, msg: Odometry) -> None:
         pose = self.status.decode(convert.odometry_to_pose2d,
@@ -295,83 +238,49 @@ class PlannerNode(ManagedNode):
         stamp = convert.time_to_ns(msg.header.stamp)
         if not self._same_epoch("odom", stamp):
             return
-        in_map = self._in_map(pose, msg.header.frame_id, stamp)
+        in_map = odometry_in_map(self.tf, self.source, self.status, self.config.map_frame,
+                                 pose, msg.header.frame_id, stamp)
         if in_map is None:
             self.status.stats.drop("no_tf")
             return
         pose = in_map
-        if self.pose is not None and math.dist(pose[:2], self.pose[:2]) > \
-                self.config.max_jump_m and self.goal.running and self.agent is not None:
+        jump = pose_jump(self.pose, pose, self.config.max_jump_m)
+        if jump is not None and self.goal.running and self.agent is not None:
             self._restart_search()
-            self.status.warn(f"the pose jumped {math.dist(pose[:2], self.pose[:2]):.2f} m "
+            self.status.warn(f"the pose jumped {jump:.2f} m "
                              f"(more than {self.config.max_jump_m:g} m): search restarted")
         self.pose = pose
-        self._pose_stamp = stamp
-        self._odom_at = self._now_ns()
+        self.inputs.put_odom(stamp, self._now_ns(), pose)
         if self.config.lockstep:
-            self._join.put("odom", stamp, pose)
             self._try_act()
-
-    def _in_map(self, pose: Pose2D, odom_frame: str, stamp: int) -> Pose2D | None:
-        """An odometry pose in ``map_frame``: moved by tf2's ``map_frame -> odom_frame`` at
-        its stamp (or the newest: it changes slowly), as it is without TF (auto, odom)."""
-        c, status, source = self.config, self.status, self.source
-        if self.tf is None or odom_frame == c.map_frame:
-            return pose
-        if not odom_frame:
-            say_source(status, source, "no_frame", "odometry without a frame_id: its pose is "
-                       f"taken as {c.map_frame}", warn=True)
-            return pose
-        if not source.uses_tf:  # auto, and no TF has come since the fallback
-            return pose
-        look = self.tf.lookup(c.map_frame, odom_frame, stamp)
-        if look.matrix is None and look.reason in ("wait", "too_old"):
-            look = self.tf.lookup(c.map_frame, odom_frame, None)
-        if look.matrix is not None:
-            say_source(status, source, "tf", f"robot pose in {c.map_frame} from TF "
-                       f"{c.map_frame} -> {odom_frame}")
-            return pose2d(look.matrix @ planar_T(*pose))
-        if source.after_miss(look.reason, waited_s=0.0) == "odom":
-            say_source(status, source, "odom", f"no TF yet: the robot pose is the odometry's "
-                       f"({odom_frame} taken as {c.map_frame})", warn=True)
-            return pose
-        say_source(status, source, look.reason, f"holding still: no robot pose in "
-                   f"{c.map_frame} ({look.detail})", error=look.reason != "no_tf")
-        return None
 
     # -- acting ------------------------------------------------------------------------------
     def _ensure_agent(self, pose: Pose2D) -> bool:
         if self.agent is not None:
             return True
         c = self.config
-        mine = {k: v for k, v in self.priors.items() if v.goal == self.goal.goal}
-        if reads_prior(c.method) and not {"object", "room"} <= set(mine):
+        if self.priors.missing(self.goal.goal, c.method):
             self._say_waiting(f"waiting for the prior tables of {self.goal.goal!r}",
                               "waiting_prior")
             return False
-        obj, room = mine.get("object"), mine.get("room")
-        self.agent = make_agent(c, self.goal.goal, convert.prior_scores(obj) if obj else {},
-                                convert.prior_scores(room) if room else {}, pose)
+        self.agent = make_agent(c, self.goal.goal, *self.priors.scores(self.goal.goal), pose)
         if c.drive in ("goal_pose", "navigate_to_pose"):
             self.driver = GoalPoseDriver(self.agent,
                                          stack_reports_arrival=c.drive == "navigate_to_pose")
         return True
 
     def _say_waiting(self, line: str, phase: str) -> None:
-        if line != self._waiting_said:
-            self._waiting_said = line
+        if self.inputs.new_waiting(line):
             self.status.warn(line, phase=phase)
 
     def _bearing(self, stamp: int | None) -> float | None:
         """The far-goal bearing of a detection array not used before: the frame's own
         (lockstep, ``stamp`` given), or the newest one (live)."""
-        if stamp is not None:
-            key, dets = stamp, self._dets.get(stamp)
-        else:
-            key, dets = self._dets.newest() or (-1, None)
-        if dets is None or self._fx_cx is None or key <= self._used_dets:
+        if self._fx_cx is None:
             return None
-        self._used_dets = key
+        dets = self.inputs.unused_dets(stamp)
+        if dets is None:
+            return None
         return far_goal_bearing(convert.detections_from_msg(dets), self.goal.goal,
                                 *self._fx_cx)
 
@@ -380,58 +289,38 @@ class PlannerNode(ManagedNode):
         first (with the simulator's lockstep there is one at a time; a replayed bag may
         deliver the next before this one is answered, and every one must be answered)."""
         while self.config.lockstep and self.goal.running:
-            stamp = self._join.oldest_complete(after=self._answered)
-            if stamp is None:
+            observation = self.inputs.lockstep_next()
+            if observation is None:
                 return
-            parts = self._join.peek(stamp)
+            stamp, parts = observation
             pose: Pose2D = parts["odom"]  # type: ignore[assignment]
             answered = self._step(pose, parts, stamp, self._bearing(stamp))
-            # Not answered: waiting (priors), or inconsistent maps on the newest observation
-            # (a new try when inputs change); inconsistent maps with a newer one waiting: skip.
-            if not answered and (not self._bad_maps
-                                 or self._join.newest_complete(after=stamp) is None):
+            if not self.inputs.lockstep_done(stamp, answered, self._bad_maps):
                 return
-            self._answered = stamp
-            self._join.take(stamp)
-
-    def _stale_inputs(self) -> tuple[str, ...]:
-        now, c = self._now_ns(), self.config
-        stale = []
-        if self._odom_at < 0 or now - self._odom_at > c.odom_timeout_s * 1e9:
-            stale.append("/odom")
-        if self._maps_at < 0 or now - self._maps_at > c.maps_timeout_s * 1e9:
-            stale.append("/esc/map")
-        return tuple(stale)
 
     def _tick(self) -> None:
         """Live: one decision on the newest maps and pose, or hold still."""
         if not self.goal.running:
-            self._stale = ()
+            self.inputs.idle()
             return
-        stale = self._stale_inputs()
-        started = self._odom_at >= 0 and self._maps_at >= 0
-        if stale:
-            self._hold()
-            if not started:  # nothing came yet: waiting, not a failure
-                self._say_waiting(f"waiting for {', '.join(stale)}", "waiting_inputs")
-            elif stale != self._stale:
-                self.status.warn(f"holding still: stale input {', '.join(stale)} (no message "
-                                 "within its timeout)", phase="stale")
-            self._stale = stale if started else ()
+        check = self.inputs.check(self._now_ns())
+        if check.stale:
+            self.out.hold()
+            if not check.started:  # nothing came yet: waiting, not a failure
+                self._say_waiting(f"waiting for {', '.join(check.stale)}", "waiting_inputs")
+            elif check.newly_stale:
+                self.status.warn(f"holding still: stale input {', '.join(check.stale)} (no "
+                                 "message within its timeout)", phase="stale")
             return
-        if self._stale:
-            self.status.ok(f"inputs back ({', '.join(self._stale)}): resuming", phase="explore")
-            self._stale = ()
-        stamp = self._join.newest_complete()
-        if stamp is None or self.pose is None:
+        if check.back:
+            self.status.ok(f"inputs back ({', '.join(check.back)}): resuming", phase="explore")
+        sample = self.inputs.live_next(self.pose is not None)
+        if sample is None:
             return
-        if self._pose_stamp == self._decided_pose:
-            self.status.stats.drop("no_new_pose")  # never decide twice on one pose: the
-            return  # first command may still be on its way (the robot then stands one step)
-        parts = self._join.peek(stamp)
-        arrived = self._frames.get(stamp) if stamp != self._decided_on else None
+        stamp, parts, arrived = sample
+        assert self.pose is not None
         if self._step(self.pose, parts, stamp, self._bearing(None)):
-            self._decided_on, self._decided_pose = stamp, self._pose_stamp
+            self.inputs.decided(stamp)
             self.status.stats.done(None if arrived is None else time.monotonic() - arrived)
 
     def _step(self, pose: Pose2D, parts: dict[str, Any], stamp: int,
@@ -446,7 +335,7 @@ class PlannerNode(ManagedNode):
             self._bad_maps = True
             self.status.stats.drop("bad_maps")
             self.status.error(f"inconsistent maps at this step ({exc}): holding still")
-            self._hold()
+            self.out.hold()
             return False
         try:
             if self.driver is not None:
@@ -465,39 +354,26 @@ class PlannerNode(ManagedNode):
             return True
         return True
 
-    def _hold(self) -> None:
-        # Discrete: no action is no step (the simulator stands still until the next one).
-        if self.config.drive == "cmd_vel" and self.config.action_space == "continuous":
-            self._pub_cmd.publish(Twist())
-
     def _finish(self, action: Action) -> None:
         self.goal.end()
-        self._hold()
+        self.out.hold()
         if self._nav is not None:
             self._nav.cancel()  # the search is over: Nav2 stops driving
         self.status.ok(f"STOP: {action.reason}", phase="done")
-        if self._result is not None and not self._result.done():
-            self._result.set_result(action)
+        self._action.finish(action.reason)
 
     def _apply(self, action: Action, stamp: int) -> None:
-        c = self.config
         self.last_action = action
         if action.choice is not None:
             self._publish_choice(action.choice, stamp)
         if action.stop and self._unconfirmed_end(action, stamp):
-            self._hold()
+            self.out.hold()
             return
         if action.stop:
             self._finish(action)
             return
         self.path_length_m += abs(action.forward_m)
-        if c.action_space == "discrete" and action.discrete is not None:
-            self._pub_action.publish(convert.nav_action_msg(action.discrete, stamp))
-        else:
-            vmax, wmax = c.max_linear_mps, math.radians(c.max_angular_dps)
-            self._pub_cmd.publish(convert.twist_msg(
-                max(-vmax, min(vmax, action.forward_m / c.control_period_s)),
-                max(-wmax, min(wmax, action.turn_rad / c.control_period_s))))
+        self.out.command(action, stamp)
         if self.agent is not None and self.agent.state.steps == FIRST_EXPLORE_STEP:
             self.status.ok("look-around done: exploring", phase="explore")
 
@@ -506,10 +382,7 @@ class PlannerNode(ManagedNode):
         ``NO_FRONTIER_MAPS`` different maps (live maps lag the robot: a map whose frontiers
         are all unreachable from the pose it was made at may be followed by one that has
         some). Lockstep decides on the first, as the benchmark's agent does."""
-        if self.config.lockstep or action.reason != StopReason.NO_FRONTIER:
-            return False
-        self._no_frontier_maps.add(stamp)
-        if len(self._no_frontier_maps) >= NO_FRONTIER_MAPS:
+        if not self.inputs.unconfirmed_no_frontier(action.reason, stamp):
             return False
         self.status.warn(f"{StopReason.NO_FRONTIER} on this map; holding still until "
                          f"{NO_FRONTIER_MAPS} maps agree", phase="explore")
@@ -528,9 +401,7 @@ class PlannerNode(ManagedNode):
             return
         if nav.new_target and nav.target is not None:
             x, y, yaw = nav.target
-            pose = convert.pose_stamped_msg(x, y, yaw, self.get_clock().now().to_msg(),
-                                            self.config.map_frame)
-            self._pub_frontier.publish(pose)
+            pose = self.out.target(x, y, yaw, self.get_clock().now().to_msg())
             if self._nav is not None:
                 self._nav.send(pose, nav.phase)
             where = "NavigateToPose" if self._nav is not None else "the navigation stack"
@@ -564,67 +435,35 @@ class PlannerNode(ManagedNode):
 
     def _publish_choice(self, choice: FrontierChoice, stamp: int,
                         publish_pose: bool = True) -> None:
-        pose = convert.pose_stamped_msg(choice.x, choice.y, 0.0, convert.ns_to_time(stamp),
-                                        self.config.map_frame)
-        if publish_pose:
-            self._pub_frontier.publish(pose)
-        self._pub_scored.publish(convert.scored_frontiers_msg(choice, pose.header,
-                                                              self.config.solver))
-        self._pub_markers.publish(convert.scored_frontier_markers(choice, pose.header))
+        self.out.choice(choice, stamp, publish_pose)
         self.status.ok(f"frontier ({choice.x:.2f}, {choice.y:.2f}) of {len(choice.candidates)}"
                        f" (loss {choice.loss:.3f})", phase="explore")
 
-    # -- FindObject --------------------------------------------------------------------------
-    def _accept(self, request: Any) -> GoalResponse:
-        try:
-            parse_goal(request.object_name)
-        except GoalError as exc:
-            self.status.error(f"find_object refused: {exc}")
-            return GoalResponse.REJECT
-        return GoalResponse.ACCEPT
-
-    def _cancel(self, _handle: Any) -> CancelResponse:
-        return CancelResponse.ACCEPT
-
-    async def _execute(self, handle: Any) -> Any:
-        name = parse_goal(handle.request.object_name)
+    # -- FindObject hooks (esc.ros.find_object) ---------------------------------------------
+    def start_search(self, name: str) -> None:
+        """find_object: search for ``name``, as a goal on ``/esc/goal`` would."""
         self._pub_goal.publish(String(data=name))
         self._on_goal(String(data=name))
-        self._result = Future()
-        while not self._result.done():
-            steps = self.agent.state.steps if self.agent else 0
-            if handle.is_cancel_requested:
-                self.goal.end()
-                self._hold()
-                self.status.ok("find_object cancelled: stopped", phase="done")
-                handle.canceled()
-                return convert.find_object_result(False, StopReason.CANCELLED,
-                                                  self.path_length_m, steps)
-            target = self.agent.state.target if self.agent else None
-            handle.publish_feedback(convert.find_object_feedback(
-                self.last_action.phase if self.last_action else "starting",
-                self.path_length_m, steps, target.xy if target is not None else None,
-                self._nav.distance_remaining_m if self._nav is not None else math.nan,
-                self.config.map_frame))
-            await _sleep(self, FEEDBACK_PERIOD_S)
-        action: Action = self._result.result()
-        handle.succeed()
-        goal_xy = self.agent.state.goal_xy if self.agent is not None else None
-        return convert.find_object_result(action.reason == StopReason.AT_GOAL, action.reason,
-                                          self.path_length_m,
-                                          self.agent.state.steps if self.agent else 0, goal_xy)
 
+    def cancel_search(self) -> None:
+        """find_object cancelled: the search ends and the robot stops."""
+        self.goal.end()
+        self.out.hold()
+        self.status.ok("find_object cancelled: stopped", phase="done")
 
-async def _sleep(node: Node, seconds: float) -> None:
-    """Yield to the executor for ``seconds`` of wall time inside a coroutine callback (a
-    steady timer: simulated time stands still in lockstep once the robot has stopped)."""
-    fut: Future = Future()
-    timer = node.create_timer(seconds, lambda: fut.done() or fut.set_result(True),
-                              clock=Clock(clock_type=ClockType.STEADY_TIME))
-    try:
-        await fut
-    finally:
-        node.destroy_timer(timer)
+    def search_progress(self) -> Progress:
+        """Where the search stands, for find_object's feedback and result."""
+        state = self.agent.state if self.agent is not None else None
+        target = state.target if state is not None else None
+        return Progress(self.last_action.phase if self.last_action else "starting",
+                        self.path_length_m, state.steps if state is not None else 0,
+                        target.xy if target is not None else None,
+                        self._nav.distance_remaining_m if self._nav is not None else math.nan,
+                        state.goal_xy if state is not None else None)
+
+    def refuse_goal(self, line: str) -> None:
+        """find_object refused a goal: say why."""
+        self.status.error(line)
 
 
 def main(args: list[str] | None = None) -> int:
