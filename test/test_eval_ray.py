@@ -2,8 +2,8 @@
 killed mid-run has its episode re-run; after Ctrl-C the same command resumes.
 
 The Ray run has one actor, so its two episodes run one after the other: the Ctrl-C is sent
-the moment the first record is stored, while the second episode runs (it takes seconds; the
-signal milliseconds), and the test requires the interrupted exit and the resume."""
+the moment the first record is stored, while the second, longer episode runs (15 s idle; the
+signal takes milliseconds), and the test requires the interrupted exit and the resume."""
 
 from __future__ import annotations
 
@@ -22,10 +22,11 @@ from helpers import ROOT, esc_cli, wait_until
 pytest.importorskip("ray")
 psutil = pytest.importorskip("psutil")
 
-# Every other smoke episode (900-0, 901-0): one long and one short, so a Ctrl-C can land
-# between them (900-1 spends the whole 500 steps); random-frontier: the quickest here.
-ARGS = ["eval", "--split", "smoke", "--every", "2", "--methods", "random-frontier", "--graph",
-        "inproc", "--size", "160x120", "--no-pictures"]
+# The first two smoke episodes, of one house: 900-0 (465 steps) and then 900-1 (345 steps,
+# 15 s on an idle machine of this class): the Ctrl-C after the first record lands while the
+# second runs. random-frontier: the quickest row here.
+ARGS = ["eval", "--split", "smoke", "--episodes", "2", "--methods", "random-frontier",
+        "--graph", "inproc", "--size", "160x120", "--no-pictures"]
 N = 2  # episode runs
 VARYING = {"wall_s", "solve_ms"}  # timings, not results
 # Ray runs each actor with OMP_NUM_THREADS=1: the goal's fused position may differ in the last
