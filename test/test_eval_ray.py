@@ -40,6 +40,14 @@ def _records(out: Path) -> dict[str, dict[str, Any]]:
             for p in sorted((out / "episodes" / "random-frontier").glob("*.json"))}
 
 
+def _sigint_default() -> None:
+    """In the child before exec: SIGINT back to its default. A test run started in the
+    background by a non-interactive shell (``make test &``, some CI runners) has SIGINT
+    ignored, exec keeps it so, and Python then installs no KeyboardInterrupt handler: the
+    Ctrl-C below would be lost (esc.launch.child_preexec does the same for the nodes)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _ray_workers(root: int) -> list[Any]:
     procs = psutil.Process(root).children(recursive=True)
     out = []
@@ -64,7 +72,7 @@ def test_ray_backend_gives_the_pool_records_survives_a_lost_worker_and_resumes(
     proc = subprocess.Popen([sys.executable, "-m", "esc.cli", *ARGS, "--workers", "1",
                              "--out", str(out_dir)], cwd=ROOT, text=True,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=_sigint_default)
     try:
         assert wait_until(lambda: len(_records(out_dir)) >= 1 or proc.poll() is not None,
                           300.0, 0.02)
