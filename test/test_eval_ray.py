@@ -48,6 +48,13 @@ def _sigint_default() -> None:
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
+def _kill_if_running(proc: subprocess.Popen[str]) -> None:
+    """A run the test left mid-way (an assertion failed): kill its process group."""
+    if proc.poll() is None:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.communicate()
+
+
 def _ray_workers(root: int) -> list[Any]:
     procs = psutil.Process(root).children(recursive=True)
     out = []
@@ -80,9 +87,7 @@ def test_ray_backend_gives_the_pool_records_survives_a_lost_worker_and_resumes(
         os.killpg(proc.pid, signal.SIGINT)
         out, _ = proc.communicate(timeout=120)
     finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.communicate()
+        _kill_if_running(proc)
     assert proc.returncode == 130, out[-3000:]
     assert "interrupted:" in out and "the same command resumes" in out, out[-3000:]
     assert len(_records(out_dir)) == 1, out[-3000:]
@@ -101,9 +106,7 @@ def test_ray_backend_gives_the_pool_records_survives_a_lost_worker_and_resumes(
         victim.kill()
         out, _ = proc.communicate(timeout=600)
     finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.communicate()
+        _kill_if_running(proc)
     assert proc.returncode == 0, out[-3000:]
     assert f"resuming: 1 of {N} already recorded" in out, out[-3000:]
     assert "died" in out or "restart" in out.lower(), out[-3000:]  # the kill did land

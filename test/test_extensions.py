@@ -307,14 +307,19 @@ def test_solver_from_the_cli(last_solver: None, capsys: pytest.CaptureFixture[st
 
 def test_solver_in_planner_node(last_solver: None, ros_context: Any) -> None:
     """planner_node accepts and describes it (its policy calls :func:`solve` with it)."""
+    _planner_node_takes(ros_context, "solver", "last")
+
+
+def _planner_node_takes(ros_context: Any, name: str, value: str) -> None:
+    """planner_node accepts ``name := value`` and lists ``value`` among the parameter's
+    choices."""
     from esc_planner.planner_node import PlannerNode
     from rclpy.parameter import Parameter
 
-    node = PlannerNode(context=ros_context,
-                       parameter_overrides=[Parameter("solver", value="last")])
+    node = PlannerNode(context=ros_context, parameter_overrides=[Parameter(name, value=value)])
     try:
-        assert node.config.solver == "last"
-        assert "last" in node.describe_parameter("solver").additional_constraints
+        assert getattr(node.config, name) == value
+        assert value in node.describe_parameter(name).additional_constraints
     finally:
         node.destroy_node()
 
@@ -361,13 +366,4 @@ def test_frontier_method_is_a_choice_dispatched_and_a_row(farthest_method: None)
 
 def test_frontier_method_in_planner_node(farthest_method: None, ros_context: Any) -> None:
     """planner_node accepts and describes it."""
-    from esc_planner.planner_node import PlannerNode
-    from rclpy.parameter import Parameter
-
-    node = PlannerNode(context=ros_context,
-                       parameter_overrides=[Parameter("method", value="farthest")])
-    try:
-        assert node.config.method == "farthest"
-        assert "farthest" in node.describe_parameter("method").additional_constraints
-    finally:
-        node.destroy_node()
+    _planner_node_takes(ros_context, "method", "farthest")
