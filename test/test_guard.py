@@ -79,7 +79,7 @@ def test_a_policy_exception_ends_the_search_with_its_reason(ros_context: Any) ->
             def step(self, *_a: Any) -> Any:
                 raise KeyError("a policy bug")
 
-        node.agent = _Broken()  # type: ignore[assignment]
+        node.search.agent = _Broken()  # type: ignore[assignment]
         stamp = convert.ns_to_time(1)
         grid = convert.grid_to_msg(np.zeros((4, 4), np.int8), 0.5, (0.0, 0.0), stamp)
         sem = SemanticMap()

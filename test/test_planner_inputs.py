@@ -17,11 +17,10 @@ from esc.planner.inputs import (
     NO_FRONTIER_MAPS,
     Check,
     PlannerInputs,
-    pose_jump,
 )
 from esc.planner.outcome import StopReason
 from esc.planner.priors import PriorTables
-from esc.sync import CLOCK_BACK_TOLERANCE_NS
+from esc.sync import CLOCK_BACK_TOLERANCE_NS, pose_jump
 
 S = 1_000_000_000
 

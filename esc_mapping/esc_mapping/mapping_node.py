@@ -25,7 +25,6 @@ maps, each with a logged reason.
 
 from __future__ import annotations
 
-import math
 import time
 from typing import Any
 
@@ -36,14 +35,14 @@ from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
 from esc.camera import CameraIntrinsics
-from esc.frames import pose2d
 from esc.goals import GoalError, GoalState
 from esc.mapping.config import MappingConfig
-from esc.mapping.mapper import Mapper, camera_pose
+from esc.mapping.mapper import Mapper
 from esc.mapping.schedule import DepthFrame, FramePose, FrameSchedule, Located
 from esc.mapping.semantic import SemanticMap, fuse_frame
 from esc.pose_source import PoseSource
 from esc.ros import convert
+from esc.ros.camera_pose import CameraLocator
 from esc.ros.lifecycle import ManagedNode
 from esc.ros.msgtypes import detection_classes
 from esc.ros.node import run
@@ -51,21 +50,12 @@ from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
 from esc.ros.tf import HAVE_TF2, TF2_MISSING, TfInput, say_source, tf_input
-from esc.sync import CLOCK_BACK_TOLERANCE_NS, ClockWatch, Pose2D, StampBuffer, pose_at
+from esc.sync import CLOCK_BACK_TOLERANCE_NS, ClockWatch, Pose2D, StampBuffer, pose_jump
 from esc_interfaces import msg as esc_msg
 
 POSE_BUFFER = 400  # odometry messages kept for the poses of depth frames (8 s at 50 Hz)
 EDGE_WARN_M = 1.0  # say so when the robot comes closer than this to the map's edge
 HOUSEKEEPING_S = 0.02  # period of the steady timer that maps, publishes and times out
-# Why a depth frame found no pose: the drop counter's word and the status line's words.
-NO_POSE = {
-    "late": ("tf_late", "its transform did not arrive within tf_timeout_s"),
-    "too_old": ("tf_too_old", "its transform is no longer in the tf2 cache"),
-    "unconnected": ("tf_unconnected", "no transform between the frames"),
-    "bad": ("tf_bad", "tf2 refused the lookup"),
-    "tf_jump": ("tf_jump", "its stamp lies inside a jump of the transform"),
-    "no_frame": ("no_frame_id", "the image has no frame_id and camera_frame is empty"),
-}
 
 
 class MappingNode(ManagedNode):
@@ -102,6 +92,7 @@ class MappingNode(ManagedNode):
         self.source = PoseSource(c.pose_source, HAVE_TF2, c.tf_timeout_s)
         self.tf: TfInput | None = tf_input(self, self.source, c.max_jump_m, self._on_tf,
                                            self.status.error)
+        self.locator = CameraLocator(c, self.tf, self.source, self.status, self._poses)
         if c.pose_source == "auto" and not HAVE_TF2:
             say_source(self.status, self.source, "odom", TF2_MISSING, warn=True)
         self._pub_map = self.create_publisher(OccupancyGrid, "/esc/map", pub_qos("/esc/map"))
@@ -193,11 +184,11 @@ class MappingNode(ManagedNode):
         if not self._same_epoch("odom", stamp_ns):
             return
         newest = self._poses.newest()
-        if newest is not None and stamp_ns > newest[0] and \
-                math.dist(pose[:2], newest[1][:2]) > self.config.max_jump_m:
-            self._clear(f"odometry jumped {math.dist(pose[:2], newest[1][:2]):.2f} m (more "
-                        f"than {self.config.max_jump_m:g} m) between two messages",
-                        keep_inputs=True, warn=True)
+        jump = (pose_jump(newest[1], pose, self.config.max_jump_m)
+                if newest is not None and stamp_ns > newest[0] else None)
+        if jump is not None:
+            self._clear(f"odometry jumped {jump:.2f} m (more than {self.config.max_jump_m:g} "
+                        "m) between two messages", keep_inputs=True, warn=True)
             self._poses.clear()  # the poses before the jump are in another frame
         self._poses.put(stamp_ns, pose)
         self.schedule.pose_arrived()
@@ -230,64 +221,14 @@ class MappingNode(ManagedNode):
             depth, msg.header.stamp, time.monotonic(),
             self.config.camera_frame or msg.header.frame_id))
 
-    # -- poses -----------------------------------------------------------------------------
-    def _tf_pose(self, stamp_ns: int, camera_frame: str) -> Located:
-        """Robot pose and camera pose of a frame from tf2: (pose, reason, detail)."""
-        assert self.tf is not None
-        c = self.config
-        jump = self.tf.jump_around(stamp_ns)
-        if jump is not None:
-            return None, "tf_jump", (f"{jump.parent} -> {jump.child} moved "
-                                     f"{jump.distance_m:.2f} m between two messages")
-        cam = self.tf.lookup(c.map_frame, camera_frame, stamp_ns)
-        if cam.matrix is None:
-            return None, cam.reason, cam.detail
-        base = self.tf.lookup(c.map_frame, c.robot_frame, stamp_ns)
-        if base.matrix is None:
-            return None, base.reason, base.detail
-        return (pose2d(base.matrix), cam.matrix), "ok", ""
-
+    # -- poses (esc.ros.camera_pose) -------------------------------------------------------
     def locate(self, stamp_ns: int, camera_frame: str, arrived_s: float) -> Located:
-        """Where the robot and the camera were at a depth frame's stamp: (pose, reason,
-        detail); reason ``wait`` while its transform or odometry may still come, ``late``
-        when its transform did not come in time."""
-        c = self.config
-        if self.tf is not None and self.source.uses_tf:
-            if not camera_frame:
-                return None, "no_frame", ""
-            found, why, detail = self._tf_pose(stamp_ns, camera_frame)
-            if found is not None:
-                say_source(self.status, self.source, "tf",
-                           f"camera pose from TF: {c.map_frame} -> {camera_frame}")
-                return found, "ok", ""
-            verdict = self.source.after_miss(why, time.monotonic() - arrived_s)
-            if verdict in ("wait", "late"):
-                return None, verdict, detail
-            if verdict == "drop":
-                return None, why, detail
-            say_source(self.status, self.source, "odom", f"no TF on /tf or /tf_static within "
-                       f"{c.tf_timeout_s:g} s: the camera pose comes from /odom and the "
-                       "camera_* parameters", warn=True)
-        found_odom = pose_at(self._poses, stamp_ns, round(c.sync_tolerance_s * 1e9),
-                             round(c.pose_gap_s * 1e9))
-        if found_odom.pose is None:
-            return None, found_odom.reason, ""
-        return (found_odom.pose, camera_pose(c, found_odom.pose)), "ok", ""
+        """Where the robot and the camera were at a depth frame's stamp."""
+        return self.locator.locate(stamp_ns, camera_frame, arrived_s)
 
     def no_pose(self, why: str, detail: str, camera_frame: str) -> None:
         """Count a depth frame dropped for want of a pose; say why once per kind."""
-        if why in NO_POSE:
-            word, text = NO_POSE[why]
-            self.status.stats.drop(word)
-            line = (f"dropping depth frames: {text} ({self.config.map_frame} -> "
-                    f"{camera_frame or '?'}{'; ' + detail if detail else ''}); mapping resumes "
-                    "when TF does")
-            say_source(self.status, self.source, word, line,
-                       error=why in ("unconnected", "no_frame"), warn=True)
-        else:  # odometry: gap
-            self.status.stats.drop("no_pose")
-            self.status.warn(f"dropped a depth frame: no odometry around its stamp "
-                             f"({why.replace('_', ' ')})")
+        self.locator.no_pose(why, detail, camera_frame)
 
     # -- mapping ---------------------------------------------------------------------------
     def map_frame(self, stamp_ns: int, frame: DepthFrame, found: FramePose) -> bool:

@@ -24,17 +24,20 @@ publishes a frame's maps after fusing its detections), so a run takes the same d
 (in-place look-around headings, frontiers, then the approach pose by the goal) is published on
 ``/esc/frontier`` (remap it to ``/goal_pose``); the planner decides from the pose when a target
 is reached and ends the search as in ``cmd_vel`` mode (:mod:`esc.planner.goalpose`).
+``drive: navigate_to_pose`` sends each target as a Nav2 ``NavigateToPose`` goal instead.
 
 The robot pose is the odometry moved into ``map_frame`` by tf2 (``map_frame`` → the
 odometry's frame at its stamp, or the newest: SLAM or localisation on a robot, identity in the
 simulator); with ``pose_source: odom``, or ``auto`` while no TF has arrived, the odometry pose
 as it is (docs/frames.md).
 
-The goal rule is :mod:`esc.goals`: re-sending the running goal changes nothing; a new goal,
-a pose jump above ``max_jump_m`` and stamps that go backwards restart the search state with a
-logged reason. The policy itself is :mod:`esc.planner.policy`; what is decided on when is
-:mod:`esc.planner.inputs`, the prior tables :mod:`esc.planner.priors`; the rclpy side of the
-action is :mod:`esc.ros.find_object`, of the publishers :mod:`esc.ros.drive`.
+What a step decides, and what the node then publishes, says and does, is
+:class:`esc.planner.search.Search` (ROS-free); the policy itself is :mod:`esc.planner.policy`,
+what is decided on when :mod:`esc.planner.inputs`, the prior tables :mod:`esc.planner.priors`.
+The goal rule is :mod:`esc.goals`: re-sending the running goal changes nothing; a new goal, a
+pose jump above ``max_jump_m`` and stamps that go backwards restart the search with a logged
+reason. The rclpy side of the action is :mod:`esc.ros.find_object`, of the publishers
+:mod:`esc.ros.drive`.
 """
 
 from __future__ import annotations
@@ -50,22 +53,15 @@ from std_msgs.msg import String
 
 from esc.goals import GoalError, GoalState, parse_goal
 from esc.planner.config import PlannerConfig
-from esc.planner.goalpose import GoalPoseDriver, NavStep
-from esc.planner.inputs import NO_FRONTIER_MAPS, PlannerInputs, pose_jump
-from esc.planner.outcome import StopReason
-from esc.planner.policy import (
-    FIRST_EXPLORE_STEP,
-    Action,
-    Agent,
-    FrontierChoice,
-    make_agent,
-)
+from esc.planner.inputs import PlannerInputs
+from esc.planner.policy import Action
 from esc.planner.priors import PriorTables
+from esc.planner.search import Outcome, Progress, Search
 from esc.planner.view import far_goal_bearing
 from esc.pose_source import PoseSource
 from esc.ros import convert
 from esc.ros.drive import DriveOutput
-from esc.ros.find_object import FindObjectServer, Progress
+from esc.ros.find_object import FindObjectServer
 from esc.ros.lifecycle import ManagedNode
 from esc.ros.msgtypes import detection_classes
 from esc.ros.nav2 import Nav2Client
@@ -74,7 +70,7 @@ from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
 from esc.ros.tf import HAVE_TF2, TfInput, odometry_in_map, tf_input
-from esc.sync import Pose2D
+from esc.sync import Pose2D, pose_jump
 from esc_interfaces import msg as esc_msg
 
 
@@ -91,24 +87,17 @@ class PlannerNode(ManagedNode):
         """Configure: parameters, publishers, subscriptions, the find_object action."""
         self.config = declare_config(self, PlannerConfig)
         c = self.config
-        if c.lockstep and c.drive in ("goal_pose", "navigate_to_pose"):
-            raise ValueError(f"drive {c.drive} needs lockstep false: another stack drives, "
-                             "nothing answers the simulator's lockstep")
         self._nav: Nav2Client | None = None
         if c.drive == "navigate_to_pose":
             self._nav = Nav2Client(self, c.nav2_action, c.nav2_behavior_tree, c.map_frame)
         self.status = StatusReporter(self)
         self.goal = GoalState()
         self.priors = PriorTables()
-        self.agent: Agent | None = None
-        self.driver: GoalPoseDriver | None = None
-        self.last_action: Action | None = None
-        self.path_length_m = 0.0
         self.pose: Pose2D | None = None
         self._fx_cx: tuple[float, float] | None = None
         self.inputs = PlannerInputs(c.lockstep, c.odom_timeout_s, c.maps_timeout_s,
                                     self.status.stats.drops)
-        self._last_xy: tuple[float, float] | None = None
+        self.search = Search(c, self.inputs)
         self._bad_maps = False  # the last step found the maps inconsistent
         # The planner decides on each odometry message and cannot wait for TF: wait 0 s.
         self.source = PoseSource(c.pose_source, HAVE_TF2, wait_s=0.0)
@@ -159,7 +148,7 @@ class PlannerNode(ManagedNode):
         if self._nav is not None:
             self._nav.destroy()
         self._nav = None
-        self.agent = self.driver = self.last_action = None
+        self.search.forget()
         self.__dict__.pop("status", None)  # its publisher is gone: errors go to the log
 
     # -- goal and priors -------------------------------------------------------------------
@@ -176,17 +165,11 @@ class PlannerNode(ManagedNode):
         if not update.new:
             return
         self.priors.keep(update.goal)
-        self.path_length_m, self.last_action = 0.0, None
         if update.goal != before:  # mapping clears its maps for another goal: so do we
             self.inputs.restart()
-        self._restart_search()
+        self.search.new_goal()
         self.status.ok(f"goal {update.goal!r}: looking around", phase="look_around")
         self._try_act()  # lockstep: an observation that came before the goal is answered
-
-    def _restart_search(self) -> None:
-        """A fresh agent at the next step (same goal)."""
-        self.agent, self.driver = None, None
-        self.inputs.restart_search()
 
     def _on_prior(self, msg: Any) -> None:
         try:
@@ -214,7 +197,7 @@ class PlannerNode(ManagedNode):
             return False
         if epoch == "new_epoch":
             if self.goal.running:
-                self._restart_search()
+                self.search.restart()
             self.status.warn("stamps went backwards (a new episode or a bag played in a "
                              "loop): inputs dropped" + (", search restarted"
                                                         if self.goal.running else ""))
@@ -245,8 +228,8 @@ class PlannerNode(ManagedNode):
             return
         pose = in_map
         jump = pose_jump(self.pose, pose, self.config.max_jump_m)
-        if jump is not None and self.goal.running and self.agent is not None:
-            self._restart_search()
+        if jump is not None and self.goal.running and self.search.agent is not None:
+            self.search.restart()
             self.status.warn(f"the pose jumped {jump:.2f} m "
                              f"(more than {self.config.max_jump_m:g} m): search restarted")
         self.pose = pose
@@ -255,20 +238,6 @@ class PlannerNode(ManagedNode):
             self._try_act()
 
     # -- acting ------------------------------------------------------------------------------
-    def _ensure_agent(self, pose: Pose2D) -> bool:
-        if self.agent is not None:
-            return True
-        c = self.config
-        if self.priors.missing(self.goal.goal, c.method):
-            self._say_waiting(f"waiting for the prior tables of {self.goal.goal!r}",
-                              "waiting_prior")
-            return False
-        self.agent = make_agent(c, self.goal.goal, *self.priors.scores(self.goal.goal), pose)
-        if c.drive in ("goal_pose", "navigate_to_pose"):
-            self.driver = GoalPoseDriver(self.agent,
-                                         stack_reports_arrival=c.drive == "navigate_to_pose")
-        return True
-
     def _say_waiting(self, line: str, phase: str) -> None:
         if self.inputs.new_waiting(line):
             self.status.warn(line, phase=phase)
@@ -325,9 +294,12 @@ class PlannerNode(ManagedNode):
 
     def _step(self, pose: Pose2D, parts: dict[str, Any], stamp: int,
               bearing: float | None) -> bool:
-        """One policy step on these maps; False when nothing was decided."""
+        """One policy step on these maps (:meth:`esc.planner.search.Search.step`), carried
+        out; False when nothing was decided."""
         self._bad_maps = False
-        if not self._ensure_agent(pose):
+        waiting = self.search.start(self.goal.goal, self.priors, pose)
+        if waiting is not None:
+            self._say_waiting(waiting, "waiting_prior")
             return False
         try:
             view = convert.planner_view(parts["map"], parts["semantic"], parts["frontiers"])
@@ -337,22 +309,30 @@ class PlannerNode(ManagedNode):
             self.status.error(f"inconsistent maps at this step ({exc}): holding still")
             self.out.hold()
             return False
-        try:
-            if self.driver is not None:
-                if self._nav is not None and self._nav_outcome():
-                    return True  # canceled by another client: the search has ended
-                nav = self.driver.step(pose, view, bearing)
-                self._apply_nav(nav, stamp)
-            else:
-                assert self.agent is not None
-                self._apply(self.agent.step(pose, view, bearing), stamp)
-        except Exception as exc:  # a bug in the policy: end the search, saying why
-            self.status.stats.drop("policy_failed")
-            reason = f"policy failed: {type(exc).__name__}: {str(exc)[:200]}"
-            self.status.error(f"{reason}; the search ends")
-            self._finish(Action(stop=True, reason=reason))
-            return True
+        nav_result = self._nav.take_outcome() if self._nav is not None else None
+        self._carry_out(self.search.step(pose, view, bearing, stamp, nav_result), stamp)
         return True
+
+    def _carry_out(self, outcome: Outcome, stamp: int) -> None:
+        """Publish, say and do what a step decided, in :class:`Outcome`'s order."""
+        if outcome.choice is not None:
+            self.out.choice(outcome.choice, stamp, publish_pose=self.search.driver is None)
+        if outcome.drop is not None:
+            self.status.stats.drop(outcome.drop)
+        for line in outcome.lines:
+            getattr(self.status, line.level)(line.text, phase=line.phase)
+        if outcome.hold:
+            self.out.hold()
+        if outcome.finish is not None:
+            self._finish(outcome.finish)
+            return
+        if outcome.command is not None:
+            self.out.command(outcome.command, stamp)
+        if outcome.target is not None:
+            x, y, yaw = outcome.target
+            pose = self.out.target(x, y, yaw, self.get_clock().now().to_msg())
+            if self._nav is not None:
+                self._nav.send(pose, outcome.phase)
 
     def _finish(self, action: Action) -> None:
         self.goal.end()
@@ -361,83 +341,6 @@ class PlannerNode(ManagedNode):
             self._nav.cancel()  # the search is over: Nav2 stops driving
         self.status.ok(f"STOP: {action.reason}", phase="done")
         self._action.finish(action.reason)
-
-    def _apply(self, action: Action, stamp: int) -> None:
-        self.last_action = action
-        if action.choice is not None:
-            self._publish_choice(action.choice, stamp)
-        if action.stop and self._unconfirmed_end(action, stamp):
-            self.out.hold()
-            return
-        if action.stop:
-            self._finish(action)
-            return
-        self.path_length_m += abs(action.forward_m)
-        self.out.command(action, stamp)
-        if self.agent is not None and self.agent.state.steps == FIRST_EXPLORE_STEP:
-            self.status.ok("look-around done: exploring", phase="explore")
-
-    def _unconfirmed_end(self, action: Action, stamp: int) -> bool:
-        """Live: "no reachable frontier left" ends the search only once it holds on
-        ``NO_FRONTIER_MAPS`` different maps (live maps lag the robot: a map whose frontiers
-        are all unreachable from the pose it was made at may be followed by one that has
-        some). Lockstep decides on the first, as the benchmark's agent does."""
-        if not self.inputs.unconfirmed_no_frontier(action.reason, stamp):
-            return False
-        self.status.warn(f"{StopReason.NO_FRONTIER} on this map; holding still until "
-                         f"{NO_FRONTIER_MAPS} maps agree", phase="explore")
-        return True
-
-    def _apply_nav(self, nav: NavStep, stamp: int) -> None:
-        assert self.driver is not None
-        action = self.driver.as_action(nav)
-        self.last_action = action
-        if nav.choice is not None:
-            self._publish_choice(nav.choice, stamp, publish_pose=False)
-        if nav.stop and self._unconfirmed_end(action, stamp):
-            return
-        if nav.stop:
-            self._finish(action)
-            return
-        if nav.new_target and nav.target is not None:
-            x, y, yaw = nav.target
-            pose = self.out.target(x, y, yaw, self.get_clock().now().to_msg())
-            if self._nav is not None:
-                self._nav.send(pose, nav.phase)
-            where = "NavigateToPose" if self._nav is not None else "the navigation stack"
-            self.status.ok(f"goal pose ({x:.2f}, {y:.2f}, {math.degrees(yaw):.0f} deg) for "
-                           f"{where} [{nav.phase}]", phase=nav.phase)
-        if self.pose is not None and self._last_xy is not None:
-            self.path_length_m += math.dist(self.pose[:2], self._last_xy)
-        self._last_xy = self.pose[:2] if self.pose is not None else None
-
-    def _nav_outcome(self) -> bool:
-        """Act on the result NavigateToPose gave the current target, if one came; True when
-        that ended the search."""
-        assert self._nav is not None and self.driver is not None
-        outcome = self._nav.take_outcome()
-        if outcome is None:
-            return False
-        kind, detail = outcome
-        if kind == "succeeded":
-            self.driver.reached()
-            self.status.ok(f"NavigateToPose succeeded{detail}: the next decision")
-        elif kind == "aborted":
-            what = self.driver.unreachable()
-            self.status.warn(f"NavigateToPose aborted{detail}: {what}")
-        elif kind == "canceled":
-            reason = StopReason.NAVIGATION_CANCELED
-            self.status.warn(f"NavigateToPose canceled by another client{detail}: the search "
-                             "ends")
-            self._finish(Action(stop=True, phase="done", reason=reason))
-            return True
-        return False
-
-    def _publish_choice(self, choice: FrontierChoice, stamp: int,
-                        publish_pose: bool = True) -> None:
-        self.out.choice(choice, stamp, publish_pose)
-        self.status.ok(f"frontier ({choice.x:.2f}, {choice.y:.2f}) of {len(choice.candidates)}"
-                       f" (loss {choice.loss:.3f})", phase="explore")
 
     # -- FindObject hooks (esc.ros.find_object) ---------------------------------------------
     def start_search(self, name: str) -> None:
@@ -453,13 +356,8 @@ class PlannerNode(ManagedNode):
 
     def search_progress(self) -> Progress:
         """Where the search stands, for find_object's feedback and result."""
-        state = self.agent.state if self.agent is not None else None
-        target = state.target if state is not None else None
-        return Progress(self.last_action.phase if self.last_action else "starting",
-                        self.path_length_m, state.steps if state is not None else 0,
-                        target.xy if target is not None else None,
-                        self._nav.distance_remaining_m if self._nav is not None else math.nan,
-                        state.goal_xy if state is not None else None)
+        return self.search.progress(self._nav.distance_remaining_m if self._nav is not None
+                                    else math.nan)
 
     def refuse_goal(self, line: str) -> None:
         """find_object refused a goal: say why."""

@@ -237,6 +237,16 @@ class PoseLookup:
     reason: str
 
 
+def pose_jump(before: Pose2D | None, pose: Pose2D, max_jump_m: float) -> float | None:
+    """The planar distance (m) from ``before`` to ``pose`` when it is above ``max_jump_m``
+    (a teleport, an odometry reset: mapping clears its maps, the planner restarts its
+    search), else None (also without ``before``)."""
+    if before is None:
+        return None
+    d = math.dist(pose[:2], before[:2])
+    return d if d > max_jump_m else None
+
+
 def interpolate(a: Pose2D, b: Pose2D, f: float) -> Pose2D:
     """``a`` + ``f`` (b - a), yaw along the shorter arc, wrapped to (-pi, pi]."""
     dyaw = math.remainder(b[2] - a[2], math.tau)

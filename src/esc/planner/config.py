@@ -10,6 +10,7 @@ from esc.frames import check_frame_id
 from esc.planner.methods import METHODS
 from esc.planner.psl import SOLVERS
 
+STACK_DRIVES = ("goal_pose", "navigate_to_pose")  # drive values where another stack drives
 
 @dataclass(frozen=True)
 class PlannerConfig:
@@ -127,3 +128,6 @@ class PlannerConfig:
 
     def __post_init__(self) -> None:
         check_frame_id(self.map_frame, "map_frame")
+        if self.lockstep and self.drive in STACK_DRIVES:
+            raise ValueError(f"drive {self.drive} needs lockstep false: another stack drives, "
+                             "nothing answers the simulator's lockstep")

@@ -37,7 +37,6 @@ Drops are counted in the :class:`esc.sync.DropCounter` given (the node's ``/esc/
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -73,15 +72,6 @@ class Check:
     started: bool
     newly_stale: bool = False
     back: tuple[str, ...] = ()
-
-
-def pose_jump(before: Pose2D | None, pose: Pose2D, max_jump_m: float) -> float | None:
-    """The distance (m) from ``before`` to ``pose`` when it is above ``max_jump_m`` (a jump
-    that restarts the search), else None."""
-    if before is None:
-        return None
-    d = math.dist(pose[:2], before[:2])
-    return d if d > max_jump_m else None
 
 
 class PlannerInputs:

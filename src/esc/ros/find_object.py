@@ -11,7 +11,6 @@ always accepted: the robot stops (:meth:`FindObjectHooks.cancel_search`) and the
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any, Protocol
 
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
@@ -21,30 +20,11 @@ from rclpy.task import Future
 
 from esc.goals import GoalError, parse_goal
 from esc.planner.outcome import StopReason
+from esc.planner.search import Progress
 from esc.ros import convert
 from esc_interfaces import action as esc_action
 
 FEEDBACK_PERIOD_S = 0.2  # wall time between two feedback messages
-
-
-@dataclass(frozen=True)
-class Progress:
-    """Where the search stands, for feedback and result.
-
-    :param phase: the last action's phase (``starting`` before the first).
-    :param path_length_m: path driven so far (m).
-    :param steps: policy steps so far.
-    :param target_xy: the current target in the map frame (m), None without one.
-    :param distance_remaining_m: Nav2's distance remaining (m), NaN when Nav2 does not drive.
-    :param goal_xy: where the goal was detected in the map frame (m), None before.
-    """
-
-    phase: str
-    path_length_m: float
-    steps: int
-    target_xy: tuple[float, float] | None
-    distance_remaining_m: float
-    goal_xy: tuple[float, float] | None
 
 
 class FindObjectHooks(Protocol):
