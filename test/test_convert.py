@@ -9,7 +9,9 @@ import pytest
 from nav_msgs.msg import Odometry
 
 from esc.camera import CameraIntrinsics
+from esc.frames import LINK_Q_OPTICAL
 from esc.ros import convert
+from esc.ros.tf import HAVE_TF2
 
 pytestmark = pytest.mark.ros  # ROS message types or rclpy at module level
 
@@ -246,3 +248,31 @@ def test_sim_bridge_messages() -> None:
                                    convert.ns_to_time(0))
     assert list(t.ids) == [2, 9] and list(t.categories) == ["sofa", "bed"]
     assert convert.instance_table(t)[1] == {2: "living room", 9: "bedroom"}
+
+
+def test_twist_values_read_both_vectors() -> None:
+    msg = convert.twist_msg(0.5, -1.0)
+    msg.linear.y, msg.angular.x = 2.0, 3.0
+    assert convert.twist_values(msg) == ((0.5, 2.0, 0.0), (3.0, 0.0, -1.0))
+
+
+@pytest.mark.skipif(not HAVE_TF2, reason="tf2_msgs is not installed")
+def test_sim_bridge_tf_messages() -> None:
+    from esc.frames import CameraMount, planar_T
+
+    mount = CameraMount(0.88, 0.1, 30.0)
+    robot = convert.robot_tf_msg(1.0, 2.0, 0.5, mount.base_T_link(), STAMP)
+    pairs = [(t.header.frame_id, t.child_frame_id) for t in robot.transforms]
+    assert pairs == [("odom", "base_link"), ("base_link", "camera_link")]
+    assert all(t.header.stamp == STAMP for t in robot.transforms)
+    np.testing.assert_allclose(convert.transform_to_matrix(robot.transforms[0]),
+                               planar_T(1.0, 2.0, 0.5), atol=1e-12)
+    np.testing.assert_allclose(convert.transform_to_matrix(robot.transforms[1]),
+                               mount.base_T_link(), atol=1e-12)
+    static = convert.static_tf_msg(STAMP)
+    pairs = [(t.header.frame_id, t.child_frame_id) for t in static.transforms]
+    assert pairs == [("map", "odom"), ("camera_link", "camera_color_optical_frame")]
+    np.testing.assert_allclose(convert.transform_to_matrix(static.transforms[0]),
+                               np.eye(4), atol=1e-12)
+    q = static.transforms[1].transform.rotation
+    assert (q.x, q.y, q.z, q.w) == pytest.approx(LINK_Q_OPTICAL)

@@ -132,6 +132,13 @@ def odometry_to_pose2d(msg: Any) -> tuple[float, float, float]:
     return float(p.x), float(p.y), quaternion_to_yaw(q)
 
 
+def twist_values(msg: Any) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """``(linear, angular)`` of a ``geometry_msgs/Twist``, each ``(x, y, z)`` (m/s, rad/s),
+    unchecked (:func:`esc.sim.referee.cmd_vel_refusal` checks a command)."""
+    lin, ang = msg.linear, msg.angular
+    return (float(lin.x), float(lin.y), float(lin.z)), (float(ang.x), float(ang.y), float(ang.z))
+
+
 
 def transform_to_matrix(msg: Any) -> Matrix:
     """The 4x4 ``parent_T_child`` of a ``geometry_msgs/TransformStamped``.

@@ -40,7 +40,18 @@ from esc.decode import planner_view as planner_view
 from esc.decode import quaternion_to_yaw as quaternion_to_yaw
 from esc.decode import time_to_ns as time_to_ns
 from esc.decode import transform_to_matrix as transform_to_matrix
-from esc.frames import Matrix, matrix_quaternion
+from esc.decode import twist_values as twist_values
+from esc.frames import (
+    BASE_FRAME,
+    CAMERA_LINK,
+    LINK_R_OPTICAL,
+    MAP_FRAME,
+    ODOM_FRAME,
+    OPTICAL_FRAME,
+    Matrix,
+    matrix_quaternion,
+    planar_T,
+)
 from esc.gridcells import GridGeometry
 from esc.mapping.frontiers import Frontier
 from esc.mapping.semantic import SemanticMap
@@ -488,6 +499,31 @@ def episode_metrics_msg(episode: Any, reason: str, result: Any,
     m.goal_ever_in_view, m.stuck = result.goal_ever_in_view, result.stuck
     m.frontier_distances_m = [min(d, NO_DISTANCE_M) for d in result.frontier_distances_m]
     return m
+
+
+def robot_tf_msg(x: float, y: float, yaw: float, base_T_link: Matrix, stamp: Time) -> Any:
+    """The simulator's ``/tf`` of one step (a ``tf2_msgs/TFMessage``; needs tf2_msgs):
+    ``odom -> base_link`` at the planar pose ``(x, y, yaw)`` (m, rad, in ``odom``) and
+    ``base_link -> camera_link``, the 4x4 camera mount ``base_T_link`` (tilted by the LOOK
+    actions: a joint)."""
+    from tf2_msgs.msg import TFMessage
+
+    return TFMessage(transforms=[
+        matrix_to_transform(planar_T(x, y, yaw), ODOM_FRAME, BASE_FRAME, stamp),
+        matrix_to_transform(base_T_link, BASE_FRAME, CAMERA_LINK, stamp)])
+
+
+def static_tf_msg(stamp: Time) -> Any:
+    """The simulator's ``/tf_static`` (a ``tf2_msgs/TFMessage``; needs tf2_msgs), the fixed
+    part of the tree: ``map -> odom`` (identity: its odometry is perfect) and
+    ``camera_link -> camera_color_optical_frame`` (the REP-103 rotation)."""
+    from tf2_msgs.msg import TFMessage
+
+    link_t_optical = np.eye(4)
+    link_t_optical[:3, :3] = LINK_R_OPTICAL
+    return TFMessage(transforms=[
+        matrix_to_transform(np.eye(4), MAP_FRAME, ODOM_FRAME, stamp),
+        matrix_to_transform(link_t_optical, CAMERA_LINK, OPTICAL_FRAME, stamp)])
 
 
 def instance_table_msg(house_seed: int, instances: list[Any], stamp: Time,
