@@ -17,6 +17,10 @@ mode exactly one step per command answering the current observation, so a run is
 on any machine. Each step advances the simulated clock by ``step_period_s``; the other nodes
 run on it with ``use_sim_time``.
 Serves ``/sim/reset_episode`` and ``/sim/stop`` (the agent's STOP action).
+
+A thin adapter: the referee (the world per house, episodes, the manual reset's checks, the
+metrics of each step) and the ``/cmd_vel`` checks are :mod:`esc.sim.referee` (ROS-free,
+tested in ``test/test_referee.py``); every message is built in :mod:`esc.ros.convert`.
 """
 
 from __future__ import annotations
@@ -24,7 +28,6 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import numpy as np
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock as RclClock
@@ -33,15 +36,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image
 from std_srvs.srv import Trigger
 
-from esc.frames import (
-    BASE_FRAME,
-    CAMERA_LINK,
-    LINK_R_OPTICAL,
-    MAP_FRAME,
-    ODOM_FRAME,
-    OPTICAL_FRAME,
-    planar_T,
-)
+from esc.frames import BASE_FRAME, CAMERA_LINK, MAP_FRAME, ODOM_FRAME, OPTICAL_FRAME
 from esc.ros import convert
 from esc.ros.guard import GuardedNode
 from esc.ros.node import run
@@ -49,35 +44,26 @@ from esc.ros.params import declare_config
 from esc.ros.qos import pub_qos, sub_qos
 from esc.ros.status import StatusReporter
 from esc.sim.config import SimConfig
-from esc.sim.episodes import Episode, EpisodeError, check_episode, load_split
-from esc.sim.generate import generate_house
-from esc.sim.metrics import EpisodeEnd, EpisodeMeter, StepInfo, goal_pixel_fraction
-from esc.sim.navgrid import NavGrid
+from esc.sim.metrics import EpisodeEnd, EpisodeResult
+from esc.sim.referee import Referee, cmd_vel_refusal, command_hold_steps, is_standstill
 from esc.sim.world import World
 from esc_interfaces import msg as esc_msg
 from esc_interfaces.srv import ResetEpisode
 
-# Commands beyond these are refused as absurd (the step clips sane ones to its limits).
-ABSURD_LINEAR_MPS = 100.0
-ABSURD_ANGULAR_RPS = 100.0
 CAMERA_FRAME = OPTICAL_FRAME
 
 
 class SimBridgeNode(GuardedNode):
-    """The simulated robot and the benchmark's referee."""
+    """The simulated robot and the benchmark's referee (:class:`esc.sim.referee.Referee`)."""
 
     def __init__(self, **kwargs: Any) -> None:
         """Build the node; ``kwargs`` go to ``rclpy.node.Node`` (context, overrides)."""
         super().__init__("sim_bridge_node", **kwargs)
         self.config = declare_config(self, SimConfig)
         self.status = StatusReporter(self)
-        self.world = World(self.config)
+        self.referee = Referee(self.config, on_new_house=self._publish_table)
         self._step = 0
         self._cmd = Twist()
-        self._episode: Episode | None = None
-        self._meter: EpisodeMeter | None = None
-        self._goal_ids: set[int] = set()
-        self._frontier: tuple[float, float] | None = None
         names = ("/camera/color/image_raw", "/camera/depth/image_raw")
         self._pub_rgb = self.create_publisher(Image, names[0], pub_qos(names[0]))
         self._pub_depth = self.create_publisher(Image, names[1], pub_qos(names[1]))
@@ -101,11 +87,12 @@ class SimBridgeNode(GuardedNode):
                 tf_line = ("no TF: tf2_msgs is not installed (no ROS 2 install and no "
                            "../shared/vendor build)")
             else:
-                self._tf_message = TFMessage
                 self._pub_tf = self.create_publisher(TFMessage, "/tf", pub_qos("/tf"))
+                # The fixed part of the tree, once (latched); the mount, which LOOK_UP/DOWN
+                # tilt, goes on /tf with every step.
                 self._pub_tf_static = self.create_publisher(TFMessage, "/tf_static",
                                                             pub_qos("/tf_static"))
-                self._publish_static_tf()
+                self._pub_tf_static.publish(convert.static_tf_msg(self._stamp()))
                 m = self.config.mount()
                 tf_line = (f"TF {MAP_FRAME} -> {ODOM_FRAME} -> {BASE_FRAME} -> {CAMERA_LINK} "
                            f"(camera {m.height_m:g} m up, {m.forward_m:g} m forward, tilted "
@@ -127,9 +114,12 @@ class SimBridgeNode(GuardedNode):
             self._repeat_timer = self.create_timer(self.config.lockstep_repeat_s, self._repeat,
                                                    clock=steady)
         self._cmd_steps = 0  # realtime: steps the current command has lasted
+        self._hold_steps = command_hold_steps(self.config.cmd_timeout_s,
+                                              self.config.step_period_s)
         self._publish_table()
         if self.config.episode_id:
-            ok, msg = self._start_episode(self.config.episode_split, self.config.episode_id)
+            ok, msg = self.referee.start_episode(self.config.episode_split,
+                                                 self.config.episode_id)
             if not ok:
                 raise ValueError(msg)
         self.status.ok(f"house seed {self.world.house.seed} ({len(self.world.house.rooms)} rooms, "
@@ -139,25 +129,20 @@ class SimBridgeNode(GuardedNode):
                        f"{self.config.mode}; {tf_line}", phase="ready")
         self._publish_observation(0.0, 0.0)
 
-    # -- inputs ----------------------------------------------------------------------------
-    def _valid(self, msg: Twist) -> bool:
-        values = (msg.linear.x, msg.linear.y, msg.linear.z,
-                  msg.angular.x, msg.angular.y, msg.angular.z)
-        if not all(math.isfinite(v) for v in values):
-            self.status.warn("refused a /cmd_vel with NaN or inf; the robot holds still")
-            return False
-        if abs(msg.linear.x) > ABSURD_LINEAR_MPS or abs(msg.angular.z) > ABSURD_ANGULAR_RPS:
-            self.status.warn(f"refused an absurd /cmd_vel (linear.x={msg.linear.x:g} m/s, "
-                             f"angular.z={msg.angular.z:g} rad/s); the robot holds still")
-            return False
-        return True
+    @property
+    def world(self) -> World:
+        """The simulated world now (the referee's; rebuilt for another house)."""
+        return self.referee.world
 
+    # -- inputs ----------------------------------------------------------------------------
     def _on_cmd(self, msg: Twist) -> None:
-        valid = self._valid(msg)
-        cmd = msg if valid else Twist()
+        linear, angular = convert.twist_values(msg)
+        refusal = cmd_vel_refusal(linear, angular)
+        if refusal is not None:
+            self.status.warn(f"refused {refusal}; the robot holds still")
+        cmd = msg if refusal is None else Twist()
         if self.config.mode == "lockstep":
-            if valid and not any((msg.linear.x, msg.linear.y, msg.linear.z, msg.angular.x,
-                                  msg.angular.y, msg.angular.z)):
+            if refusal is None and is_standstill(linear, angular):
                 return  # an all-zero Twist is a robot told to stand still (STOP): no step
             self._advance(cmd)  # the answer to the current observation: one step
         else:
@@ -177,65 +162,23 @@ class SimBridgeNode(GuardedNode):
 
     def _on_frontier(self, msg: PoseStamped) -> None:
         p = msg.pose.position
-        if all(math.isfinite(v) and abs(v) <= convert.MAX_COORD_M for v in (p.x, p.y)):
-            self._frontier = (p.x, p.y)
-        else:
+        if not self.referee.choose_frontier(p.x, p.y):
             self.status.warn("ignored a /esc/frontier that is not finite or beyond "
                              f"{convert.MAX_COORD_M:g} m")
 
     # -- episodes --------------------------------------------------------------------------
-    def _rebuild(self, seed: int, profile: str | None = None) -> None:
-        profile = profile or self.config.house_profile
-        if (seed, profile) != (self.world.house.seed, self.world.house.profile):
-            self.world.close()
-            self.world = World(self.config, generate_house(seed, profile=profile))
-            self._publish_table()
-
-    def _start_episode(self, split: str, episode_id: str) -> tuple[bool, str]:
-        try:
-            ep = next((e for e in load_split(split) if e.episode_id == episode_id), None)
-            if ep is None:
-                return False, f"split {split!r} has no episode {episode_id!r}"
-            self._rebuild(ep.house_seed, ep.house_profile)
-            field = check_episode(ep, self.world.house, self.world.nav)
-        except EpisodeError as exc:
-            return False, str(exc)
-        self.world.place(ep.start)
-        self._episode = ep
-        self._meter = EpisodeMeter(field, ep.d0_m, ep.start[:2], self.config.max_steps)
-        self._goal_ids = field.instance_ids
-        self._frontier = None
-        return True, f"episode {ep.episode_id}: find a {ep.goal} (d0 {ep.d0_m:.2f} m)"
-
     def _on_reset(self, req: ResetEpisode.Request,
                   resp: ResetEpisode.Response) -> ResetEpisode.Response:
         if req.episode_id:
-            ok, message = self._start_episode(req.split, req.episode_id)
+            ok, message = self.referee.start_episode(req.split, req.episode_id)
         else:
-            vals = (req.start_x, req.start_y, req.start_yaw)
-            ok, message = True, ""
-            if not all(math.isfinite(v) for v in vals):
-                ok, message = False, "start pose is not finite"
-            elif req.house_seed < 0:
-                ok, message = False, f"house seed must be >= 0, got {req.house_seed}"
-            elif not all(abs(v) <= convert.MAX_COORD_M for v in vals):
-                ok, message = False, f"start pose beyond {convert.MAX_COORD_M:g} m"
-            elif not self._navigable(int(req.house_seed), req.start_x, req.start_y):
-                # Checked before anything changes: a refused reset leaves the episode running.
-                ok, message = False, ("start pose is not on the house's navigable floor "
-                                      "(outside it, or too close to a wall or furniture)")
-            else:
-                self._rebuild(int(req.house_seed))
-                if self.world.collides(req.start_x, req.start_y):
-                    ok, message = False, "start pose collides with the house"
-                else:
-                    self.world.place(vals)
-                    self._episode, self._meter = None, None
-                    message = f"robot placed at ({vals[0]:.2f}, {vals[1]:.2f}, {vals[2]:.2f})"
+            ok, message = self.referee.place(int(req.house_seed), req.start_x, req.start_y,
+                                             req.start_yaw)
+        episode = self.referee.episode if ok else None
         resp.success, resp.message = ok, message
         resp.house_seed = self.world.house.seed
-        resp.episode_id = self._episode.episode_id if ok and self._episode else ""
-        resp.goal = self._episode.goal if ok and self._episode else req.goal
+        resp.episode_id = episode.episode_id if episode else ""
+        resp.goal = episode.goal if episode else req.goal
         if ok:
             self._cmd = Twist()
             self._step = 0  # every episode starts at time 0 (its stamps seed the detector)
@@ -245,32 +188,21 @@ class SimBridgeNode(GuardedNode):
             self.status.error(f"reset refused: {message}")
         return resp
 
-    def _navigable(self, seed: int, x: float, y: float) -> bool:
-        """Whether the robot may stand at ``(x, y)`` in the house of ``seed``."""
-        if (seed, self.config.house_profile) == (self.world.house.seed, self.world.house.profile):
-            return self.world.nav.is_navigable(x, y)
-        nav = NavGrid.from_house(generate_house(seed, profile=self.config.house_profile),
-                                 robot_radius=self.config.robot_radius_m)
-        return nav.is_navigable(x, y)
-
     def _on_stop(self, _req: Trigger.Request, resp: Trigger.Response) -> Trigger.Response:
-        if self._meter is None or self._meter.done:
+        r = self.referee.stop()
+        if r is None:
             resp.success, resp.message = False, "no episode is running"
             return resp
-        x, y, _ = self.world.pose
-        self._meter.update(StepInfo(x, y, stopped=True, chosen_frontier=self._frontier))
-        self._finish(EpisodeEnd.STOPPED)
-        r = self._meter.result()
+        self._finish(EpisodeEnd.STOPPED, r)
         resp.success = True
         resp.message = f"success={r.success} spl={r.spl:.3f} softspl={r.softspl:.3f}"
         return resp
 
-    def _finish(self, reason: str) -> None:
-        assert self._meter is not None and self._episode is not None
-        r = self._meter.result()
-        self._pub_metrics.publish(convert.episode_metrics_msg(self._episode, reason, r,
-                                                              self._stamp()))
-        self.status.ok(f"episode {self._episode.episode_id} over ({reason}): success={r.success} "
+    def _finish(self, reason: str, r: EpisodeResult) -> None:
+        episode = self.referee.episode
+        assert episode is not None  # a meter runs only with its episode
+        self._pub_metrics.publish(convert.episode_metrics_msg(episode, reason, r, self._stamp()))
+        self.status.ok(f"episode {episode.episode_id} over ({reason}): success={r.success} "
                        f"spl={r.spl:.3f} softspl={r.softspl:.3f} steps={r.steps}",
                        phase="episode_over")
 
@@ -278,9 +210,8 @@ class SimBridgeNode(GuardedNode):
     def _tick(self) -> None:
         """Realtime: one step with the newest command while it is younger than
         ``cmd_timeout_s`` (simulated time), else standing still."""
-        hold = max(1, math.ceil(self.config.cmd_timeout_s / self.config.step_period_s - 1e-9))
         self._cmd_steps += 1
-        if self._cmd_steps > hold:
+        if self._cmd_steps > self._hold_steps:
             self._cmd = Twist()
         action, self._action = self._action, None
         self._advance(self._cmd, action)
@@ -288,7 +219,7 @@ class SimBridgeNode(GuardedNode):
     def _repeat(self) -> None:
         """Lockstep: no answer for ``lockstep_repeat_s`` since the last observation (the
         timer restarts with each one): the frame may be lost, send it again."""
-        if self._meter is not None and self._meter.done:
+        if self.referee.ended:
             return  # the episode is over: nothing to answer until the next reset
         self._publish_observation(0.0, 0.0, advance_clock=False)
 
@@ -316,16 +247,14 @@ class SimBridgeNode(GuardedNode):
         # (as robot drivers do).
         x, y, yaw = self.world.pose
         if self._pub_tf is not None:
-            self._pub_tf.publish(self._tf_message(transforms=[
-                convert.matrix_to_transform(planar_T(x, y, yaw), ODOM_FRAME, BASE_FRAME, stamp),
-                convert.matrix_to_transform(self.world.mount().base_T_link(), BASE_FRAME,
-                                            CAMERA_LINK, stamp)]))
+            self._pub_tf.publish(convert.robot_tf_msg(x, y, yaw, self.world.mount().base_T_link(),
+                                                      stamp))
         self._pub_odom.publish(convert.odometry_msg(x, y, yaw, vx, wz, stamp))
         self._pub_info.publish(convert.camera_info_msg(self.world.intrinsics, stamp,
                                                        CAMERA_FRAME))
         if advance_clock:
             self._pub_clock.publish(Clock(clock=stamp))
-        metering = advance_clock and self._meter is not None and not self._meter.done
+        metering = advance_clock and self.referee.running  # a re-sent frame is no step
         # The semantic pass (a second render with EGL) only when someone reads it: the
         # simulated detector or a recorder subscribed, or an episode's metrics.
         rgb, depth, inst = self.world.render(
@@ -334,22 +263,9 @@ class SimBridgeNode(GuardedNode):
         self._pub_depth.publish(convert.array_to_image(depth, "32FC1", stamp, CAMERA_FRAME))
         if inst is not None:
             self._pub_sem.publish(convert.array_to_image(inst, "32SC1", stamp, CAMERA_FRAME))
-        if metering and inst is not None and self._meter is not None and self._step:
-            self._meter.update(StepInfo(x, y, goal_pixels_fraction=goal_pixel_fraction(
-                inst, self._goal_ids), chosen_frontier=self._frontier))
-            if self._meter.done:
-                self._finish(EpisodeEnd.MAX_STEPS)
-
-    def _publish_static_tf(self) -> None:
-        """The fixed part of the tree, once (latched): map -> odom and the REP-103 optical
-        rotation (the mount, which LOOK_UP/DOWN tilt, goes on /tf with every step)."""
-        stamp = self._stamp()
-        link_t_optical = np.eye(4)
-        link_t_optical[:3, :3] = LINK_R_OPTICAL
-        self._pub_tf_static.publish(self._tf_message(transforms=[
-            convert.matrix_to_transform(np.eye(4), MAP_FRAME, ODOM_FRAME, stamp),
-            convert.matrix_to_transform(link_t_optical, CAMERA_LINK, OPTICAL_FRAME, stamp),
-        ]))
+            # Step 0 (a reset's first frame) is where the episode starts, not one of its steps.
+            if metering and self._step > 0 and (r := self.referee.observe(inst)) is not None:
+                self._finish(EpisodeEnd.MAX_STEPS, r)
 
     def _publish_table(self) -> None:
         self._pub_table.publish(convert.instance_table_msg(
@@ -357,7 +273,7 @@ class SimBridgeNode(GuardedNode):
 
     def destroy_node(self) -> None:
         """Close the PyBullet client with the node."""
-        self.world.close()
+        self.referee.close()
         super().destroy_node()
 
 
