@@ -59,11 +59,13 @@ class Choosing:
 @dataclass(frozen=True)
 class Selection:
     """A method's answer: the chosen candidate's index, every candidate's loss (lower is
-    better; only compared within one decision) and each rule's share of it by rule name."""
+    better; only compared within one decision), each rule's share of it by rule name, and
+    the rules' groundings it was solved on (None for a method without rules)."""
 
     index: int
     loss: npt.NDArray[np.float64]
     rules: dict[str, npt.NDArray[np.float64]] = field(default_factory=dict)
+    groundings: Groundings | None = None
 
 
 class FrontierMethod(Protocol):
@@ -127,13 +129,15 @@ class PslMethod:
 
     def select(self, c: Choosing) -> Selection:
         """The solver's MAP choice, with the one-hot losses and rule contributions."""
-        d = solve(self.groundings(c), c.rules(self.use_objects, self.use_rooms), c.solver)
-        return Selection(int(d.choice), d.loss, d.contributions)
-
-    def uniform_choice(self, c: Choosing) -> int:
-        """The index a uniform prior (0.5 everywhere: no commonsense) would choose from the
-        same groundings (evaluation only: how often commonsense decides)."""
         g = self.groundings(c)
+        d = solve(g, c.rules(self.use_objects, self.use_rooms), c.solver)
+        return Selection(int(d.choice), d.loss, d.contributions, g)
+
+    def uniform_choice(self, c: Choosing, groundings: Groundings | None = None) -> int:
+        """The index a uniform prior (0.5 everywhere: no commonsense) would choose from the
+        same groundings (evaluation only: how often commonsense decides); ``groundings``:
+        those :meth:`select` made for ``c`` (grounded again when not given)."""
+        g = groundings if groundings is not None else self.groundings(c)
         flat = dataclasses.replace(g, cooccur_obj=np.full_like(g.cooccur_obj, 0.5),
                                    cooccur_room=np.full_like(g.cooccur_room, 0.5))
         return int(solve(flat, c.rules(self.use_objects, self.use_rooms), c.solver).choice)

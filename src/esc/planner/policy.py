@@ -364,7 +364,7 @@ class Agent:
         uniform_index = None
         uniform = getattr(method, "uniform_choice", None)
         if self.counterfactual and method.reads_prior and uniform is not None:
-            uniform_index = int(uniform(choosing))
+            uniform_index = int(uniform(choosing, sel.groundings))
         table = [Candidate(float(xy[i, 0]), float(xy[i, 1]), float(dist[i]), float(loss[i]),
                            {name: float(v[i]) for name, v in rules.items()})
                  for i in range(len(cands))]
