@@ -25,6 +25,7 @@ from esc.config import fields_of, named_backends
 from esc.mapping.config import MappingConfig
 from esc.perception.config import PerceptionConfig
 from esc.planner.config import PlannerConfig
+from esc.planner.outcome import StopReason
 from esc.reasoning.config import ReasoningConfig
 from esc.ros import convert
 from esc.ros.msgtypes import detection_classes
@@ -487,8 +488,13 @@ def test_mapping_builds_the_map_from_depth_and_survives_bad_frames(ros_context: 
                                        convert.ns_to_time(0), "cam"))
         send(5, convert.array_to_image(np.zeros((10, 10), np.float32), "32FC1",
                                        convert.ns_to_time(0), "cam"))
-        assert spin_until(ex, lambda: sum("dropped" in s.message
-                                          for s in probe.got["/esc/status"]) >= 2, 5.0)
+        # Both refused as bad input (the wrong encoding, the size that disagrees), each said
+        # as an error that names the problem.
+        assert spin_until(ex, lambda: node.status.stats.drops.counts().get("bad_input") == 2,
+                          5.0), node.status.stats.drops.counts()
+        assert spin_until(ex, lambda: sum(s.level == Status.ERROR and "dropped a depth frame"
+                                          in s.message for s in probe.got["/esc/status"]) == 2,
+                          5.0)
         mm = np.nan_to_num(depth * 1000.0, nan=0.0, posinf=0.0).astype(np.uint16)
         def mapped_mm() -> bool:  # re-sent: depth may overtake its odometry on the wire
             send(6, convert.array_to_image(mm, "16UC1", convert.ns_to_time(0), "cam"))
@@ -527,6 +533,11 @@ def _said(probe: Any, text: str) -> bool:
     return any(text in m.message for m in probe.got["/esc/status"])
 
 
+def _phase(probe: Any, phase: str) -> bool:
+    """Whether a node reported ``phase`` on /esc/status (its state, not its prose)."""
+    return any(m.phase == phase for m in probe.got["/esc/status"])
+
+
 def _planner_pubs(node: Node) -> dict[str, Any]:
     from esc_interfaces.msg import FrontierArray
 
@@ -542,17 +553,19 @@ def test_planner_looks_around_then_stops_with_nothing_to_explore(ros_context: An
     pubs = _planner_pubs(probe.node)
     with spinning(ros_context, node, probe.node) as ex:
         pubs["/esc/goal"].publish(String(data="bed"))
-        assert spin_until(ex, lambda: _said(probe, "goal 'bed': looking around"), 5.0)
+        assert spin_until(ex, lambda: _phase(probe, "look_around"), 5.0)
         for i in range(14):
             _planner_inputs(pubs, (i + 1) * 100_000_000)
-            spin_until(ex, lambda i=i: len(probe.got["/cmd_vel"]) > i or _said(probe, "STOP:"),
+            spin_until(ex, lambda i=i: len(probe.got["/cmd_vel"]) > i or _phase(probe, "done"),
                        3.0)
         turns = [c.angular.z * 0.1 for c in probe.got["/cmd_vel"]]
         assert sum(turns) == pytest.approx(2 * math.pi, abs=1e-6)  # one full turn
         assert max(turns) <= math.radians(30) + 1e-9
         # A fully known map has no frontier: STOP.
-        assert spin_until(ex, lambda: _said(probe, "STOP: no reachable frontier"), 5.0), \
+        assert spin_until(ex, lambda: _phase(probe, "done"), 5.0), \
             [m.message for m in probe.got["/esc/status"]]
+        [done] = [m for m in probe.got["/esc/status"] if m.phase == "done"]
+        assert done.message == f"STOP: {StopReason.NO_FRONTIER}"
 
 
 def test_mapping_fuses_detections_into_the_semantic_map(ros_context: Any) -> None:
