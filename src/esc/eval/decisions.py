@@ -154,3 +154,36 @@ def load_cases(path: Path) -> list[DecisionCase]:
         d["blacklist"] = tuple(tuple(b) for b in d["blacklist"])
         out.append(DecisionCase(**d))
     return out
+
+
+class DecisionFileError(ValueError):
+    """A decision file that :func:`load_cases` cannot read; ``path`` is the file."""
+
+    def __init__(self, path: Path, reason: str) -> None:
+        super().__init__(reason)
+        self.path = path
+
+
+def load_or_record(path: Path, split: str, episodes: int, every: int,
+                   progress: Callable[[str], None] | None = None) -> list[DecisionCase]:
+    """The cases of ``path``; when it does not exist, record them first
+    (:func:`record_decisions`: ``episodes`` of ``split``, every ``every``-th, method esc) and
+    save them there. ``progress`` gets a line on what is read or recorded and one per recorded
+    episode.
+
+    :raises DecisionFileError: when ``path`` exists but is not a decision file of this format.
+    """
+    say = progress or (lambda _: None)
+    if path.exists():
+        try:
+            cases = load_cases(path)
+        except (ValueError, OSError, KeyError, TypeError, EOFError,
+                pickle.UnpicklingError) as exc:
+            raise DecisionFileError(path, str(exc)) from None
+        say(f"{len(cases)} recorded decisions from {path}")
+        return cases
+    say(f"recording decisions: {episodes} episodes of {split} (every {every}-th), method esc "
+        f"-> {path}")
+    cases = record_decisions(split, episodes, every, progress=say)
+    save_cases(cases, path)
+    return cases
