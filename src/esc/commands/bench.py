@@ -3,9 +3,17 @@
 from __future__ import annotations
 
 import argparse
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from esc.commands import UserError, emit_json
+
+if TYPE_CHECKING:
+    from esc.eval.bench_runs import DecisionBench, EvalBench, GraphBench
+
+
+def _progress(line: str) -> None:
+    """Print a line of a running benchmark at once."""
+    print(line, flush=True)
 
 
 def cmd_bench_render(args: argparse.Namespace) -> int:
@@ -50,100 +58,74 @@ def cmd_bench_transport(args: argparse.Namespace) -> int:
     return 0
 
 
+def format_decision(r: DecisionBench) -> list[str]:
+    """The summary of ``esc bench decision``: a heading and one line per path."""
+    rows, cols = r.grid_shape
+    lines = [f"whole decision (frontiers, path distances, groundings, solve) on {r.cases} "
+             f"recorded decisions, {cols} x {rows} cells at {r.resolution_m * 100:.0f} cm, "
+             f"median of {r.repeat} runs each:"]
+    for name, label in (("reference", "reference (first implementation)"),
+                        ("current", f"current (distance_stride {r.distance_stride}, the "
+                                    "default)"),
+                        ("coarse", f"with distance_stride {r.coarse_distance_stride}")):
+        lines.append(f"  {label:<46} {r.ms_median[name]:8.2f} ms  "
+                     f"x{r.ratio_to_reference(name):6.1f}  "
+                     f"changed choices {r.changed_choices[name]}/{r.cases}")
+    return lines
+
+
 def cmd_bench_decision(args: argparse.Namespace) -> int:
     """Time the whole frontier decision on recorded decisions: the current code against the
     reference (the first implementation, kept callable), and count changed choices."""
-    import contextlib
-    import statistics
-    from functools import partial
     from pathlib import Path
 
-    from esc.commands import UserError
-    from esc.eval.decisions import (
-        decide,
-        load_cases,
-        record_decisions,
-        reference_groundings,
-        same_choice,
-        save_cases,
-    )
-    from esc.mapping.config import MappingConfig
-    from esc.mapping.frontiers import extract_frontiers, extract_frontiers_reference
+    from esc.eval.bench_runs import decision_speed
+    from esc.eval.decisions import DecisionFileError, load_or_record
 
     if args.repeat < 1 or args.episodes < 1 or args.every < 1:
         raise UserError("--repeat, --episodes and --every must be at least 1")
-    path = Path(args.decisions)
-    if path.exists():
-        try:
-            cases = load_cases(path)
-        except (ValueError, OSError, KeyError, TypeError) as exc:
-            raise UserError(f"--decisions {path}: {exc}; delete it to record again") from None
-        print(f"{len(cases)} recorded decisions from {path}", flush=True)
-    else:
-        print(f"recording decisions: {args.episodes} episodes of {args.split} (every "
-              f"{args.every}-th), method esc -> {path}", flush=True)
-        cases = record_decisions(args.split, args.episodes, args.every)
-        save_cases(cases, path)
+    try:
+        cases = load_or_record(Path(args.decisions), args.split, args.episodes, args.every,
+                               progress=_progress)
+    except DecisionFileError as exc:
+        raise UserError(f"--decisions {exc.path}: {exc}; delete it to record again") from None
     if not cases:
         raise UserError("no decisions recorded (every episode ended without one)")
-    stride = MappingConfig().distance_stride
-    coarse = 2 if stride == 1 else stride
-    paths: dict[str, Any] = {
-        "reference": extract_frontiers_reference,
-        "current": partial(extract_frontiers, distance_stride=stride),
-        "coarse": partial(extract_frontiers, distance_stride=coarse),
-    }
-    times: dict[str, list[float]] = {k: [] for k in paths}
-    choices: dict[str, list[Any]] = {k: [] for k in paths}
-    for n, case in enumerate(cases):
-        for name, fn in paths.items():  # interleaved: machine noise hits every path alike
-            with reference_groundings() if name == "reference" else contextlib.nullcontext():
-                runs = [decide(case, fn) for _ in range(args.repeat)]
-            choices[name].append(runs[0][0])
-            times[name].append(statistics.median(dt for _, dt in runs))
-        if (n + 1) % 20 == 0 or n + 1 == len(cases):
-            print(f"  {n + 1}/{len(cases)} decisions", flush=True)
-    med = {k: 1000 * statistics.median(v) for k, v in times.items()}
-    changed = {k: sum(not same_choice(a, b) for a, b in zip(choices["reference"], v,
-                                                            strict=True))
-               for k, v in choices.items()}
-    grid = cases[0].grid.shape
-    print(f"whole decision (frontiers, path distances, groundings, solve) on {len(cases)} "
-          f"recorded decisions, {grid[1]} x {grid[0]} cells at "
-          f"{cases[0].resolution_m * 100:.0f} cm, median of {args.repeat} runs each:")
-    for name, label in (("reference", "reference (first implementation)"),
-                        ("current", f"current (distance_stride {stride}, the default)"),
-                        ("coarse", f"with distance_stride {coarse}")):
-        print(f"  {label:<46} {med[name]:8.2f} ms  x{med['reference'] / med[name]:6.1f}  "
-              f"changed choices {changed[name]}/{len(cases)}")
-    res = {"cases": len(cases), "distance_stride": stride,
-           "reference_ms_median": round(med["reference"], 3),
-           "coarse_distance_stride": coarse,
-           "coarse_ms_median": round(med["coarse"], 3),
-           "coarse_changed_choices": changed["coarse"],
-           "decision_ms_median": round(med["current"], 3),
-           "decision_ratio_to_reference": round(med["current"] / med["reference"], 4),
-           "changed_choices": changed["current"]}
+    res = decision_speed(cases, args.repeat, progress=_progress)
+    for line in format_decision(res):
+        print(line)
     if args.json:
-        emit_json(res)
+        emit_json(res.as_json())
     return 0
+
+
+def format_graph(r: GraphBench) -> str:
+    """The summary line of ``esc bench graph`` (the figures of its ``--json``)."""
+    res = r.as_json()
+    return (f"episodes per hour: graph {res['graph_episodes_per_hour']} "
+            f"({res['graph_steps_per_s']} steps/s), in-process "
+            f"{res['inproc_episodes_per_hour']} ({res['inproc_steps_per_s']} steps/s): the "
+            f"graph at {100 * res['graph_ratio_to_inproc']:.0f}% of the in-process rate")
 
 
 def cmd_bench_graph(args: argparse.Namespace) -> int:
     """Episodes per hour through the full node graph in lockstep (and in-process, the same
     core without the transport, measured in the same run), and each node's resident memory
     after a long episode."""
-    import statistics
-
-    import psutil  # type: ignore[import-untyped]
-
-    from esc.commands import UserError
     from esc.commands.evaluate import _parse_size
-    from esc.eval.inproc import EvalSettings, InprocRunner
-    from esc.eval.rosgraph import RosGraphRunner
+    from esc.eval.bench_runs import graph_speed
+    from esc.eval.rows import parse_row
     from esc.sim.episodes import EpisodeError, load_split
 
     w, h = _parse_size(args.size)
+    if args.episodes < 1:
+        raise UserError("--episodes must be at least 1")
+    try:
+        row = parse_row(args.method)
+    except ValueError as exc:
+        raise UserError(f"--method: {exc}") from None
+    if row.prior is not None:  # as esc eval: the graph's planner takes a method, no prior
+        raise UserError(f"--method {args.method}: a row's own prior applies in-process only")
     try:
         episodes = load_split(args.split)[:args.episodes]
         long_split, _, long_id = args.long.partition("/")
@@ -152,50 +134,15 @@ def cmd_bench_graph(args: argparse.Namespace) -> int:
         raise UserError(str(exc)) from None
     if long_ep is None:
         raise UserError(f"--long {args.long}: no such episode")
-    settings = EvalSettings(width=w, height=h, keep_trajectory=False)
-    res: dict[str, Any] = {"split": args.split, "episodes": len(episodes), "method": args.method,
-                           "size": f"{w}x{h}"}
+    if not episodes:
+        raise UserError(f"--split {args.split}: no episodes")
     print(f"{len(episodes)} episodes of {args.split}, {args.method}, {w}x{h}: in-process, "
           "then through the node graph (lockstep)", flush=True)
-    for name in ("inproc", "graph"):
-        runner: InprocRunner | RosGraphRunner = (InprocRunner(settings) if name == "inproc"
-                                                 else RosGraphRunner(settings))
-        try:
-            walls, steps = [], []
-            for ep in episodes:
-                rec = runner.run(ep, args.method, args.split)
-                walls.append(float(rec["wall_s"]))
-                steps.append(int(rec["steps"]))
-                print(f"  {name:<6} {ep.episode_id:<8} {rec['steps']:3d} steps "
-                      f"{rec['wall_s']:6.1f} s", flush=True)
-            res[f"{name}_episodes_per_hour"] = round(3600 * len(walls) / sum(walls), 1)
-            res[f"{name}_steps_per_s"] = round(sum(steps) / sum(walls), 2)
-            res[f"{name}_wall_s_median"] = round(statistics.median(walls), 2)
-            if isinstance(runner, RosGraphRunner):
-                rec = runner.run(long_ep, args.method, long_split)
-                rss = {}
-                for c in runner.sup.children:
-                    try:
-                        rss[c.name] = round(psutil.Process(c.proc.pid).memory_info().rss
-                                            / 2**20, 1)
-                    except psutil.Error:
-                        rss[c.name] = None
-                res["long_episode"] = {"episode": args.long, "steps": rec["steps"],
-                                       "wall_s": rec["wall_s"]}
-                res["rss_mib_after_long_episode"] = rss
-                print(f"  after {args.long} ({rec['steps']} steps, {rec['wall_s']:.0f} s), "
-                      "resident memory per node (MiB): " +
-                      ", ".join(f"{k} {v}" for k, v in rss.items()), flush=True)
-        finally:
-            runner.close()
-    res["graph_ratio_to_inproc"] = round(res["graph_episodes_per_hour"]
-                                         / res["inproc_episodes_per_hour"], 3)
-    print(f"episodes per hour: graph {res['graph_episodes_per_hour']} "
-          f"({res['graph_steps_per_s']} steps/s), in-process {res['inproc_episodes_per_hour']} "
-          f"({res['inproc_steps_per_s']} steps/s): the graph at "
-          f"{100 * res['graph_ratio_to_inproc']:.0f}% of the in-process rate", flush=True)
+    res = graph_speed(episodes, args.split, args.method, long_ep, long_split, w, h,
+                      progress=_progress)
+    print(format_graph(res), flush=True)
     if args.json:
-        emit_json(res)
+        emit_json(res.as_json())
     return 0
 
 
@@ -416,66 +363,43 @@ def cmd_bench_latency(args: argparse.Namespace) -> int:
     return 0
 
 
+def format_eval(r: EvalBench) -> str:
+    """The summary line of ``esc bench eval`` (the figures of its ``--json``)."""
+    res = r.as_json()
+    return (f"runs per hour: reference {res['runs_per_hour']['reference']}, fast "
+            f"{res['runs_per_hour']['fast']} ({res['speedup_total']}x; median over episodes "
+            f"{res['speedup_median_episode']}x); ms per step {res['ms_per_step']}; "
+            f"{r.identical} of {r.runs} records identical")
+
+
 def cmd_bench_eval(args: argparse.Namespace) -> int:
     """Episode runs per hour of the in-process evaluation, with its exact reuse (frames by
     camera pose, the driving field) against the same code with reuse off, in the same run;
-    every record must come out the same."""
-    import statistics
-    import time
-
+    every record must come out the same (exit status 1 otherwise)."""
     from esc.commands.paper import TABLE2_ROWS
-    from esc.eval.inproc import EvalSettings, InprocRunner, cache_friendly
+    from esc.eval.bench_runs import eval_speed
+    from esc.eval.inproc import cache_friendly
+    from esc.eval.rows import parse_row
     from esc.sim.episodes import EpisodeError, load_split
 
+    if args.episodes < 1 or args.every < 1:
+        raise UserError("--episodes and --every must be at least 1")
     try:
         eps = load_split(args.split)[::args.every][:args.episodes]
     except EpisodeError as exc:
         raise UserError(str(exc)) from None
+    if not eps:
+        raise UserError(f"--split {args.split}: no episodes")
     rows = cache_friendly(list(args.rows or TABLE2_ROWS))
-    settings = EvalSettings()
-    runners = {"reference": InprocRunner(settings, fast=False),
-               "fast": InprocRunner(settings, fast=True)}
-    timing: dict[str, list[float]] = {k: [] for k in runners}
-    steps = {k: 0 for k in runners}
-    same = differ = 0
-    ratios = []
+    for row in rows:
+        try:
+            parse_row(row)
+        except ValueError as exc:
+            raise UserError(f"--rows: {exc}") from None
     print(f"esc bench eval: {len(eps)} episodes of {args.split} x {len(rows)} rows "
           f"({', '.join(rows)}), reference and fast alternating", flush=True)
-    for n, ep in enumerate(eps):
-        order = ("reference", "fast") if n % 2 == 0 else ("fast", "reference")
-        got: dict[str, list[dict[str, Any]]] = {}
-        spent: dict[str, float] = {}
-        for name in order:
-            t0 = time.perf_counter()
-            got[name] = [runners[name].run(ep, m, args.split) for m in rows]
-            spent[name] = time.perf_counter() - t0
-            timing[name].append(spent[name])
-            steps[name] += sum(int(r["steps"]) for r in got[name])
-        for a, b in zip(got["reference"], got["fast"], strict=True):
-            keep = [k for k in a if k not in ("wall_s", "solve_ms")]
-            if all(a[k] == b.get(k) for k in keep):
-                same += 1
-            else:
-                differ += 1
-                bad = [k for k in keep if a[k] != b.get(k)]
-                print(f"  DIFFERENT: {ep.episode_id} {a['method']}: {', '.join(bad[:5])}")
-        ratios.append(spent["reference"] / spent["fast"])
-        print(f"  {ep.episode_id}: reference {spent['reference']:.0f} s, fast "
-              f"{spent['fast']:.0f} s ({ratios[-1]:.2f}x)", flush=True)
-    for r in runners.values():
-        r.close()
-    runs = len(eps) * len(rows)
-    per_hour = {k: 3600 * runs / sum(v) for k, v in timing.items()}
-    res: dict[str, Any] = {"episodes": len(eps), "rows": rows, "runs": runs, "identical": same,
-           "different": differ, "runs_per_hour": {k: round(v, 1) for k, v in per_hour.items()},
-           "ms_per_step": {k: round(1000 * sum(timing[k]) / max(steps[k], 1), 1)
-                           for k in runners},
-           "speedup_total": round(per_hour["fast"] / per_hour["reference"], 3),
-           "speedup_median_episode": round(statistics.median(ratios), 3)}
-    print(f"runs per hour: reference {res['runs_per_hour']['reference']}, fast "
-          f"{res['runs_per_hour']['fast']} ({res['speedup_total']}x; median over episodes "
-          f"{res['speedup_median_episode']}x); ms per step {res['ms_per_step']}; "
-          f"{same} of {runs} records identical")
+    res = eval_speed(eps, args.split, rows, progress=_progress)
+    print(format_eval(res))
     if args.json:
-        emit_json(res)
-    return 0 if differ == 0 else 1
+        emit_json(res.as_json())
+    return 0 if res.different == 0 else 1
