@@ -260,104 +260,59 @@ def cmd_bench_psl(args: argparse.Namespace) -> int:
     return 0
 
 
-def _latency_run(args: argparse.Namespace, one_process: bool) -> dict[str, Any]:
-    """One live run of the graph; its latency figures and the CPU time of its processes."""
-    import resource
-    import statistics
-    import tempfile
-    from pathlib import Path
-
-    import yaml
-
-    from esc.commands import UserError
-    from esc.commands.graph import run_graph
-    from esc.launch import default_params_file
-
-    params = yaml.safe_load(default_params_file().read_text())
-    params["sim_bridge_node"]["ros__parameters"].update(image_width=args.width,
-                                                        image_height=args.height)
-    with tempfile.TemporaryDirectory(prefix="esc-bench-latency-") as tmp:
-        pfile = Path(tmp) / "params.yaml"
-        pfile.write_text(yaml.safe_dump(params))
-        log = Path(args.log) if args.log else Path(tmp) / "graph.log"
-        how = "the robot's nodes in one process" if one_process else "one process per node"
-        print(f"live graph ({how}) at {args.width}x{args.height} on episode {args.episode} "
-              f"for at most {args.seconds:g} s (node output: {log}) ...", flush=True)
-        run_args = argparse.Namespace(
-            params=str(pfile), goal=None, seed=None, duration=args.seconds,
-            domain_id=args.domain_id, lockstep=False, episode=args.episode, set=[],
-            record=None, compression="none", json=False, until_stop=False, log=str(log),
-            one_process=one_process)
-        before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        summary = run_graph(run_args)
-        after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    if "crashed" in summary:
-        raise UserError(f"{summary['crashed']} exited during the run; see {log}")
-    stats = summary.get("stats", {})
-
-    def last(node: str) -> dict[str, Any]:
-        lines = [x for x in stats.get(node, []) if x["processed"] > 0]
-        return lines[-1] if lines else {}
-
-    planner_lines = [x for x in stats.get("/planner_node", []) if x["processed"] > 0]
-    rates = [x["rate_hz"] for x in planner_lines[1:-1]] or [x["rate_hz"] for x in planner_lines]
-    cpu_s = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    wall = summary.get("episode", {}) or {}
-    return {
-        "one_process": one_process,
-        "size": f"{args.width}x{args.height}", "episode": summary.get("episode"),
-        "frame_to_cmd_ms_p50": last("/planner_node").get("latency_ms_p50"),
-        "frame_to_cmd_ms_p95": last("/planner_node").get("latency_ms_p95"),
-        "control_hz": round(statistics.median(rates), 2) if rates else None,
-        "cpu_s": round(cpu_s, 1),
-        "cpu_s_per_step": round(cpu_s / wall["steps"], 3) if wall.get("steps") else None,
-        "drops": {n.lstrip("/"): last(n).get("drops", {}) for n in sorted(stats)},
-        "nodes": {n.lstrip("/"): {k: last(n).get(k) for k in
-                                  ("rate_hz", "latency_ms_p50", "latency_ms_p95", "processed")}
-                  for n in sorted(stats)}}
-
-
-def _print_latency(res: dict[str, Any]) -> None:
-    print(f"frame -> first /cmd_vel on a map that includes it: p50 "
-          f"{res['frame_to_cmd_ms_p50']} ms, p95 {res['frame_to_cmd_ms_p95']} ms")
-    print(f"planner control rate (median of its 5 s periods): {res['control_hz']} Hz "
-          "(target 1 / control_period_s, on simulated time)")
-    print(f"CPU time of the graph's processes: {res['cpu_s']} s "
-          f"({res['cpu_s_per_step']} s per simulator step)")
-    print(f"{'node':<18} {'rate Hz':>8} {'p50 ms':>8} {'p95 ms':>8} {'processed':>10}  drops")
+def format_latency(res: dict[str, Any]) -> list[str]:
+    """The summary of one ``esc bench latency`` run (the dict of its ``--json``)."""
+    lines = [f"frame -> first /cmd_vel on a map that includes it: p50 "
+             f"{res['frame_to_cmd_ms_p50']} ms, p95 {res['frame_to_cmd_ms_p95']} ms",
+             f"planner control rate (median of its 5 s periods): {res['control_hz']} Hz "
+             "(target 1 / control_period_s, on simulated time)",
+             f"CPU time of the graph's processes: {res['cpu_s']} s "
+             f"({res['cpu_s_per_step']} s per simulator step)",
+             f"{'node':<18} {'rate Hz':>8} {'p50 ms':>8} {'p95 ms':>8} {'processed':>10}  drops"]
     for name, n in res["nodes"].items():
         drops = ", ".join(f"{k} {v}" for k, v in res["drops"][name].items()) or "none"
-        print(f"{name:<18} {n['rate_hz']!s:>8} {n['latency_ms_p50']!s:>8} "
-              f"{n['latency_ms_p95']!s:>8} {n['processed']!s:>10}  {drops}")
+        lines.append(f"{name:<18} {n['rate_hz']!s:>8} {n['latency_ms_p50']!s:>8} "
+                     f"{n['latency_ms_p95']!s:>8} {n['processed']!s:>10}  {drops}")
     if res["episode"]:
         e = res["episode"]
-        print(f"episode {e['episode_id']}: success={e['success']} spl={e['spl']:.3f} "
-              f"steps={e['steps']} ({e['reason']})")
+        lines.append(f"episode {e['episode_id']}: success={e['success']} spl={e['spl']:.3f} "
+                     f"steps={e['steps']} ({e['reason']})")
+    return lines
+
+
+def format_latency_comparison(a: dict[str, Any], b: dict[str, Any]) -> str:
+    """The line comparing a run with the robot's nodes in one process (``b``) against one
+    with a process per node (``a``)."""
+
+    def ratio(key: str) -> str:
+        x, y = a.get(key), b.get(key)
+        return f"{y / x:.2f}x" if x and y else "n/a"
+
+    return (f"one process against one per node (same run, same episode): frame->cmd p50 "
+            f"{a['frame_to_cmd_ms_p50']} -> {b['frame_to_cmd_ms_p50']} ms "
+            f"({ratio('frame_to_cmd_ms_p50')}), p95 {a['frame_to_cmd_ms_p95']} -> "
+            f"{b['frame_to_cmd_ms_p95']} ms ({ratio('frame_to_cmd_ms_p95')}), CPU per step "
+            f"{a['cpu_s_per_step']} -> {b['cpu_s_per_step']} s ({ratio('cpu_s_per_step')})")
 
 
 def cmd_bench_latency(args: argparse.Namespace) -> int:
     """The whole graph live on an episode: frame-to-command latency, control rate, drops,
     CPU time; with ``--one-process`` also the robot's nodes in one process, in the same run."""
-    from esc.commands import UserError
+    from esc.commands.bench_latency import measure_latency
 
     if args.width < 16 or args.height < 16:
         raise UserError("--width and --height must be at least 16")
-    runs = [_latency_run(args, False)]
-    _print_latency(runs[0])
+    if args.seconds <= 0:
+        raise UserError("--seconds must be positive")
+    runs = []
+    for one_process in (False, True) if args.one_process else (False,):
+        runs.append(measure_latency(args.width, args.height, args.episode, args.seconds,
+                                    args.domain_id, args.log, one_process,
+                                    progress=_progress))
+        for line in format_latency(runs[-1]):
+            print(line)
     if args.one_process:
-        runs.append(_latency_run(args, True))
-        _print_latency(runs[1])
-        a, b = runs
-
-        def ratio(key: str) -> str:
-            x, y = a.get(key), b.get(key)
-            return f"{y / x:.2f}x" if x and y else "n/a"
-
-        print(f"one process against one per node (same run, same episode): frame->cmd p50 "
-              f"{a['frame_to_cmd_ms_p50']} -> {b['frame_to_cmd_ms_p50']} ms "
-              f"({ratio('frame_to_cmd_ms_p50')}), p95 {a['frame_to_cmd_ms_p95']} -> "
-              f"{b['frame_to_cmd_ms_p95']} ms ({ratio('frame_to_cmd_ms_p95')}), CPU per step "
-              f"{a['cpu_s_per_step']} -> {b['cpu_s_per_step']} s ({ratio('cpu_s_per_step')})")
+        print(format_latency_comparison(*runs))
     if args.json:
         emit_json(runs[0] if len(runs) == 1 else {"separate": runs[0], "one_process": runs[1]})
     return 0
