@@ -48,7 +48,7 @@ def test_live_graph_moves_publishes_frontiers_and_ends_the_episode(
     assert summary["stopped_by"] in ("the episode ended", "the planner stopped")
     assert set(summary["nodes"].values()) == {0}, summary["nodes"]
     counts = {t.name: t.count for t in bag_info(tmp_path / "bag").topics}
-    assert counts["/esc/frontier"] >= 1
+    assert counts["/esc/frontier"] >= 1, (ep, _status_lines(tmp_path / "bag", "planner_node"))
     # A benchmark episode: Habitat's discrete actions on /esc/action, no /cmd_vel.
     moving = [a for a in _messages(tmp_path / "bag", "/esc/action") if a.action == 1]
     assert len(moving) > 10  # MOVE_FORWARD
