@@ -35,7 +35,7 @@ from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
 from esc.camera import CameraIntrinsics
-from esc.goals import GoalError, GoalState
+from esc.goals import GoalState
 from esc.mapping.config import MappingConfig
 from esc.mapping.mapper import Mapper
 from esc.mapping.schedule import DepthFrame, FramePose, FrameSchedule, Located
@@ -148,13 +148,9 @@ class MappingNode(ManagedNode):
 
     # -- inputs ----------------------------------------------------------------------------
     def _on_goal(self, msg: String) -> None:
-        try:
-            update = self.goal.offer(msg.data)
-        except GoalError as exc:
-            self.status.error(f"ignored goal: {exc}; the maps stay")
-            return
-        if update.new:
-            self._clear(f"new goal {update.goal!r}")
+        goal = self.status.offer_goal(self.goal, msg.data, "; the maps stay")
+        if goal is not None:
+            self._clear(f"new goal {goal!r}")
 
     def _on_info(self, msg: CameraInfo) -> None:
         intrinsics = self.status.decode(convert.intrinsics_from_msg,

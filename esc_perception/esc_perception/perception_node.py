@@ -25,7 +25,7 @@ import numpy as np
 from sensor_msgs.msg import Image
 from std_msgs.msg import String
 
-from esc.goals import GoalError, GoalState
+from esc.goals import GoalState
 from esc.perception.config import PerceptionConfig
 from esc.perception.detection import (
     Detector,
@@ -128,17 +128,13 @@ class PerceptionNode(ManagedNode):
 
     # -- inputs ------------------------------------------------------------------------------
     def _on_goal(self, msg: String) -> None:
-        try:
-            update = self.goal.offer(msg.data)
-        except GoalError as exc:
-            self.status.error(f"ignored goal: {exc}")
+        goal = self.status.offer_goal(self.goal, msg.data)
+        if goal is None:
             return
-        if not update.new:
-            return
-        self.object_phrases = with_goal(self.config.object_prompt, update.goal)
+        self.object_phrases = with_goal(self.config.object_prompt, goal)
         self._join.clear()  # the next frame (a lockstep re-send too) is grounded with it
-        added = "" if update.goal in self.config.object_prompt else " (added to the prompt)"
-        self.status.ok(f"goal {update.goal!r}{added}: {len(self.object_phrases)} object "
+        added = "" if goal in self.config.object_prompt else " (added to the prompt)"
+        self.status.ok(f"goal {goal!r}{added}: {len(self.object_phrases)} object "
                        "phrases", phase="grounding")
 
     def _on_table(self, msg: Any) -> None:

@@ -157,18 +157,14 @@ class PlannerNode(ManagedNode):
 
     def _on_goal(self, msg: String) -> None:
         before = self.goal.goal
-        try:
-            update = self.goal.offer(msg.data)
-        except GoalError as exc:
-            self.status.error(f"ignored goal: {exc}")
+        goal = self.status.offer_goal(self.goal, msg.data)
+        if goal is None:
             return
-        if not update.new:
-            return
-        self.priors.keep(update.goal)
-        if update.goal != before:  # mapping clears its maps for another goal: so do we
+        self.priors.keep(goal)
+        if goal != before:  # mapping clears its maps for another goal: so do we
             self.inputs.restart()
         self.search.new_goal()
-        self.status.ok(f"goal {update.goal!r}: looking around", phase="look_around")
+        self.status.ok(f"goal {goal!r}: looking around", phase="look_around")
         self._try_act()  # lockstep: an observation that came before the goal is answered
 
     def _on_prior(self, msg: Any) -> None:

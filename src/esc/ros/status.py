@@ -10,6 +10,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from esc.decode import ConversionError
+from esc.goals import GoalError, GoalState
 from esc.ros.qos import pub_qos
 from esc.stats import LineLimiter, NodeStats, StatsSnapshot, safe_line
 from esc_interfaces.msg import Status
@@ -130,3 +131,16 @@ class StatusReporter:
                 self.stats.drop(drop)
             self.error(f"{what}: {exc}")
             return None
+
+    def offer_goal(self, state: GoalState, text: str, refused: str = "") -> str | None:
+        """Offer a ``/esc/goal`` message's ``text`` to a node's goal rule
+        (:meth:`esc.goals.GoalState.offer`): the goal when a new search starts, None when
+        nothing changes (the running goal again) or the goal is refused, which is said as an
+        ERROR line ``"ignored goal: {why}{refused}"`` (``refused``: what the node keeps, e.g.
+        ``"; the maps stay"``)."""
+        try:
+            update = state.offer(text)
+        except GoalError as exc:
+            self.error(f"ignored goal: {exc}{refused}")
+            return None
+        return update.goal if update.new else None
