@@ -69,6 +69,7 @@ def main() -> int:
     ap.add_argument("--rows", default="gow,esc@uniform,esc,random-frontier")
     args = ap.parse_args()
     sys.path.insert(0, str(ROOT / "src"))
+    from esc.eval.record import TIMINGS, differing_fields
     from esc.sim.episodes import load_split
 
     ids = [e.episode_id for e in load_split(args.split)[::args.every][:args.episodes]]
@@ -91,8 +92,7 @@ def main() -> int:
             old = {r["method"]: r for r in got["old"]["records"]}
             for r in got["new"]["records"]:
                 o = old[r["method"]]
-                keys = [k for k in o if k not in ("wall_s", "solve_ms", "split")]
-                bad = [k for k in keys if o[k] != r.get(k)]
+                bad = differing_fields(o, r, (*TIMINGS, "split"))
                 if bad:
                     differ += 1
                     print(f"  DIFFERENT {i} {r['method']}: {', '.join(bad[:5])}")

@@ -12,7 +12,7 @@ import json
 import sys
 from pathlib import Path
 
-TIMINGS = {"wall_s", "solve_ms"}  # wall times: reruns differ
+from esc.eval.record import TIMINGS, differing_fields
 
 
 def main(argv: list[str]) -> int:
@@ -29,7 +29,7 @@ def main(argv: list[str]) -> int:
             diffs[f"{pa.parent.name}/{pa.stem}"] = ["missing"]
             continue
         ra, rb = json.loads(pa.read_text()), json.loads(pb.read_text())
-        bad = sorted(k for k in (set(ra) | set(rb)) - TIMINGS if ra.get(k) != rb.get(k))
+        bad = differing_fields(ra, rb)
         if not bad and [k for k in ra if k not in TIMINGS] != [k for k in rb if k not in TIMINGS]:
             bad = ["key order"]
         if bad:

@@ -12,6 +12,7 @@ import pytest
 from helpers import esc_cli, next_domain_id, wait_until
 
 from esc.eval.inproc import EvalSettings, InprocRunner
+from esc.eval.record import TIMINGS
 from esc.planner.outcome import StopReason
 from esc.sim.episodes import load_split
 
@@ -43,7 +44,7 @@ def graph(tmp_path_factory: pytest.TempPathFactory) -> Any:
 def test_inproc_rerun_gives_the_same_episode(inproc: Any) -> None:
     a = inproc.run(EPISODES[SHORT], "esc", "smoke")
     b = inproc.run(EPISODES[SHORT], "esc", "smoke")
-    for timing in ("wall_s", "solve_ms"):
+    for timing in TIMINGS:
         a.pop(timing), b.pop(timing)
     assert a == b
     assert a["steps"] > 12 and a["goal_detected"]

@@ -20,6 +20,8 @@ from typing import Any
 import pytest
 from helpers import ROOT, esc_cli, wait_until
 
+from esc.eval.record import TIMINGS
+
 pytest.importorskip("ray")
 psutil = pytest.importorskip("psutil")
 
@@ -29,7 +31,7 @@ psutil = pytest.importorskip("psutil")
 ARGS = ["eval", "--split", "smoke", "--episodes", "2", "--methods", "random-frontier",
         "--graph", "inproc", "--size", "160x120", "--no-pictures"]
 N = 2  # episode runs
-VARYING = {"wall_s", "solve_ms"}  # timings, not results
+VARYING = set(TIMINGS)  # timings, not results
 # Ray runs each actor with OMP_NUM_THREADS=1: the goal's fused position may differ in the last
 # digits (1e-11 m seen) from a pool worker's, whose reductions run on more threads.
 CLOSE = {"goal_target_xy"}

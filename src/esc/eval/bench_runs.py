@@ -263,6 +263,7 @@ def eval_speed(episodes: Sequence[Episode], split: str, rows: Sequence[str],
     episode) and compare the records. ``progress`` gets a line per episode and one per
     differing record. ``settings`` default to ``esc eval``'s."""
     from esc.eval.inproc import EvalSettings, InprocRunner
+    from esc.eval.record import differing_fields
 
     if not episodes or not rows:
         raise ValueError("eval_speed needs at least one episode and one row")
@@ -285,12 +286,11 @@ def eval_speed(episodes: Sequence[Episode], split: str, rows: Sequence[str],
                 timing[name].append(spent[name])
                 steps[name] += sum(int(r["steps"]) for r in got[name])
             for a, b in zip(got["reference"], got["fast"], strict=True):
-                keep = [k for k in a if k not in ("wall_s", "solve_ms")]
-                if all(a[k] == b.get(k) for k in keep):
+                bad = differing_fields(a, b)
+                if not bad:
                     same += 1
                 else:
                     differ += 1
-                    bad = [k for k in keep if a[k] != b.get(k)]
                     say(f"  DIFFERENT: {ep.episode_id} {a['method']}: {', '.join(bad[:5])}")
             say(f"  {ep.episode_id}: reference {spent['reference']:.0f} s, fast "
                 f"{spent['fast']:.0f} s ({spent['reference'] / spent['fast']:.2f}x)")

@@ -13,7 +13,7 @@ where the name says ``_ms``.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -23,6 +23,9 @@ from esc.sim.metrics import EpisodeResult
 SCHEMA_VERSION = 2
 """1: the records before this module (same keys; the shape lived in a docstring); 2: built by
 :class:`EpisodeRecord`, ``record_schema`` in ``run.json``."""
+
+# Keys of the JSON form that measure the machine, not the episode: reruns differ in them.
+TIMINGS = ("wall_s", "solve_ms")
 
 # Keys of the JSON form that a runner may leave out (None), in their place in the order.
 OPTIONAL = ("frontier_object_distances_m", "action_space", "solver", "prior", "collisions",
@@ -103,3 +106,11 @@ class EpisodeRecord:
         kw = {k: d[k] for k in own if k in d}
         kw["end_reason"] = StopReason(d["end_reason"])
         return cls(result=EpisodeResult(**res), **kw)
+
+
+def differing_fields(a: Mapping[str, Any], b: Mapping[str, Any],
+                     ignore: Sequence[str] = TIMINGS) -> list[str]:
+    """The fields (sorted) in which two episode records' JSON forms differ, those of
+    ``ignore`` (the timings) aside; a field only one has counts. Empty: the same episode."""
+    skip = set(ignore)
+    return sorted(k for k in set(a) | set(b) if k not in skip and a.get(k) != b.get(k))

@@ -164,7 +164,7 @@ class Search:
         assert self.agent is not None, "start() first"
         action = self.agent.step(pose, view, bearing)
         self.last_action = action
-        out = self._chosen(action.choice)
+        out = self._chosen(Outcome(), action.choice)
         if action.stop and self._unconfirmed(action.reason, stamp, out):
             out.hold = True
             return out
@@ -186,8 +186,7 @@ class Search:
         nav: NavStep = self.driver.step(pose, view, bearing)
         action = self.driver.as_action(nav)
         self.last_action = action
-        chosen = self._chosen(nav.choice)
-        out.choice, out.lines = chosen.choice, out.lines + chosen.lines
+        self._chosen(out, nav.choice)
         if nav.stop and self._unconfirmed(action.reason, stamp, out):
             return out
         if nav.stop:
@@ -224,8 +223,9 @@ class Search:
             return True
         return False
 
-    def _chosen(self, choice: FrontierChoice | None) -> Outcome:
-        out = Outcome(choice=choice)
+    def _chosen(self, out: Outcome, choice: FrontierChoice | None) -> Outcome:
+        """``out`` with this step's frontier choice (if any) and its status line."""
+        out.choice = choice
         if choice is not None:
             out.lines.append(Line("ok", f"frontier ({choice.x:.2f}, {choice.y:.2f}) of "
                                         f"{len(choice.candidates)} (loss {choice.loss:.3f})",

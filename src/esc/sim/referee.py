@@ -175,8 +175,9 @@ class Referee:
 
         :return: the episode's result, or None when no episode is running.
         """
-        if self.meter is None or self.meter.done:
+        if not self.running:
             return None
+        assert self.meter is not None  # running
         x, y, _ = self.world.pose
         self.meter.update(StepInfo(x, y, stopped=True, chosen_frontier=self.frontier))
         return self.meter.result()
@@ -188,8 +189,9 @@ class Referee:
         :return: the episode's result when this step ended it (its ``max_steps`` spent), else
             None (also when no episode is running).
         """
-        if self.meter is None or self.meter.done:
+        if not self.running:
             return None
+        assert self.meter is not None  # running
         x, y, _ = self.world.pose
         self.meter.update(StepInfo(x, y, goal_pixels_fraction=goal_pixel_fraction(
             instances, self.goal_ids), chosen_frontier=self.frontier))
