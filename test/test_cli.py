@@ -95,6 +95,17 @@ def test_play_unknown_topic_and_type(tmp_path: Path, ros_env: dict[str, str]) ->
     _one_line_error(esc_cli("bag", "play", str(bag), env=ros_env), "not installed")
 
 
+def test_play_paced_by_a_played_or_missing_topic(tmp_path: Path, ros_env: dict[str, str]) -> None:
+    _small_bag(tmp_path / "b")
+    _one_line_error(esc_cli("bag", "play", str(tmp_path / "b"), "--pace-by", "/esc/goal",
+                            env=ros_env), "cannot pace by /esc/goal: it is played")
+    _one_line_error(esc_cli("bag", "play", str(tmp_path / "b"), "--pace-by", "/esc/action",
+                            env=ros_env), "cannot pace by /esc/action: it is not in the bag")
+    _one_line_error(esc_cli("bag", "play", str(tmp_path / "b"), "--topics", "/esc/goal",
+                            "--pace-by", "/esc/goal", "--pace-timeout", "0", env=ros_env),
+                    "pace time-out must be > 0")
+
+
 def test_launch_bad_param_file(tmp_path: Path, ros_env: dict[str, str]) -> None:
     bad = tmp_path / "p.yaml"
     bad.write_text("planner_node:\n  method: esc\n")

@@ -84,13 +84,16 @@ def test_replayed_bag_gives_the_same_frontiers_and_commands(
         probe.create_subscription(NavAction, "/esc/action", commands.append,
                                   sub_qos("/esc/action"))
         with spinning(ros_context, probe) as ex:
-            # The player starts once every input has its subscriber, and ends once each
-            # reliable one acknowledged every message.
-            play = subprocess.run(_esc("bag", "play", str(bag1), "--topics", *INPUTS, "--rate",
-                                       "0.5", "--wait-for-subscribers", "--delay", "60",
-                                       env=ros_env), env=ros_env, text=True,
+            # The player starts once every input has its subscriber (and /esc/action its
+            # publisher), plays each observation once the graph answered the one before (as
+            # the simulator steps in lockstep: no frame is lost however slow the machine), and
+            # ends once each reliable subscriber acknowledged every message.
+            play = subprocess.run(_esc("bag", "play", str(bag1), "--topics", *INPUTS,
+                                       "--pace-by", "/esc/action", "--wait-for-subscribers",
+                                       "--delay", "60", env=ros_env), env=ros_env, text=True,
                                   capture_output=True, timeout=600, cwd=ROOT, check=False)
             assert play.returncode == 0, play.stdout[-2000:] + play.stderr[-2000:]
+            assert "going on" not in play.stdout, play.stdout[-2000:]
             # The answer to the last frame: as many commands as the run gave (a replay that
             # gives fewer fails below, after this wait's time-out).
             spin_until(ex, lambda: len(commands) >= len(cmds1), 60.0)

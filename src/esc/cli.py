@@ -133,6 +133,14 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--wait-for-all-acked", type=float, default=5.0, metavar="S",
                     help="at the end, wait up to S seconds until every reliable subscriber has "
                          "acknowledged every message (default: %(default)s)")
+    sp.add_argument("--pace-by", metavar="TOPIC",
+                    help="play in lockstep with the graph: a message recorded after the bag's "
+                         "n-th message on TOPIC (not played: the graph's answers, e.g. "
+                         "/esc/action of a lockstep run) waits until the graph has published n "
+                         "of its own on TOPIC; a replay that loses no frame on a slow machine")
+    sp.add_argument("--pace-timeout", type=float, default=60.0, metavar="S",
+                    help="with --pace-by, the longest wait for one answer before going on "
+                         "(default: %(default)s)")
     sp.set_defaults(func="bag:cmd_bag_play")
     sp = bsub.add_parser("info", help="topics, types, counts, duration and size of a bag")
     sp.add_argument("bag", help="bag folder")

@@ -53,6 +53,7 @@ def cmd_bag_play(args: argparse.Namespace) -> int:
     from esc.ros.bag_play import play
 
     counts = play(Path(args.bag), args.topics or None, args.rate, args.loop, not args.no_clock,
-                  args.delay, args.wait_for_subscribers, args.wait_for_all_acked)
+                  args.delay, args.wait_for_subscribers, args.wait_for_all_acked,
+                  pace_by=args.pace_by, pace_timeout_s=args.pace_timeout)
     print(f"published {sum(counts.values())} messages on {len(counts)} topics")
     return 0
