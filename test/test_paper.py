@@ -69,6 +69,38 @@ def test_soft_oracle_keeps_the_ranking_without_certainty() -> None:
     assert parse_row("esc@oracle-soft").name == "esc@oracle-soft"
 
 
+def test_report_only_reads_the_committed_ledger_too(tmp_path: Path) -> None:
+    """A fresh clone has the ledger and no results folder: the table comes from the ledger;
+    where both hold an episode, the results folder's record is the one read."""
+    import argparse
+
+    from esc.commands.paper import _eval, _records
+    from esc.eval.store import Ledger, RecordStore
+    from esc.sim.episodes import load_split
+
+    a, b = (e.episode_id for e in load_split("smoke")[:2])
+    ledger = Ledger(tmp_path / "records" / "smoke-paper-onehot", {"split": "smoke"})
+    for ep, spl in ((a, 0.25), (b, 0.5)):
+        ledger.put({"episode_id": ep, "method": "esc@oracle", "success": True, "spl": spl})
+    args = argparse.Namespace(split="smoke", every=1, episodes=None, out=str(tmp_path / "out"),
+                              noise="paper", report_only=True, ledger=str(tmp_path / "records"))
+    folder = _eval(args, ("esc@oracle",), "onehot")
+    assert not folder.exists()
+    got = _records(folder, ("esc@oracle", "gow"), args)
+    assert [(r["episode_id"], r["spl"]) for r in got["esc@oracle"]] == [(a, 0.25), (b, 0.5)]
+    assert got["gow"] == []
+    RecordStore(folder, {"split": "smoke"}).put(
+        {"episode_id": b, "method": "esc@oracle", "success": False, "spl": 0.0})
+    got = _records(folder, ("esc@oracle",), args)
+    assert [(r["episode_id"], r["spl"]) for r in got["esc@oracle"]] == [(a, 0.25), (b, 0.0)]
+    from esc.commands import UserError
+
+    nowhere = argparse.Namespace(**{**vars(args), "out": str(tmp_path / "no-out"),
+                                    "ledger": str(tmp_path / "no-records")})
+    with pytest.raises(UserError, match=r"nothing recorded in .* or in the ledger .*no-records"):
+        _eval(nowhere, ("esc@oracle",), "onehot")
+
+
 def test_paper_table5_runs_end_to_end_on_smoke(tmp_path: Path) -> None:
     out = tmp_path / "paper"
     # Every other smoke episode: 900-0 and 901-0 (900-1 spends the whole 500-step budget).

@@ -259,7 +259,8 @@ def build_parser() -> argparse.ArgumentParser:
                     "(default: %(default)s)")
     _add_noise(sp)
     sp.add_argument("--report-only", action="store_true", help="run nothing: write the "
-                    "table from the episode runs recorded so far (an interrupted run)")
+                    "table from the episode runs recorded so far (an interrupted run), with "
+                    "--ledger those of the committed ledger too (a table on a fresh clone)")
     sp.set_defaults(func="paper:cmd_paper")
 
     sp = sub.add_parser("calibrate", help="fit the sim detector's `paper` noise level: ESC on "

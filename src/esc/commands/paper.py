@@ -54,6 +54,16 @@ TABLE2_PAIRS = (
     ("esc", "esc@uniform", "the language-model prior against no prior"),
     ("esc@oracle", "esc@uniform", "the bound: perfect commonsense of these houses"),
     ("esc@oracle-weights", "esc@uniform", "the placement-weight oracle"),
+    # --diagnostics: each level and the true room layer, against no prior and against the row
+    # it changes.
+    ("esc-object@oracle", "esc@uniform", "perfect object commonsense alone"),
+    ("esc-object@oracle", "esc@oracle", "the bound without its room level"),
+    ("esc-room@oracle", "esc@uniform", "perfect room commonsense alone"),
+    ("esc-room@oracle", "esc@oracle", "the bound without its object level"),
+    ("esc+truth-rooms", "esc@uniform", "ESC on true rooms, against no prior"),
+    ("esc+truth-rooms", "esc", "what the paper's room boxes cost ESC"),
+    ("esc+truth-rooms@oracle", "esc@uniform", "the bound on true rooms, against no prior"),
+    ("esc+truth-rooms@oracle", "esc@oracle", "what the paper's room boxes cost the bound"),
 )
 TABLE5_SOLVERS = ("onehot", "admm")
 
@@ -75,8 +85,11 @@ def _eval(args: argparse.Namespace, methods: tuple[str, ...], solver: str) -> Pa
 
     out = Path(args.out) / "runs" / f"{args.split}-{_noise(args)}-{solver}"
     if getattr(args, "report_only", False):
-        if not out.is_dir():
-            raise UserError(f"--report-only: nothing recorded in {out} yet")
+        ledger = _ledger(args, out)
+        if not out.is_dir() and not (ledger is not None and ledger.is_dir()):
+            raise UserError(f"--report-only: nothing recorded in {out}"
+                            + (f" or in the ledger {ledger}" if ledger is not None else "")
+                            + " yet")
         return out
     ns = argparse.Namespace(
         split=args.split, methods=",".join(methods), episodes=args.episodes, every=args.every,
@@ -90,10 +103,17 @@ def _eval(args: argparse.Namespace, methods: tuple[str, ...], solver: str) -> Pa
     return out
 
 
+def _ledger(args: argparse.Namespace, folder: Path) -> Path | None:
+    """The ledger folder of the run in ``folder`` (``--ledger``), or None."""
+    return Path(args.ledger) / folder.name if getattr(args, "ledger", None) else None
+
+
 def _records(folder: Path, methods: tuple[str, ...], args: argparse.Namespace
              ) -> dict[str, list[dict[str, Any]]]:
-    """The records of ``methods`` for this command's episodes, by method."""
-    from esc.eval.store import read_records
+    """The records of ``methods`` for this command's episodes, by method: those of the
+    results folder, and with ``--ledger`` those of the ledger too (a table from a fresh clone:
+    the committed records alone; the results folder's record wins where both have one)."""
+    from esc.eval.store import read_ledger, read_records, safe_name
     from esc.sim.episodes import load_split
 
     eps = load_split(args.split)[::args.every]
@@ -101,8 +121,11 @@ def _records(folder: Path, methods: tuple[str, ...], args: argparse.Namespace
         eps = eps[:args.episodes]
     ids = {e.episode_id for e in eps}
     out: dict[str, list[dict[str, Any]]] = {m: [] for m in methods}
+    ledger = _ledger(args, folder)
     for m in methods:
-        out[m] = [r for r in read_records(folder, m) if r.get("episode_id") in ids]
+        by_id = read_ledger(ledger / f"{safe_name(m)}.jsonl.gz", m) if ledger else {}
+        by_id.update({str(r.get("episode_id")): r for r in read_records(folder, m)})
+        out[m] = [r for e, r in sorted(by_id.items()) if e in ids]
     return out
 
 
