@@ -113,7 +113,8 @@ def _records(folder: Path, methods: tuple[str, ...], args: argparse.Namespace
     """The records of ``methods`` for this command's episodes, by method: those of the
     results folder, and with ``--ledger`` those of the ledger too (a table from a fresh clone:
     the committed records alone; the results folder's record wins where both have one)."""
-    from esc.eval.store import read_ledger, read_records, safe_name
+    from esc.eval.report import safe_name
+    from esc.eval.store import read_ledger, read_records
     from esc.sim.episodes import load_split
 
     eps = load_split(args.split)[::args.every]
