@@ -83,10 +83,10 @@ def test_each_observation_waits_for_the_answer_to_the_last(
     assert play.proc.returncode == 0, out
     # Open loop, all five would come within 0.4 s, before the first answer.
     assert seen == [(f"obs {i}", i) for i in range(N)], (seen, out)
-    assert "not within" not in out and "going on" not in out, out
+    assert "no answer" not in out and "open loop" not in out, out
 
 
-def test_a_graph_that_does_not_answer_is_waited_for_at_most_the_time_out(
+def test_a_graph_that_stops_answering_is_waited_for_once(
         tmp_path: Path, ros_context: Any, ros_env: dict[str, str]) -> None:
     _bag(tmp_path / "b")
     node = Node("mute_graph", context=ros_context)
@@ -105,6 +105,8 @@ def test_a_graph_that_does_not_answer_is_waited_for_at_most_the_time_out(
         node.destroy_node()
     assert play.proc.returncode == 0, out
     assert got == [f"obs {i}" for i in range(N)]
-    # The answers to obs 0..3 gate obs 1..4; the last answer gates nothing.
-    assert "no answer 1 of 5 on /ans within 0.3 s; going on" in out, out
-    assert "paced by /ans: 0 answers to 5 recorded; 4 not within 0.3 s" in out, out
+    # One time-out (obs 1 waits for the answer to obs 0), then the rest at the bag's timing.
+    assert out.count("no answer") == 1, out
+    assert "no answer 1 of 5 on /ans within 0.3 s; the rest plays at the bag's timing" in out, out
+    assert "paced by /ans: 0 answers to 5 recorded; open loop from answer 1 on (none within " \
+        "0.3 s)" in out, out

@@ -93,7 +93,7 @@ def test_replayed_bag_gives_the_same_frontiers_and_commands(
                                        "--delay", "60", env=ros_env), env=ros_env, text=True,
                                   capture_output=True, timeout=600, cwd=ROOT, check=False)
             assert play.returncode == 0, play.stdout[-2000:] + play.stderr[-2000:]
-            assert "going on" not in play.stdout, play.stdout[-2000:]
+            assert "no answer" not in play.stdout, play.stdout[-2000:]
             # The answer to the last frame: as many commands as the run gave (a replay that
             # gives fewer fails below, after this wait's time-out).
             spin_until(ex, lambda: len(commands) >= len(cmds1), 60.0)

@@ -139,8 +139,8 @@ def build_parser() -> argparse.ArgumentParser:
                          "/esc/action of a lockstep run) waits until the graph has published n "
                          "of its own on TOPIC; a replay that loses no frame on a slow machine")
     sp.add_argument("--pace-timeout", type=float, default=60.0, metavar="S",
-                    help="with --pace-by, the longest wait for one answer before going on "
-                         "(default: %(default)s)")
+                    help="with --pace-by, the longest wait for one answer; then the rest of "
+                         "the bag plays open-loop (default: %(default)s)")
     sp.set_defaults(func="bag:cmd_bag_play")
     sp = bsub.add_parser("info", help="topics, types, counts, duration and size of a bag")
     sp.add_argument("bag", help="bag folder")

@@ -7,11 +7,12 @@ receive time of each message, so nodes with ``use_sim_time`` replay deterministi
 **Paced** (``pace_by``, ``esc bag play --pace-by /esc/action``): a bag of a lockstep run holds
 the graph's answers (the planner's commands) between the observations they answered. The
 player then plays in lockstep with the graph it feeds: a message recorded after the bag's
-n-th answer goes out only once the graph has published n answers of its own on that topic
-(or ``pace_timeout_s`` passed: it goes on and says so). An open-loop replay loses frames
-whenever a node is slower than the bag for a while (a subscriber's queue overflows, a join's
-buffer evicts), and then answers another frame than the run did; a paced one does not,
-on any machine load.
+n-th answer goes out only once the graph has published n answers of its own on that topic.
+A graph that gives no answer within ``pace_timeout_s`` (its search ended sooner, a node died)
+is said once, and the rest of the bag plays open-loop at its recorded timing. An open-loop
+replay loses frames whenever a node is slower than the bag for a while (a subscriber's queue
+overflows, a join's buffer evicts), and then answers another frame than the run did; a paced
+one does not, on any machine load.
 """
 
 from __future__ import annotations
@@ -83,8 +84,8 @@ def play(path: Path, topics: Sequence[str] | None = None, rate: float = 1.0,
         acknowledge every message (rosbag2's ``--wait-for-all-acked``), s.
     :param pace_by: a topic of the bag that is not played (the graph's answers): play in
         lockstep with the graph's own messages on it (module docstring).
-    :param pace_timeout_s: paced: the longest wait for one answer, s (then the player goes on,
-        says so, and counts it).
+    :param pace_timeout_s: paced: the longest wait for one answer, s (then the player says so
+        and plays the rest open-loop).
     :return: messages published per topic.
     :raises BagError: not a readable bag, an unknown topic selection or message type, a
         ``pace_by`` topic that is played or not in the bag.
@@ -127,7 +128,7 @@ def play(path: Path, topics: Sequence[str] | None = None, rate: float = 1.0,
             message_class(available[pace_by]), pace_by,
             lambda _msg: answers.__setitem__(0, answers[0] + 1),
             _answer_profile(reader.offered_qos(pace_by)), raw=True)
-        late = 0  # paced: answers not given within pace_timeout_s
+        unpaced_at: int | None = None  # paced: the answer not given in time (then open loop)
         end_delay = time.monotonic() + delay_s
         while time.monotonic() < end_delay and not stop:
             if wait_for_subscribers and all(p.get_subscription_count() > 0
@@ -149,15 +150,16 @@ def play(path: Path, topics: Sequence[str] | None = None, rate: float = 1.0,
                 if t0_bag is None:
                     t0_bag = m.timestamp_ns
                 waited = False
-                while gate < len(gates) and gates[gate] < m.timestamp_ns and not stop:
+                while (unpaced_at is None and gate < len(gates) and gates[gate] < m.timestamp_ns
+                       and not stop):
                     waited = True
-                    need = base + gate + 1  # the graph's answers this gate needs
-                    if not _await(node, lambda n=need: answers[0] >= n, pace_timeout_s, stop):
-                        late += 1
-                        base = answers[0] - gate - 1  # taken as given: the next one counts
-                        if not stop:
-                            log(f"no answer {gate + 1} of {len(gates)} on {pace_by} within "
-                                f"{pace_timeout_s:g} s; going on")
+                    if not _await(node, lambda n=base + gate + 1: answers[0] >= n,
+                                  pace_timeout_s, stop) and not stop:
+                        # A graph that stopped answering (its search ended sooner than the
+                        # recorded one, a node died): one time-out, not one per message.
+                        unpaced_at = gate + 1
+                        log(f"no answer {unpaced_at} of {len(gates)} on {pace_by} within "
+                            f"{pace_timeout_s:g} s; the rest plays at the bag's timing")
                     gate += 1
                 due = t0_wall + (m.timestamp_ns - t0_bag) / 1e9 / rate
                 if waited and (lag := time.monotonic() - due) > 0:
@@ -176,7 +178,8 @@ def play(path: Path, topics: Sequence[str] | None = None, rate: float = 1.0,
             log("looping")
         if pace_by is not None and not stop:
             log(f"paced by {pace_by}: {answers[0]} answers to {len(gates)} recorded"
-                + (f"; {late} not within {pace_timeout_s:g} s" if late else ""))
+                + (f"; open loop from answer {unpaced_at} on (none within "
+                   f"{pace_timeout_s:g} s)" if unpaced_at is not None else ""))
         # Every reliable reader has every message before the publishers go away.
         deadline = time.monotonic() + ack_timeout_s
         for name, pub in pubs.items():
