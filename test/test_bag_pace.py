@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -42,11 +43,25 @@ def _bag(path: Path) -> None:
             w.write("/ans", 10**9 + i * 10**8 + 5 * 10**7, string(f"ans {i}"))
 
 
-def _play(bag: Path, env: dict[str, str], *extra: str) -> Lines:
-    return Lines(subprocess.Popen(
-        [sys.executable, "-m", "esc.cli", "bag", "play", str(bag), "--topics", "/obs",
-         "--pace-by", "/ans", "--wait-for-subscribers", "--delay", "30", *extra],
-        env=env, text=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT))
+def _play_beside(node: Node, ros_context: Any, bag: Path, env: dict[str, str],
+                 done: Callable[[], bool], state: object, *extra: str) -> str:
+    """``esc bag play BAG --topics /obs --pace-by /ans`` while ``node`` spins, until ``done()``
+    and the player ended (0); the player's output. ``state`` shows in a failure."""
+    ex = SingleThreadedExecutor(context=ros_context)
+    ex.add_node(node)
+    try:
+        play = Lines(subprocess.Popen(
+            [sys.executable, "-m", "esc.cli", "bag", "play", str(bag), "--topics", "/obs",
+             "--pace-by", "/ans", "--wait-for-subscribers", "--delay", "30", *extra],
+            env=env, text=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT))
+        assert spin_until(ex, lambda: done() and play.proc.poll() is not None, 60.0), (
+            state, play.text())
+        out = play.finish()
+    finally:
+        ex.shutdown()
+        node.destroy_node()
+    assert play.proc.returncode == 0, out
+    return out
 
 
 def test_each_observation_waits_for_the_answer_to_the_last(
@@ -70,17 +85,8 @@ def test_each_observation_waits_for_the_answer_to_the_last(
     timer = node.create_timer(ANSWER_DELAY_S, answer)
     timer.cancel()
     node.create_subscription(String, "/obs", on_obs, qos)
-    ex = SingleThreadedExecutor(context=ros_context)
-    ex.add_node(node)
-    try:
-        play = _play(tmp_path / "b", ros_env)
-        assert spin_until(ex, lambda: answered[0] == N and play.proc.poll() is not None, 60.0), (
-            seen, play.text())
-        out = play.finish()
-    finally:
-        ex.shutdown()
-        node.destroy_node()
-    assert play.proc.returncode == 0, out
+    out = _play_beside(node, ros_context, tmp_path / "b", ros_env, lambda: answered[0] == N,
+                       seen)
     # Open loop, all five would come within 0.4 s, before the first answer.
     assert seen == [(f"obs {i}", i) for i in range(N)], (seen, out)
     assert "no answer" not in out and "open loop" not in out, out
@@ -93,17 +99,8 @@ def test_a_graph_that_stops_answering_is_waited_for_once(
     got: list[str] = []
     node.create_subscription(String, "/obs", lambda m: got.append(m.data), 10)
     node.create_publisher(String, "/ans", 10)  # there, but it never answers
-    ex = SingleThreadedExecutor(context=ros_context)
-    ex.add_node(node)
-    try:
-        play = _play(tmp_path / "b", ros_env, "--pace-timeout", "0.3")
-        assert spin_until(ex, lambda: play.proc.poll() is not None and len(got) == N, 60.0), (
-            got, play.text())
-        out = play.finish()
-    finally:
-        ex.shutdown()
-        node.destroy_node()
-    assert play.proc.returncode == 0, out
+    out = _play_beside(node, ros_context, tmp_path / "b", ros_env, lambda: len(got) == N, got,
+                       "--pace-timeout", "0.3")
     assert got == [f"obs {i}" for i in range(N)]
     # One time-out (obs 1 waits for the answer to obs 0), then the rest at the bag's timing.
     assert out.count("no answer") == 1, out
