@@ -101,6 +101,34 @@ def test_report_only_reads_the_committed_ledger_too(tmp_path: Path) -> None:
         _eval(nowhere, ("esc@oracle",), "onehot")
 
 
+def test_table2_splits_the_failures_and_names_an_unknown_row(tmp_path: Path) -> None:
+    """Each row's failure classes are % of all its episodes; a row that table 2 lacks is an
+    error that lists the rows, not a silently shorter table."""
+    import argparse
+
+    from esc.commands import UserError
+    from esc.commands.paper import _failure_shares, table2
+    from esc.eval.store import Ledger
+    from esc.sim.episodes import load_split
+
+    recs = [{"failure": "planning"}, {"failure": None}, {"failure": "detection"},
+            {"failure": "planning"}]
+    assert _failure_shares(recs) == [0.0, 25.0, 50.0]
+    assert _failure_shares([]) == [0.0, 0.0, 0.0]
+    eps = [e.episode_id for e in load_split("smoke")[:2]]
+    ledger = Ledger(tmp_path / "records" / "smoke-paper-onehot", {"split": "smoke"})
+    for ep, failure in zip(eps, ("exploration", None), strict=True):
+        ledger.put({"episode_id": ep, "method": "gow", "success": failure is None,
+                    "spl": 0.5 * (failure is None), "softspl": 0.5, "failure": failure})
+    args = argparse.Namespace(split="smoke", every=1, episodes=None, out=str(tmp_path / "out"),
+                              noise="paper", report_only=True, ledger=str(tmp_path / "records"),
+                              rows=["gow"], diagnostics=False, size="320x240", table="table2")
+    lines = table2(args)
+    assert "- GoW (no commonsense, closest frontier): 50.0 / 0.0 / 0.0" in lines, lines
+    with pytest.raises(UserError, match=r"no table 2 row esc\+truth-rooms .*need --diagnostics"):
+        table2(argparse.Namespace(**{**vars(args), "rows": ["gow", "esc+truth-rooms"]}))
+
+
 def test_paper_table5_runs_end_to_end_on_smoke(tmp_path: Path) -> None:
     out = tmp_path / "paper"
     # Every other smoke episode: 900-0 and 901-0 (900-1 spends the whole 500-step budget).

@@ -162,6 +162,16 @@ def _relative(a: list[dict[str, Any]], b: list[dict[str, Any]], key: str) -> str
     return f"{100 * c['estimate']:+.1f}%{ci}{sig}, {len(common)} episodes"
 
 
+FAILURES = ("exploration", "detection", "planning")
+"""The paper's failure classes (docs/planner.md), in its order."""
+
+
+def _failure_shares(recs: list[dict[str, Any]]) -> list[float]:
+    """Per class of :data:`FAILURES`, the % of all episodes of ``recs`` that failed by it."""
+    n = max(len(recs), 1)
+    return [100 * sum(r.get("failure") == f for r in recs) / n for f in FAILURES]
+
+
 def _noise(args: argparse.Namespace) -> str:
     return str(getattr(args, "noise", "paper"))
 
@@ -183,6 +193,12 @@ def table2(args: argparse.Namespace) -> list[str]:
     """The ablation of commonsense levels, with the knowledge-free controls and the bounds."""
     rows = TABLE2_ROWS + (DIAGNOSTIC_ROWS if getattr(args, "diagnostics", False) else ())
     if getattr(args, "rows", None):
+        unknown = [r for r in args.rows if r not in rows]
+        if unknown:
+            raise UserError(f"--rows: no table 2 row {', '.join(unknown)} (its rows: "
+                            f"{', '.join(rows)}"
+                            + ("" if getattr(args, "diagnostics", False) else
+                               "; the diagnostic ones need --diagnostics") + ")")
         rows = tuple(r for r in rows if r in args.rows)
     folder = _eval(args, rows, "onehot")
     recs = _records(folder, rows, args)
@@ -214,6 +230,12 @@ def table2(args: argparse.Namespace) -> list[str]:
             f"{100 * (e - u) / gap:.0f}% of the gap"
         lines.append(f"- {key.upper()}: uniform {100 * u:.1f}, ESC {100 * e:.1f}, oracle "
                      f"{100 * o:.1f}: {share}")
+    lines += ["", "Why episodes fail, % of all episodes (exploration / detection / planning, "
+              "the paper's classes: docs/planner.md):", ""]
+    for m in rows:
+        if recs[m]:
+            lines.append(f"- {ROW_NAMES[m]}: " + " / ".join(
+                f"{v:.1f}" for v in _failure_shares(recs[m])))
     lines += ["", "How often commonsense decides: of each row's frontier choices, the share "
               "where a uniform prior, solved on the same groundings, would have chosen another "
               "frontier (a row whose share is small cannot be far from uniform, whatever its "
@@ -242,9 +264,7 @@ def table4(args: argparse.Namespace) -> list[str]:
         obj = [d for x in r for d in x.get("frontier_object_distances_m") or ()
                if math.isfinite(d)]
         view = [d for x in r for d in x.get("frontier_distances_m") or () if math.isfinite(d)]
-        n = max(len(r), 1)
-        errs = [100 * sum(x.get("failure") == f for x in r) / n
-                for f in ("exploration", "detection", "planning")]
+        errs = _failure_shares(r)
         p = PAPER_TABLE4_HM3D[m]
         lines.append(f"| {m} | {len(r)} | {np.mean(obj) if obj else math.nan:.2f} | "
                      f"{np.mean(view) if view else math.nan:.2f} | "
