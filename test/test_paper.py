@@ -125,6 +125,7 @@ def test_table2_splits_the_failures_and_names_an_unknown_row(tmp_path: Path) -> 
                               rows=["gow"], diagnostics=False, size="320x240", table="table2")
     lines = table2(args)
     assert "- GoW (no commonsense, closest frontier): 50.0 / 0.0 / 0.0" in lines, lines
+    assert f"--rows gow --ledger {tmp_path / 'records'}`." in lines[2]  # the command shown
     with pytest.raises(UserError, match=r"no table 2 row esc\+truth-rooms .*need --diagnostics"):
         table2(argparse.Namespace(**{**vars(args), "rows": ["gow", "esc+truth-rooms"]}))
 

@@ -186,7 +186,10 @@ def _header(args: argparse.Namespace, title: str) -> list[str]:
             "500-step budget; means with bootstrap 95% CIs (2,000 resamples). Command: `esc "
             f"paper {args.table} --split {args.split} --noise {_noise(args)}"
             + (f" --every {args.every}" if args.every > 1 else "")
-            + (f" --episodes {args.episodes}" if args.episodes else "") + "`.", ""]
+            + (f" --episodes {args.episodes}" if args.episodes else "")
+            + (" --diagnostics" if getattr(args, "diagnostics", False) else "")
+            + (f" --rows {','.join(args.rows)}" if getattr(args, "rows", None) else "")
+            + (f" --ledger {args.ledger}" if getattr(args, "ledger", None) else "") + "`.", ""]
 
 
 def table2(args: argparse.Namespace) -> list[str]:
