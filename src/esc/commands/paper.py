@@ -162,12 +162,11 @@ def _relative(a: list[dict[str, Any]], b: list[dict[str, Any]], key: str) -> str
     return f"{100 * c['estimate']:+.1f}%{ci}{sig}, {len(common)} episodes"
 
 
-FAILURES = ("exploration", "detection", "planning")
-"""The paper's failure classes (docs/planner.md), in its order."""
-
-
 def _failure_shares(recs: list[dict[str, Any]]) -> list[float]:
-    """Per class of :data:`FAILURES`, the % of all episodes of ``recs`` that failed by it."""
+    """Per failure class of the paper (:data:`esc.eval.summary.FAILURES`, its order), the % of
+    all episodes of ``recs`` that failed by it (the classes: :mod:`esc.eval.failures`)."""
+    from esc.eval.summary import FAILURES
+
     n = max(len(recs), 1)
     return [100 * sum(r.get("failure") == f for r in recs) / n for f in FAILURES]
 
