@@ -81,22 +81,36 @@ def test_replayed_bag_gives_the_same_frontiers_and_commands(
         assert len(ready) == len(markers), ready
         probe = Node("replay_probe", context=ros_context)
         commands: list[Any] = []
-        probe.create_subscription(NavAction, "/esc/action", commands.append,
-                                  sub_qos("/esc/action"))
+        answers = probe.create_subscription(NavAction, "/esc/action", commands.append,
+                                            sub_qos("/esc/action"))
         with spinning(ros_context, probe) as ex:
+            # Matched before the first frame goes out, or the probe misses the first
+            # answers and the wait below runs to its time-out.
+            assert spin_until(ex, lambda: answers.get_publisher_count() > 0, 30.0)
             # The player starts once every input has its subscriber (and /esc/action its
             # publisher), plays each observation once the graph answered the one before (as
             # the simulator steps in lockstep: no frame is lost however slow the machine), and
             # ends once each reliable subscriber acknowledged every message.
-            play = subprocess.run(_esc("bag", "play", str(bag1), "--topics", *INPUTS,
-                                       "--pace-by", "/esc/action", "--wait-for-subscribers",
-                                       "--delay", "60", env=ros_env), env=ros_env, text=True,
-                                  capture_output=True, timeout=600, cwd=ROOT, check=False)
-            assert play.returncode == 0, play.stdout[-2000:] + play.stderr[-2000:]
-            assert "no answer" not in play.stdout, play.stdout[-2000:]
-            # The answer to the last frame: as many commands as the run gave (a replay that
-            # gives fewer fails below, after this wait's time-out).
-            spin_until(ex, lambda: len(commands) >= len(cmds1), 60.0)
+            # The probe spins while the player plays: it sees every answer as it comes.
+            log = tmp_path / "play.log"
+            with log.open("w") as fh:
+                play = subprocess.Popen(_esc("bag", "play", str(bag1), "--topics", *INPUTS,
+                                             "--pace-by", "/esc/action",
+                                             "--wait-for-subscribers", "--delay", "60",
+                                             env=ros_env), env=ros_env, text=True, stdout=fh,
+                                        stderr=subprocess.STDOUT, cwd=ROOT)
+                try:
+                    spin_until(ex, lambda: play.poll() is not None, 600.0)
+                finally:
+                    if play.poll() is None:
+                        play.kill()
+                    play.wait()
+            said = log.read_text()
+            assert play.returncode == 0, said[-3000:]
+            assert "no answer" not in said, said[-3000:]
+            # The answer to the last frame comes after the player's last message.
+            assert spin_until(ex, lambda: len(commands) >= len(cmds1), 60.0), \
+                (len(commands), len(cmds1))
     finally:
         os.killpg(graph.pid, signal.SIGINT)
         out, _ = graph.communicate(timeout=60)
