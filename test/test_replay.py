@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from helpers import ROOT, small_params, spin_until, spinning
+from helpers import ROOT, Lines, small_params, spin_until, spinning
 
 from esc.bag import BagReader
 from esc.bag.types import typestore
@@ -92,21 +92,18 @@ def test_replayed_bag_gives_the_same_frontiers_and_commands(
             # the simulator steps in lockstep: no frame is lost however slow the machine), and
             # ends once each reliable subscriber acknowledged every message.
             # The probe spins while the player plays: it sees every answer as it comes.
-            log = tmp_path / "play.log"
-            with log.open("w") as fh:
-                play = subprocess.Popen(_esc("bag", "play", str(bag1), "--topics", *INPUTS,
-                                             "--pace-by", "/esc/action",
-                                             "--wait-for-subscribers", "--delay", "60",
-                                             env=ros_env), env=ros_env, text=True, stdout=fh,
-                                        stderr=subprocess.STDOUT, cwd=ROOT)
-                try:
-                    spin_until(ex, lambda: play.poll() is not None, 600.0)
-                finally:
-                    if play.poll() is None:
-                        play.kill()
-                    play.wait()
-            said = log.read_text()
-            assert play.returncode == 0, said[-3000:]
+            play = Lines(subprocess.Popen(
+                _esc("bag", "play", str(bag1), "--topics", *INPUTS, "--pace-by", "/esc/action",
+                     "--wait-for-subscribers", "--delay", "60", env=ros_env),
+                env=ros_env, text=True, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                cwd=ROOT))
+            try:
+                spin_until(ex, lambda: play.proc.poll() is not None, 600.0)
+            finally:
+                if play.proc.poll() is None:
+                    play.proc.kill()
+            said = play.finish()
+            assert play.proc.returncode == 0, said[-3000:]
             assert "no answer" not in said, said[-3000:]
             # The answer to the last frame comes after the player's last message.
             assert spin_until(ex, lambda: len(commands) >= len(cmds1), 60.0), \

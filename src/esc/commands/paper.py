@@ -163,12 +163,10 @@ def _relative(a: list[dict[str, Any]], b: list[dict[str, Any]], key: str) -> str
 
 
 def _failure_shares(recs: list[dict[str, Any]]) -> list[float]:
-    """Per failure class of the paper (:data:`esc.eval.summary.FAILURES`, its order), the % of
-    all episodes of ``recs`` that failed by it (the classes: :mod:`esc.eval.failures`)."""
-    from esc.eval.summary import FAILURES
+    """:func:`esc.eval.summary.failure_shares` in % of all episodes."""
+    from esc.eval.summary import failure_shares
 
-    n = max(len(recs), 1)
-    return [100 * sum(r.get("failure") == f for r in recs) / n for f in FAILURES]
+    return [100 * f for f in failure_shares(recs)]
 
 
 def _noise(args: argparse.Namespace) -> str:

@@ -25,6 +25,13 @@ METRIC_LABELS = {"sr": "SR", "spl": "SPL", "softspl": "SoftSPL"}
 FAILURES = ("exploration", "detection", "planning")
 
 
+def failure_shares(recs: Sequence[Record]) -> list[float]:
+    """Per class of :data:`FAILURES` (the paper's error split, :mod:`esc.eval.failures`), in
+    its order, the fraction of all episodes of ``recs`` that failed by it (0 over nothing)."""
+    n = max(len(recs), 1)
+    return [sum(r.get("failure") == f for r in recs) / n for f in FAILURES]
+
+
 def _mean(values: Sequence[float]) -> float | None:
     """The mean; ``None`` over nothing or when it is not finite."""
     return finite_or_none(float(np.mean(values))) if len(values) else None
@@ -69,8 +76,8 @@ def _summarise_method(recs: Sequence[Record], n_resamples: int, seed: int) -> di
         label = str(r.get("failure", "none"))
         counts[label] = counts.get(label, 0) + 1
     out["failure_counts"] = dict(sorted(counts.items()))
-    for f in FAILURES:
-        out[f"error_{f}"] = counts.get(f, 0) / n if n else None
+    for f, share in zip(FAILURES, failure_shares(recs), strict=True):
+        out[f"error_{f}"] = share if n else None
     by_goal: dict[str, list[float]] = {}
     for r in recs:
         by_goal.setdefault(str(r["goal"]), []).append(_metric(r, "sr"))
