@@ -50,10 +50,16 @@ def test_the_generator_reaches_hostile_values() -> None:
 def test_a_fuzzed_live_graph_keeps_every_node_and_finishes_its_episode(
         tmp_path: Path, domain_id: int) -> None:
     rec = fuzz_graph("smoke/901-1", "picture", small_params(tmp_path), domain_id, 600, 3,
-                     300.0, tmp_path / "graph.log")
+                     300.0, tmp_path / "graph.log", keep_dir=tmp_path / "kept")
     log = (tmp_path / "graph.log").read_text()
-    assert rec["crashes"] == 0, (rec["nodes"], log[-3000:])
+    assert rec["crashes"] == 0, ({n: (v["exit_status"], v["cause"], v["last_lines"][-3:])
+                                  for n, v in rec["nodes"].items()}, log[-3000:])
+    assert not rec["ended_during_fuzz"], (rec["stopped_by"], log[-3000:])
     assert rec["completed"], log[-3000:]
     assert rec["sent_total"] >= 500 and all(rec["sent"].values()), rec["sent"]
-    assert all(n["alive"] and n["recovered"] for n in rec["nodes"].values()), rec["nodes"]
+    assert rec["steps_budget"] == 3000
+    for name, n in rec["nodes"].items():  # each stopped with status 0 once the episode ended
+        assert n["exit_status"] == 0 and n["recovered"] and not n["traceback"], (name, n)
+        assert n["gone_at_s"] is not None and n["gone_at_s"] >= rec["graph_stopped_at_s"]
+    assert rec["stopped_by"] in ("the episode ended", "the planner stopped")
     assert "Traceback" not in log

@@ -339,12 +339,14 @@ def build_parser() -> argparse.ArgumentParser:
     sp.set_defaults(func="faults:cmd_bench_faults")
     sp = bsub2.add_parser("stop", help="launch the graph and stop it at a random moment, "
                           "N times (esc launch and ros2 launch, SIGINT and SIGTERM in turn): "
-                          "hangs, non-zero exits, stop time p50/p95/max")
+                          "hangs, non-zero exits, tracebacks at exit, stop time p50/p95/max")
     sp.add_argument("--runs", type=int, default=20, help="(default: %(default)s)")
     sp.add_argument("--episode", default="smoke/901-1", metavar="SPLIT/ID",
                     help="episode the graph runs (default: %(default)s)")
     sp.add_argument("--launchers", default="esc,ros2",
                     help="esc, ros2 or both, in turn (default: %(default)s)")
+    sp.add_argument("--signals", default="SIGINT,SIGTERM",
+                    help="SIGINT, SIGTERM or both, in turn (default: %(default)s)")
     sp.add_argument("--min-s", type=float, default=1.0,
                     help="earliest stop, seconds after the start (default: %(default)s)")
     sp.add_argument("--max-s", type=float, default=12.0,
@@ -366,19 +368,32 @@ def build_parser() -> argparse.ArgumentParser:
     _json_option(sp)
     sp.set_defaults(func="stopbench:cmd_bench_stop")
     sp = bsub2.add_parser("fuzz", help="malformed messages on every subscribed topic of a live "
-                          "graph: per node alive, errors logged, recovered")
+                          "graph: per node exit status, crash and cause, errors logged, "
+                          "recovered; --runs N loops with a summary")
     sp.add_argument("--episode", default="smoke/901-1", metavar="SPLIT/ID",
                     help="episode the graph runs (default: %(default)s)")
     sp.add_argument("--messages", type=int, default=10_000,
-                    help="malformed messages in all (default: %(default)s)")
-    sp.add_argument("--seed", type=int, default=0, help="fuzzing seed (default: %(default)s)")
+                    help="malformed messages per run (default: %(default)s)")
+    sp.add_argument("--seed", type=int, default=0, help="fuzzing seed of the first run; run "
+                    "i takes seed + i (default: %(default)s)")
+    sp.add_argument("--runs", type=int, default=1, help="runs (default: %(default)s)")
+    sp.add_argument("--seeds", help="the runs' seeds instead: '0-19', '3,5,8' (overrides "
+                    "--seed and --runs)")
+    sp.add_argument("--steps", type=int, default=3000,
+                    help="the episode's step budget (simulator and planner max_steps), so "
+                    "that the graph stays up for the whole fuzz (default: %(default)s, 300 s "
+                    "at 10 Hz)")
     sp.add_argument("--width", type=int, default=160)
     sp.add_argument("--height", type=int, default=120)
     sp.add_argument("--timeout", type=float, default=600.0,
-                    help="seconds after which the run is stopped (default: %(default)s)")
-    sp.add_argument("--domain-id", type=int, default=170, help="ROS domain (default: "
+                    help="seconds after which a run is stopped (default: %(default)s)")
+    sp.add_argument("--domain-id", type=int, default=170, help="ROS domain of the first run "
+                    "(each run takes the next of 20; default: %(default)s)")
+    sp.add_argument("--log", help="write the graph's output here (a folder with one log per "
+                    "seed when there are several runs)")
+    sp.add_argument("--keep-dir", default="results/bench/fuzz",
+                    help="where the log of a run with a crash is always kept (default: "
                     "%(default)s)")
-    sp.add_argument("--log", help="write the graph's output here")
     _json_option(sp)
     sp.set_defaults(func="fuzz:cmd_bench_fuzz")
     sp = bsub2.add_parser("soak", help="the whole graph live and recorded for minutes: "

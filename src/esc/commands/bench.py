@@ -113,10 +113,13 @@ def cmd_bench_graph(args: argparse.Namespace) -> int:
     core without the transport, measured in the same run), and each node's resident memory
     after a long episode."""
     from esc.commands.evaluate import _parse_size
+    from esc.commands.preflight import need_graph, need_psutil
     from esc.eval.bench_runs import graph_speed
     from esc.eval.rows import parse_row
     from esc.sim.episodes import EpisodeError, load_split
 
+    need_graph()
+    need_psutil("esc bench graph")
     w, h = _parse_size(args.size)
     if args.episodes < 1:
         raise UserError("--episodes must be at least 1")
@@ -304,6 +307,9 @@ def cmd_bench_latency(args: argparse.Namespace) -> int:
         raise UserError("--width and --height must be at least 16")
     if args.seconds <= 0:
         raise UserError("--seconds must be positive")
+    from esc.commands.preflight import need_graph
+
+    need_graph()
     runs = []
     for one_process in (False, True) if args.one_process else (False,):
         runs.append(measure_latency(args.width, args.height, args.episode, args.seconds,

@@ -146,6 +146,10 @@ def cmd_bench_faults(args: argparse.Namespace) -> int:
     modes = [m.strip() for m in args.modes.split(",")]
     if not set(modes) <= {"lockstep", "realtime"} or not modes:
         raise UserError("--modes: lockstep, realtime or both")
+    from esc.commands.preflight import need_graph, need_psutil
+
+    need_graph()
+    need_psutil("esc bench faults")
     params = yaml.safe_load(default_params_file().read_text())
     params["sim_bridge_node"]["ros__parameters"].update(image_width=args.width,
                                                         image_height=args.height)

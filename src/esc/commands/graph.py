@@ -180,6 +180,9 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
                    else "stopping the graph")
             print(f"esc launch: {child.name} exited with status {child.proc.returncode}; "
                   f"{why}", file=sys.stderr, flush=True)
+        # One line a reader of the log (and esc bench fuzz) can time the graph's end by.
+        summary["stopping_at_unix"] = round(time.time(), 3)  # before any node is told
+        print(f"esc launch: stopping the graph ({reason})", flush=True)
         codes = sup.stop(last=("recorder",))
         summary["nodes"] = codes
         summary["restarts"] = {c.name: c.restarts for c in sup.children if c.restarts}

@@ -69,6 +69,10 @@ def cmd_bench_soak(args: argparse.Namespace) -> int:
 
     if args.minutes <= 0:
         raise UserError("--minutes must be positive")
+    from esc.commands.preflight import need_graph, need_psutil
+
+    need_graph()
+    need_psutil("esc bench soak")
     seconds = args.minutes * 60.0
     params = yaml.safe_load(default_params_file().read_text())
     sim = params["sim_bridge_node"]["ros__parameters"]

@@ -17,7 +17,13 @@ started are gone. A run is
 
 * a **hang** when some node needed the launcher's escalation (a node reported killed by
   SIGTERM or SIGKILL, or the stop took longer than ``--hang-s``);
-* a **non-zero exit** when the launcher or any node exited with a status other than 0.
+* a **non-zero exit** when the launcher or any node exited with a status other than 0;
+* a run with a **traceback at exit** when any process printed a Python traceback or an
+  "Exception ignored in" line (a process can print one and still exit 0: issue 31's
+  ``'Task' object has no attribute '_exception'``).
+
+Every check it needs (the workspace built, the ``ros2`` command for ``ros2 launch`` runs) is
+made before the first run.
 
 When a stop takes longer than ``--dump-s``, every process still alive gets ``gdb`` attached
 (when it is installed) and its native threads' stacks are written to ``--out``, beside the
@@ -51,6 +57,8 @@ ESC_STOPPED = re.compile(r"esc launch: stopped: (.*)$")
 ROS2_DIED = re.compile(r"\[(\w+?)-\d+\]: process has died \[pid \d+, exit code (-?\d+)")
 ROS2_CLEAN = re.compile(r"\[(\w+?)-\d+\]: process has finished cleanly")
 NODE_FATAL = re.compile(r"clean-up did not finish|Timeout \(0:00:0\d\)!")
+# A Python traceback or an exception ignored in a destructor, in any process's output.
+TRACEBACK = re.compile(r"Traceback \(most recent call last\)|Exception ignored in")
 
 
 @dataclass
@@ -69,6 +77,8 @@ class StopRun:
     log: str = ""  # the log's file when the run was kept (a hang or a non-zero exit)
     launcher_killed: bool = False  # ros2 launch died of the SIGTERM (upstream's behaviour)
     ended_early: bool = False  # the episode was over before the signal: not a stop, not counted
+    tracebacks: list[str] = field(default_factory=list)  # "[node] ExcType: text", one per
+    # traceback any process printed (counted apart from hangs and non-zero exits)
 
 
 def _descendants(pid: int) -> dict[int, str]:
@@ -167,15 +177,48 @@ def _parse_status(launcher: str, text: str) -> dict[str, int]:
     return status
 
 
+def tracebacks_in(text: str) -> list[str]:
+    """One ``[process] ExceptionType: message`` per Python traceback (or "Exception ignored
+    in" report) in a launcher's output, where each line is prefixed ``[name] `` (esc launch)
+    or ``[name-N] `` (ros2 launch); the exception's line is the first unindented line after
+    the opening one.
+
+    >>> tracebacks_in("[a] ok\\n[b-1] Traceback (most recent call last):\\n"
+    ...               "[b-1]   File 'x.py'\\n[b-1] KeyError: 'k'\\n[a] bye")
+    ["[b-1] KeyError: 'k'"]
+    """
+    lines = text.splitlines()
+    out: list[str] = []
+    i = 0
+    while i < len(lines):
+        m = TRACEBACK.search(lines[i])
+        if m is None:
+            i += 1
+            continue
+        prefix = lines[i][:m.start()]
+        if lines[i][m.start():].startswith("Exception ignored") and i + 1 < len(lines) \
+                and "Traceback (most recent" in lines[i + 1]:
+            i += 1  # one report: "Exception ignored in" and its Traceback
+        j, what = i + 1, lines[i][m.start():]
+        while j < len(lines) and j < i + 200:
+            body = lines[j][len(prefix):] if lines[j].startswith(prefix) else lines[j]
+            if lines[j].startswith(prefix) and body and not body.startswith(
+                    (" ", "Traceback", "During handling", "The above exception")):
+                what = body
+                break
+            j += 1
+        out.append(f"{prefix.strip()} {what[:160]}".strip())
+        i = j + 1
+    return out
+
+
 def _command(launcher: str, episode: str, params: Path) -> list[str]:
     if launcher == "esc":
         return [sys.executable, "-m", "esc.cli", "launch", "--episode", episode, "--params",
                 str(params), "--lockstep"]
-    ros2 = shutil.which("ros2")
-    if ros2 is None:
-        raise UserError("ros2 launch runs need the ros2 command (make setup builds it from "
-                        "../shared/vendor); use --launchers esc")
-    return [ros2, "launch", "esc_bringup", "esc.launch.py", f"episode:={episode}",
+    from esc.commands.preflight import need_ros2
+
+    return [need_ros2(), "launch", "esc_bringup", "esc.launch.py", f"episode:={episode}",
             f"params_file:={params}", "lockstep:=true"]
 
 
@@ -260,7 +303,8 @@ def stop_once(launcher: str, sig: int, delay_s: float, *, episode: str, params: 
     run.launcher_killed = launcher == "ros2" and proc.returncode == -signal.SIGTERM
     run.nonzero = (proc.returncode != 0 and not run.launcher_killed) or any(
         code != 0 for code in status.values())
-    if run.hang or run.nonzero or stacks:
+    run.tracebacks = tracebacks_in(text)
+    if run.hang or run.nonzero or stacks or run.tracebacks:
         out.mkdir(parents=True, exist_ok=True)
         log = out / f"run-{index:03d}-{launcher}-{run.signal}.log"
         log.write_text(text + "\n" + "\n".join(stacks))
@@ -269,7 +313,9 @@ def stop_once(launcher: str, sig: int, delay_s: float, *, episode: str, params: 
 
 
 def summarize(runs: list[StopRun]) -> dict[str, object]:
-    """``{runs, clean, hangs, nonzero_exits, stop_s_p50, stop_s_p95, stop_s_max}``."""
+    """``{runs, clean, hangs, nonzero_exits, tracebacks_at_exit, ros2_launch_killed_by_sigterm,
+    stop_s_p50, stop_s_p95, stop_s_max}``; a clean run has no hang, no non-zero exit and no
+    traceback."""
     runs = [r for r in runs if not r.ended_early]
     times = sorted(r.stop_s for r in runs)
 
@@ -279,9 +325,10 @@ def summarize(runs: list[StopRun]) -> dict[str, object]:
         return round(times[min(len(times) - 1, round(q * (len(times) - 1)))], 3)
 
     return {"runs": len(runs),
-            "clean": sum(1 for r in runs if not (r.hang or r.nonzero)),
+            "clean": sum(1 for r in runs if not (r.hang or r.nonzero or r.tracebacks)),
             "hangs": sum(1 for r in runs if r.hang),
             "nonzero_exits": sum(1 for r in runs if r.nonzero),
+            "tracebacks_at_exit": sum(1 for r in runs if r.tracebacks),
             "ros2_launch_killed_by_sigterm": sum(1 for r in runs if r.launcher_killed),
             "stop_s_p50": round(statistics.median(times), 3) if times else float("nan"),
             "stop_s_p95": pct(0.95), "stop_s_max": pct(1.0)}
@@ -300,7 +347,16 @@ def cmd_bench_stop(args: argparse.Namespace) -> int:
     launchers = [x.strip() for x in args.launchers.split(",") if x.strip()]
     if not launchers or any(x not in ("esc", "ros2") for x in launchers):
         raise UserError(f"--launchers: esc and/or ros2, not {args.launchers!r}")
-    modes = [m for m in MODES if m[0] in launchers]
+    wanted = [x.strip().upper() for x in args.signals.split(",") if x.strip()]
+    if not wanted or any(x not in ("SIGINT", "SIGTERM") for x in wanted):
+        raise UserError(f"--signals: SIGINT and/or SIGTERM, not {args.signals!r}")
+    modes = [m for m in MODES if m[0] in launchers and signal.Signals(m[1]).name in wanted]
+    from esc.commands.preflight import need_graph, need_psutil, need_ros2
+
+    need_graph(manager="ros2" in launchers)  # every check before the first run
+    need_psutil("esc bench stop")
+    if "ros2" in launchers:
+        need_ros2()
     rng = random.Random(args.seed)
     out = Path(args.out)
     params = yaml.safe_load(default_params_file().read_text())
@@ -335,6 +391,7 @@ def cmd_bench_stop(args: argparse.Namespace) -> int:
                   f"{run.delay_s:5.2f} s: stopped in {run.stop_s:6.3f} s  {flag}"
                   + (f"  {bad}" if bad else "")
                   + (f"  slow: {run.slow_nodes}" if run.slow_nodes else "")
+                  + (f"  TRACEBACK: {'; '.join(run.tracebacks)}" if run.tracebacks else "")
                   + (f"  log {run.log}" if run.log else ""), flush=True)
     summary = summarize(runs)
     print("  ".join(f"{k} {v}" for k, v in summary.items()))

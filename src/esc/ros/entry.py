@@ -185,11 +185,42 @@ def started() -> None:
 
 
 _interrupted = False
+_deferred = False  # the first SIGINT came while rclpy's own code ran: nothing was raised
+
+
+def _in_rclpy(frame: FrameType | None) -> bool:
+    """True when ``frame`` (the code the signal interrupted) is rclpy's own."""
+    rclpy = sys.modules.get("rclpy")
+    where = getattr(rclpy, "__file__", None)
+    if frame is None or where is None:
+        return False
+    return frame.f_code.co_filename.startswith(os.path.dirname(where) + os.sep)
 
 
 def _interrupt_once(signum: int, frame: FrameType | None) -> None:
-    global _interrupted
+    """The node's SIGINT handler, chained to by rclpy's (which has already begun shutting the
+    context down, so the executor's spin ends with ``ExternalShutdownException``).
+
+    It raises ``KeyboardInterrupt`` once, to cut short what the node itself is doing (a
+    model loading in a lifecycle transition), but never inside rclpy's own code: raised in
+    ``Future.__init__`` before its second line, it left a half-built ``Task`` whose
+    ``__del__`` printed ``AttributeError: 'Task' object has no attribute '_exception'`` at
+    exit (issue 31; ``scripts/sigint_repro.py`` shows it in 2 of 60 SIGINTs with Python's
+    own handler). There the stop is left to rclpy's shutdown of the context, and
+    :func:`stop_deferred` tells the start-up code that a stop was asked for.
+    """
+    global _interrupted, _deferred
     if _interrupted:
         return
     _interrupted = True
+    if _in_rclpy(frame):
+        _deferred = True
+        return
     signal.default_int_handler(signum, frame)
+
+
+def stop_deferred() -> bool:
+    """True when a SIGINT arrived inside rclpy's code and raised nothing (see
+    :func:`_interrupt_once`): code that runs before rclpy's handlers are installed, or that
+    does not spin, must stop on its own."""
+    return _deferred

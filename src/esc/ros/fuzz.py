@@ -144,7 +144,7 @@ def targeted(type_name: str, rng: random.Random) -> Any | None:
 
 # Every topic some node of the graph subscribes to.
 FUZZED = ("/camera/color/image_raw", "/camera/depth/image_raw", "/camera/camera_info", "/odom",
-          "/clock", "/cmd_vel", "/esc/goal", "/esc/detections/objects",
+          "/clock", "/cmd_vel", "/esc/action", "/esc/goal", "/esc/detections/objects",
           "/esc/detections/rooms", "/esc/map", "/esc/semantic_map", "/esc/prior",
           "/esc/frontiers", "/esc/frontier", "/sim/semantic/instances",
           "/sim/semantic/instance_table", "/tf", "/tf_static")

@@ -53,6 +53,9 @@ def run_many(node_factories: Sequence[Callable[[], Node]],
         rclpy.init(args=list(args) if args is not None else sys.argv)
     except KeyboardInterrupt:  # Ctrl-C in the instant between the two
         return 0
+    if entry.stop_deferred():  # Ctrl-C inside rclpy.init, maybe before its handlers were in
+        _shutdown()
+        return 0
     nodes: list[Node] = []
     executor: SingleThreadedExecutor | MultiThreadedExecutor | None = None
     status = 0
@@ -71,7 +74,8 @@ def run_many(node_factories: Sequence[Callable[[], Node]],
                         else MultiThreadedExecutor(num_threads=threads + 1))
             for node in nodes:
                 executor.add_node(node)
-            executor.spin()
+            if not entry.stop_deferred():  # a stop while the nodes were built: no spin
+                executor.spin()
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         except (ValueError, RuntimeError) as exc:
