@@ -219,6 +219,12 @@ def _interrupt_once(signum: int, frame: FrameType | None) -> None:
     signal.default_int_handler(signum, frame)
 
 
+def interrupted() -> bool:
+    """True once the node's SIGINT handler has run (a stop was asked for), whether it raised
+    or deferred."""
+    return _interrupted
+
+
 def stop_deferred() -> bool:
     """True when a SIGINT arrived inside rclpy's code and raised nothing (see
     :func:`_interrupt_once`): code that runs before rclpy's handlers are installed, or that

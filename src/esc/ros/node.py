@@ -79,15 +79,18 @@ def run_many(node_factories: Sequence[Callable[[], Node]],
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         except (ValueError, RuntimeError) as exc:
-            if rclpy.ok() and isinstance(exc, RuntimeError):
+            if rclpy.ok() and isinstance(exc, RuntimeError) and not entry.interrupted():
                 # A SIGINT that lands while rclpy converts a message in C++ surfaces as a
                 # pybind11 RuntimeError ("Unable to convert call argument ...") before the
                 # signal handler has shut the context down (seen once at the end of a 150 s
                 # live run): give the handler a moment, then decide.
                 time.sleep(SIGNAL_SETTLE_S)
-            if not rclpy.ok():
+            if not rclpy.ok() or entry.interrupted():
                 # A signal shut the context down inside spin, or while a constructor was
-                # still publishing (RCLError: context invalid): a normal stop.
+                # still publishing (RCLError: context invalid), or our SIGINT handler has
+                # run and rclpy's deferred shutdown thread has not yet shut the context
+                # down (it may take longer than the settle time on a loaded machine): a
+                # normal stop either way.
                 pass
             else:  # configuration errors: one clear line
                 name = (_node_name(building) if building is not None
