@@ -52,6 +52,7 @@ def _run(seed: int, crashed: dict[str, str], ended: bool = False) -> dict[str, A
                  ["Traceback (most recent call last):", "X: y"] if n in crashed else []}
              for n in ("planner_node", "mapping_node")}
     return {"seed": seed, "nodes": nodes, "crashes": len(crashed), "completed": not crashed,
+            "success": not crashed and seed % 2 == 0,
             "ended_during_fuzz": ended, "sent_total": 100, "log": f"/tmp/{seed}.log"}
 
 
@@ -64,6 +65,7 @@ def test_the_summary_counts_crashes_by_node_and_by_cause() -> None:
     assert s["crashes_by_node"] == {"planner_node": 2, "mapping_node": 1}
     assert s["crashes_by_cause"] == {"killed by SIGSEGV": 1, "exit status 1": 2}
     assert s["ended_during_fuzz"] == 1 and s["completed_afterwards"] == 2
+    assert s["succeeded_afterwards"] == 1
     assert s["logs"] == ["/tmp/1.log", "/tmp/2.log"] and s["tracebacks"] == 3
     line = summary_line(s)
     assert "crashes 3 (by node: planner_node 2, mapping_node 1;" in line

@@ -172,14 +172,48 @@ def msg_to_grid(msg: Any) -> npt.NDArray[np.int8]:
 
 
 
+MAX_NAME_CHARS = 100  # longest category or room name accepted in an instance table
+
+
+def _table_name(text: str) -> bool:
+    """A category or room name: printable, not blank, no outer spaces, at most
+    :data:`MAX_NAME_CHARS` characters."""
+    return (0 < len(text) <= MAX_NAME_CHARS and text.isprintable()
+            and text == text.strip())
+
+
 def instance_table(msg: Any) -> tuple[dict[int, str], dict[int, str], dict[int, str]]:
-    """Categories, room types and room names by instance id of an ``InstanceTable``."""
+    """Categories, room types and room names by instance id of an ``InstanceTable``.
+
+    A house's table is published once and latched, so a table accepted in error would stay
+    until the next house: everything is checked (issue 31: ``esc bench fuzz`` found that a
+    malformed table whose arrays had equal lengths — an empty one — replaced the real one,
+    and the simulated detector found nothing for the rest of the episode).
+
+    :raises ConversionError: arrays of different lengths, no instances, a repeated id, a
+        name that is blank, too long or not printable, or a house seed outside
+        0 … 2^31 − 1.
+    """
     n = len(msg.ids)
     if not (len(msg.categories) == len(msg.room_types) == len(msg.rooms) == n):
         raise ConversionError(f"instance table with {n} ids but {len(msg.categories)} "
                               f"categories, {len(msg.room_types)} room types and "
                               f"{len(msg.rooms)} rooms")
+    if n == 0:
+        raise ConversionError("instance table with no instances")
+    if not 0 <= int(msg.house_seed) < 2**31:
+        raise ConversionError(f"instance table of house seed {int(msg.house_seed)}: "
+                              "expected 0 .. 2^31 - 1")
     ids = [int(i) for i in msg.ids]
+    if len(set(ids)) != n:
+        raise ConversionError(f"instance table with {n - len(set(ids))} repeated ids")
+    for field, what in (("categories", "category"), ("rooms", "room"),
+                        ("room_types", "room type")):
+        bad = next((t for t in getattr(msg, field) if not _table_name(t)), None)
+        if bad is not None:
+            raise ConversionError(f"instance table with a {what} name {bad[:40]!r}: "
+                                  f"expected printable text of 1 .. {MAX_NAME_CHARS} "
+                                  "characters")
     return (dict(zip(ids, msg.categories, strict=True)),
             dict(zip(ids, msg.room_types, strict=True)),
             dict(zip(ids, msg.rooms, strict=True)))

@@ -358,7 +358,8 @@ def _watch(pids: dict[str, int | None], gone: dict[str, float],
 
 def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
     """Crashes in all, by node and by cause; runs whose graph was stopped during the fuzz;
-    episodes completed afterwards."""
+    episodes completed afterwards, and how many of them the robot still won (a graph that
+    answers but lost what it needs, a latched table say, completes and fails)."""
     by_node: Counter[str] = Counter()
     by_cause: Counter[str] = Counter()
     for r in records:
@@ -371,6 +372,7 @@ def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
             "crashes_by_node": dict(by_node), "crashes_by_cause": dict(by_cause),
             "ended_during_fuzz": sum(1 for r in records if r["ended_during_fuzz"]),
             "completed_afterwards": sum(1 for r in records if r["completed"]),
+            "succeeded_afterwards": sum(1 for r in records if r.get("success")),
             "messages": sum(r["sent_total"] for r in records),
             "tracebacks": sum(1 for r in records for n in r["nodes"].values()
                               if n["traceback"]),
@@ -383,5 +385,6 @@ def summary_line(s: dict[str, Any]) -> str:
     by_cause = "; ".join(f"{k}: {v}" for k, v in s["crashes_by_cause"].items()) or "none"
     return (f"runs {s['runs']}  crashes {s['crashes']} (by node: {by_node}; by cause: "
             f"{by_cause})  graph stopped during the fuzz {s['ended_during_fuzz']}  "
-            f"completed afterwards {s['completed_afterwards']}/{s['runs']}  "
+            f"completed afterwards {s['completed_afterwards']}/{s['runs']} (succeeded "
+            f"{s['succeeded_afterwards']})  "
             f"tracebacks {s['tracebacks']}  messages {s['messages']}")
