@@ -118,8 +118,6 @@ def cmd_bench_graph(args: argparse.Namespace) -> int:
     from esc.eval.rows import parse_row
     from esc.sim.episodes import EpisodeError, load_split
 
-    need_graph()
-    need_psutil("esc bench graph")
     w, h = _parse_size(args.size)
     if args.episodes < 1:
         raise UserError("--episodes must be at least 1")
@@ -139,6 +137,8 @@ def cmd_bench_graph(args: argparse.Namespace) -> int:
         raise UserError(f"--long {args.long}: no such episode")
     if not episodes:
         raise UserError(f"--split {args.split}: no episodes")
+    need_graph()  # what the runs need, before the first one
+    need_psutil("esc bench graph")
     print(f"{len(episodes)} episodes of {args.split}, {args.method}, {w}x{h}: in-process, "
           "then through the node graph (lockstep)", flush=True)
     res = graph_speed(episodes, args.split, args.method, long_ep, long_split, w, h,
