@@ -263,6 +263,40 @@ def test_sim_bridge_runs_an_episode_and_reports_metrics(ros_context: Any) -> Non
         assert not again.success  # no episode running any more
 
 
+@pytest.mark.parametrize("budget_from", ["first_action", "start"])
+def test_a_realtime_episode_counts_its_steps_from_the_robots_first_action(
+        ros_context: Any, budget_from: str) -> None:
+    """Issue 31: live, the simulator ticks from its start; a graph still starting up (a
+    prior computed in 37 s on a loaded machine) spent the whole 500-step budget before the
+    robot moved. ``budget_from: first_action`` counts from the first move or turn (Habitat
+    counts actions); ``start``, the old behaviour, from the first frame."""
+    from esc.sim.episodes import load_split
+    from esc_interfaces.msg import EpisodeMetrics, NavAction
+
+    ep = load_split("smoke")[0]
+    node = _make("sim_bridge_node", ros_context, [Parameter("rate_hz", value=20.0),
+                                                   Parameter("max_steps", value=6),
+                                                   Parameter("budget_from", value=budget_from)])
+    probe = Probe(ros_context, {"/sim/episode_metrics": EpisodeMetrics})
+    reset = probe.node.create_client(ResetEpisode, "/sim/reset_episode")
+    act = probe.node.create_publisher(NavAction, "/esc/action", pub_qos("/esc/action"))
+    cmd = probe.node.create_publisher(Twist, "/cmd_vel", pub_qos("/cmd_vel"))
+    with spinning(ros_context, node, probe.node) as ex:
+        ok = _call(ex, reset, ResetEpisode.Request(split="smoke", episode_id=ep.episode_id))
+        assert ok.success, ok.message
+        ended = spin_until(ex, lambda: bool(probe.got["/sim/episode_metrics"]), 1.5)  # 30 ticks
+        if budget_from == "start":
+            assert ended and probe.got["/sim/episode_metrics"][-1].reason == "max_steps"
+            return
+        assert not ended  # no action yet: no step counted
+        cmd.publish(Twist())  # standing still is no action either
+        assert not spin_until(ex, lambda: bool(probe.got["/sim/episode_metrics"]), 0.5)
+        act.publish(convert.nav_action_msg(NavAction.TURN_LEFT))
+        assert spin_until(ex, lambda: bool(probe.got["/sim/episode_metrics"]), 5.0)
+    m = probe.got["/sim/episode_metrics"][-1]
+    assert (m.reason, m.steps) == ("max_steps", 6)
+
+
 def _lockstep_trace(ctx: Any, commands: list[tuple[float, float]]) -> list[tuple[float, ...]]:
     node = _make("sim_bridge_node", ctx, [Parameter("mode", value="lockstep"),
                                           Parameter("house_seed", value=4)])

@@ -114,6 +114,7 @@ class SimBridgeNode(GuardedNode):
             self._repeat_timer = self.create_timer(self.config.lockstep_repeat_s, self._repeat,
                                                    clock=steady)
         self._cmd_steps = 0  # realtime: steps the current command has lasted
+        self._awaiting_action = False  # realtime: no step counts before the robot's first action
         self._hold_steps = command_hold_steps(self.config.cmd_timeout_s,
                                               self.config.step_period_s)
         self._publish_table()
@@ -127,6 +128,8 @@ class SimBridgeNode(GuardedNode):
                        f"{self.world.renderer}, {self.config.image_width}x"
                        f"{self.config.image_height} {self.config.hfov_deg:.0f} deg, "
                        f"{self.config.mode}; {tf_line}", phase="ready")
+        if self.config.episode_id:
+            self._await_first_action()
         self._publish_observation(0.0, 0.0)
 
     @property
@@ -141,6 +144,8 @@ class SimBridgeNode(GuardedNode):
         if refusal is not None:
             self.status.warn(f"refused {refusal}; the robot holds still")
         cmd = msg if refusal is None else Twist()
+        if refusal is None and not is_standstill(linear, angular):
+            self._first_action()
         if self.config.mode == "lockstep":
             if refusal is None and is_standstill(linear, angular):
                 return  # an all-zero Twist is a robot told to stand still (STOP): no step
@@ -155,6 +160,7 @@ class SimBridgeNode(GuardedNode):
             self.status.warn(f"refused an unknown /esc/action {msg.action} (0 STOP .. 5 "
                              "LOOK_DOWN); the robot holds still")
             return
+        self._first_action()
         if self.config.mode == "lockstep":
             self._advance(Twist(), action=int(msg.action))
         else:
@@ -182,6 +188,7 @@ class SimBridgeNode(GuardedNode):
         if ok:
             self._cmd = Twist()
             self._step = 0  # every episode starts at time 0 (its stamps seed the detector)
+            self._await_first_action()
             self.status.ok(message, phase="episode")
             self._publish_observation(0.0, 0.0)
         else:
@@ -254,7 +261,8 @@ class SimBridgeNode(GuardedNode):
                                                        CAMERA_FRAME))
         if advance_clock:
             self._pub_clock.publish(Clock(clock=stamp))
-        metering = advance_clock and self.referee.running  # a re-sent frame is no step
+        # A re-sent frame is no step, nor (realtime) a frame before the robot's first action.
+        metering = advance_clock and self.referee.running and not self._awaiting_action
         # The semantic pass (a second render with EGL) only when someone reads it: the
         # simulated detector or a recorder subscribed, or an episode's metrics.
         rgb, depth, inst = self.world.render(
@@ -266,6 +274,21 @@ class SimBridgeNode(GuardedNode):
             # Step 0 (a reset's first frame) is where the episode starts, not one of its steps.
             if metering and self._step > 0 and (r := self.referee.observe(inst)) is not None:
                 self._finish(EpisodeEnd.MAX_STEPS, r)
+
+    def _await_first_action(self) -> None:
+        """A new episode: realtime with ``budget_from: first_action``, its steps count from
+        the robot's first action (:meth:`_first_action`)."""
+        self._awaiting_action = (self.config.mode == "realtime"
+                                 and self.config.budget_from == "first_action")
+        if self._awaiting_action and self.referee.running:
+            self.status.ok("the episode's steps count from the robot's first action")
+
+    def _first_action(self) -> None:
+        """The robot moved or turned: the running episode's steps count from now on."""
+        if self._awaiting_action and self.referee.running:
+            self._awaiting_action = False
+            self.status.ok(f"first action at {self._step * self.config.step_period_s:.1f} s: "
+                           "the episode's steps count from here")
 
     def _publish_table(self) -> None:
         self._pub_table.publish(convert.instance_table_msg(

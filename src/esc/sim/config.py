@@ -76,6 +76,14 @@ class SimConfig:
     episode_id: str = param("", "Episode to start with, from episode_split.")
     max_steps: int = param(500, "Steps after which an episode ends unsuccessfully.", min=1,
                            max=100000)
+    budget_from: str = param("first_action", "Realtime: when an episode's steps start to "
+                             "count. first_action: at the robot's first move or turn (a "
+                             "non-zero /cmd_vel or a discrete action other than STOP), as "
+                             "Habitat counts actions, so a graph still starting up or a "
+                             "prior still being computed spends none of the budget; start: "
+                             "at the episode's first frame (the behaviour before issue 31). "
+                             "Lockstep steps only on the robot's answers either way.",
+                             choices=("first_action", "start"))
 
     def intrinsics(self) -> CameraIntrinsics:
         """Camera intrinsics from the configured size and horizontal field of view."""
