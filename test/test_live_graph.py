@@ -350,22 +350,39 @@ def test_navigate_to_pose_canceled_by_another_client_ends_the_search(
     assert "canceled" in nav2.outcomes
 
 
+# Lines of a launch log a failure's message must show whole: a node's clean-up that overran
+# (and the thread stacks it prints after it), a traceback, a fatal error, an exit status.
+_TELLING = ("clean-up did not finish", "Traceback", "fatal", "exited with status",
+            "Timeout (", "Thread 0x", "Current thread", "  File ")
+
+
+def _telling_lines(log: str, limit: int = 150) -> str:
+    """The lines of ``log`` that say why a node ended badly (see _TELLING), in order."""
+    lines = [line for line in log.splitlines() if any(t in line for t in _TELLING)]
+    return "\n".join(lines[:limit])
+
+
 def _lockstep(tmp_path: Path, env: dict[str, str], *extra: str) -> dict[str, Any]:
     r = subprocess.run(
         [sys.executable, "-m", "esc.cli", "launch", "--params", str(small_params(tmp_path)),
          "--lockstep", "--episode", "smoke/901-0", "--json", *extra],
         env=env, text=True, capture_output=True, timeout=300, check=False)
-    assert r.returncode == 0, (r.stdout[-3000:], r.stderr[-3000:])
+    log = tmp_path / f"launch{'-'.join(extra).replace('-', '_')}.log"
+    log.write_text(r.stdout + "\n--- stderr ---\n" + r.stderr)  # the whole log, kept
+    assert r.returncode == 0, (f"{log}\n" + _telling_lines(r.stdout + r.stderr) +
+                               "\n--- stderr tail ---\n" + r.stderr[-2000:])
     summary: dict[str, Any] = json.loads(r.stdout.strip().splitlines()[-1])
-    summary["_log"] = r.stdout[-4000:] + r.stderr[-2000:]  # for a failure's message
+    # For a failure's message: why a node ended badly, whole, then the log's tail.
+    summary["_log"] = (f"{log}\n" + _telling_lines(r.stdout + r.stderr) +
+                       "\n--- tail ---\n" + r.stdout[-1500:] + r.stderr[-1000:])
     return summary
 
 
 def test_one_process_takes_the_same_decisions_as_separate_processes(
         tmp_path: Path, ros_env: dict[str, str]) -> None:
     one = _lockstep(tmp_path, ros_env, "--one-process")
-    assert one["nodes"] == {"sim_bridge_node": 0, "graph_node": 0}, (one["nodes"],
-                                                                      one["_log"])
+    assert one["nodes"] == {"sim_bridge_node": 0, "graph_node": 0}, \
+        f"{one['nodes']}\n{one['_log']}"
     # Every robot node kept its name and reported on /esc/status from the shared process.
     assert {"/perception_node", "/mapping_node", "/reasoning_node",
             "/planner_node"} <= set(one["status"])
