@@ -167,3 +167,23 @@ def test_stop_bench_summary() -> None:
     s = summarize(runs)
     assert s["runs"] == 4 and s["clean"] == 2 and s["hangs"] == 1 and s["nonzero_exits"] == 1
     assert s["stop_s_p50"] == 0.75 and s["stop_s_max"] == 2.0
+
+
+def test_a_sigint_between_the_nodes_own_handlers_is_a_stop_with_status_0(
+        tmp_path: Path) -> None:
+    """The one KeyboardInterrupt of the node's SIGINT handler, raised where main() has no
+    handler for it (after rclpy.init, before the spin's try), ends the node with 0 and one
+    line, not with an uncaught KeyboardInterrupt and -2 (issue 31)."""
+    _node_module(tmp_path, """
+        import os, signal, time
+        from esc.ros import entry
+        def main():
+            entry.started()  # what esc.ros.node.run calls before rclpy.init
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(5)  # no handler for KeyboardInterrupt here
+            raise AssertionError("not reached")
+    """)
+    proc = _start(tmp_path)
+    out, _ = proc.communicate(timeout=20)
+    assert proc.returncode == 0, out
+    assert out.strip() == "[fake_node] stopped by SIGINT", out

@@ -102,6 +102,16 @@ def start(module: str, name: str) -> int:
         sig = signal.Signals(stop.args[0]).name if stop.args else "a signal"
         say(f"[{name}] stopped by {sig} while starting")
         return 0
+    except KeyboardInterrupt:
+        # Only _interrupt_once raises it here (Python's own handler is replaced before the
+        # node's module is imported): the one stop it asked for, landed between two of the
+        # node's own handlers (after rclpy.init, before the spin's try). A stop, not an
+        # error: status 0, not the -2 of an uncaught KeyboardInterrupt (esc bench stop saw
+        # planner_node -2 once in 50 runs; issue 31).
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        say(f"[{name}] stopped by SIGINT")
+        status = 0
     _exit_now(status)
     return status  # not reached
 
