@@ -187,3 +187,26 @@ def test_a_sigint_between_the_nodes_own_handlers_is_a_stop_with_status_0(
     out, _ = proc.communicate(timeout=20)
     assert proc.returncode == 0, out
     assert out.strip() == "[fake_node] stopped by SIGINT", out
+
+
+def test_a_stop_wrapped_by_a_c_extensions_import_is_still_a_quiet_stop(tmp_path: Path) -> None:
+    """pybind11 turns an exception raised while its module initialises into "ImportError:
+    initialization failed" caused by it: a stop during rclpy's import looked like a crash
+    (esc bench stop; issue 31)."""
+    flag = tmp_path / "importing"
+    _node_module(tmp_path, f"""
+        import pathlib, time
+        pathlib.Path({str(flag)!r}).write_text("yes")
+        try:
+            time.sleep(30)  # a C extension initialising
+        except BaseException as exc:
+            raise ImportError("initialization failed") from exc
+        def main():
+            raise AssertionError("main must not run")
+    """)
+    proc = _start(tmp_path)
+    _wait_for_file(flag)
+    proc.send_signal(signal.SIGINT)
+    out, _ = proc.communicate(timeout=10)
+    assert proc.returncode == 0, out
+    assert out.strip() == "[fake_node] stopped by SIGINT while starting", out

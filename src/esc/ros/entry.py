@@ -95,13 +95,15 @@ def start(module: str, name: str) -> int:
         main = importlib.import_module(module).main
         status = int(main() or 0)
     except StoppedWhileStarting as stop:
-        # Further stop signals change nothing now; a launcher's SIGTERM escalation still ends
-        # the process.
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
-        sig = signal.Signals(stop.args[0]).name if stop.args else "a signal"
-        say(f"[{name}] stopped by {sig} while starting")
-        return 0
+        return _stopped_while_starting(name, stop)
+    except Exception as exc:
+        # A stop that lands while a C extension initialises (rclpy's pybind11 module, torch)
+        # comes back wrapped: "ImportError: initialization failed" caused by
+        # StoppedWhileStarting (esc bench stop, ros2 launch SIGINT 2 s after the start).
+        stop = _stop_cause(exc)
+        if stop is None:
+            raise
+        return _stopped_while_starting(name, stop)
     except KeyboardInterrupt:
         # Only _interrupt_once raises it here (Python's own handler is replaced before the
         # node's module is imported): the one stop it asked for, landed between two of the
@@ -114,6 +116,29 @@ def start(module: str, name: str) -> int:
         status = 0
     _exit_now(status)
     return status  # not reached
+
+
+def _stop_cause(exc: BaseException) -> StoppedWhileStarting | None:
+    """The StoppedWhileStarting behind ``exc`` (its cause or context chain), if any."""
+    seen: set[int] = set()
+    cur: BaseException | None = exc
+    while cur is not None and id(cur) not in seen:
+        if isinstance(cur, StoppedWhileStarting):
+            return cur
+        seen.add(id(cur))
+        cur = cur.__cause__ or cur.__context__
+    return None
+
+
+def _stopped_while_starting(name: str, stop: StoppedWhileStarting) -> int:
+    """The node stops before it was up: one line, status 0."""
+    # Further stop signals change nothing now; a launcher's SIGTERM escalation still ends
+    # the process.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    sig = signal.Signals(stop.args[0]).name if stop.args else "a signal"
+    say(f"[{name}] stopped by {sig} while starting")
+    return 0
 
 
 def _exit_now(status: int) -> None:
