@@ -305,3 +305,34 @@ def test_planner_pose_is_the_odometry_moved_into_map_by_tf(ros_context: Any) -> 
         assert spin_until(ex, moved, 5.0)
         assert node.pose == pytest.approx((2.0, 2.0, math.pi / 2))
         assert _said(ex, feed.status, "robot pose in map from TF map -> odom")
+
+
+def test_a_half_built_listener_is_collected_without_an_error(ros_context: Any) -> None:
+    """A stop that shut the context down while the listener subscribed left it without
+    ``tf_sub``; tf2_ros's ``__del__`` then raised at exit (issue 31). Ours unregisters what
+    exists, once."""
+    import gc
+    import sys
+
+    from rclpy.node import Node
+
+    from esc.ros.tf import TfInput, _Listener
+
+    node = Node("half_built", context=ros_context)
+    try:
+        unraisable: list[Any] = []
+        old_hook, sys.unraisablehook = sys.unraisablehook, unraisable.append
+        try:
+            half = object.__new__(_Listener)  # as if __init__ stopped before subscribing
+            half.node = node
+            del half
+            gc.collect()
+            whole = TfInput(node, max_jump_m=1.0)
+            whole.listener.unregister()  # an explicit unregister, then __del__'s
+            del whole
+            gc.collect()
+        finally:
+            sys.unraisablehook = old_hook
+        assert unraisable == []
+    finally:
+        node.destroy_node()

@@ -79,6 +79,17 @@ class _Listener(TransformListener):  # type: ignore[misc,valid-type]
         self._owner = owner
         super().__init__(buffer, node)
 
+    def unregister(self) -> None:
+        """Destroy the subscriptions that exist. tf2_ros's ``__del__`` calls this, and its
+        own version assumes ``__init__`` finished: a stop that shut the context down while
+        the listener subscribed (``create_subscription`` raised) left it without ``tf_sub``,
+        and its collection printed ``AttributeError: '_Listener' object has no attribute
+        'tf_sub'`` at exit (esc bench stop, 1 of 50 ros2 launch SIGINT runs; issue 31)."""
+        for name in ("tf_sub", "tf_static_sub"):
+            sub = self.__dict__.pop(name, None)
+            if sub is not None:
+                self.node.destroy_subscription(sub)
+
     def callback(self, data: Any) -> None:
         self._owner._take(data, static=False)
 
