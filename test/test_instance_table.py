@@ -12,7 +12,11 @@ from typing import Any
 import pytest
 
 from esc.decode import ConversionError, instance_table
-from esc.ros.fuzz import STRINGS
+
+# esc.ros.fuzz.STRINGS, the fuzzer's hostile strings (esc.ros is hidden from these core tests)
+STRINGS = ("", "x" * 100_000, "\u202e\u0000\ufffd\U0001f6bd🚽", "/map", "base link",
+           "\x1b[31m\n\t", "toilet\x00", "123", " ", "zebra-unicorn",
+           "../../../../etc/passwd", "é" * 300)
 
 
 def _table(ids: list[int], cats: list[str], rooms: list[str], types: list[str],
@@ -48,7 +52,7 @@ def test_a_malformed_table_is_refused_with_its_reason(table: Any, reason: str) -
 
 
 def test_no_equal_length_table_drawn_from_the_fuzzers_strings_is_accepted() -> None:
-    """What the fuzzer sends (esc.ros.fuzz.STRINGS, array lengths 0, 1, 2 and 7) when all
+    """What the fuzzer sends (its strings, array lengths 0, 1, 2 and 7) when all
     four arrays have one length: refused, but for tables made only of harmless names."""
     rng = random.Random(0)
     harmless = {"/map", "base link", "123", "zebra-unicorn", "é" * 300, "../../../../etc/passwd"}
