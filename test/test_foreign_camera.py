@@ -106,7 +106,10 @@ def test_mapping_and_perception_take_a_realsense_stream(ros_context: Any,
     try:
         assert spin_until(ex, lambda: all(p.get_subscription_count() for p in pubs.values()),
                           10.0), "the nodes did not subscribe the driver's topics"
-        table_pub.publish(InstanceTable())
+        # One room's floor: a table must name an instance (an empty one is refused since
+        # issue 31); none of them is in view below.
+        table_pub.publish(InstanceTable(house_seed=1, ids=[1000], categories=["floor"],
+                                        rooms=["bedroom_1"], room_types=["bedroom"]))
         for k in range(8):
             stamp = driver.get_clock().now().to_msg()
             odom = Odometry()
