@@ -4,6 +4,7 @@ launcher that dies, a clean-up that overruns. Real processes, real signals; no R
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -116,10 +117,48 @@ def test_a_clean_up_that_overruns_says_so_and_exits_non_zero(tmp_path: Path) -> 
     proc = _start(tmp_path)
     out, _ = proc.communicate(timeout=20)
     assert proc.returncode == 3, out
-    assert out.splitlines()[0] == ("[fake_node] clean-up did not finish in 0.5 s (destroying "
-                                   "the node); exiting with status 3")
+    first = out.splitlines()[0]
+    assert first.startswith("[fake_node] clean-up did not finish in 0.5 s (destroying "
+                            "the node); exiting with status 3; so far: stopping 0.0"), out
+    assert re.search(r"destroying the node 0\.[45]\d s$", first), first  # to the overrun
     assert "Thread" in out  # every thread's stack follows, to say where
     assert time.monotonic() - t0 < 15
+
+
+def test_a_slow_clean_up_says_how_long_each_phase_took(tmp_path: Path) -> None:
+    _node_module(tmp_path, """
+        import time
+        from esc.ros import entry
+        def main():
+            entry.SLOW_STOP_S = 0.2
+            entry.bound_cleanup("fake_node")
+            entry.set_phase("destroying the node")
+            time.sleep(0.4)
+            entry.set_phase("shutting rclpy down")
+            return 0
+    """)
+    proc = _start(tmp_path)
+    out, _ = proc.communicate(timeout=20)
+    assert proc.returncode == 0, out
+    line = out.strip().splitlines()[-1]
+    m = re.fullmatch(r"\[fake_node\] clean-up took (\d\.\d) s: stopping 0\.0\d s, "
+                     r"destroying the node (0\.\d\d) s, shutting rclpy down 0\.\d\d s, "
+                     r"exiting 0\.00 s", line)
+    assert m, out
+    assert 0.4 <= float(m.group(2)) < 0.9 and 0.4 <= float(m.group(1)) < 1.0, line
+
+
+def test_a_quick_clean_up_prints_nothing(tmp_path: Path) -> None:
+    _node_module(tmp_path, """
+        from esc.ros import entry
+        def main():
+            entry.bound_cleanup("fake_node")
+            entry.set_phase("destroying the node")
+            return 0
+    """)
+    proc = _start(tmp_path)
+    out, _ = proc.communicate(timeout=20)
+    assert (proc.returncode, out) == (0, "")
 
 
 def test_a_clean_up_stuck_with_the_gil_held_is_ended_by_faulthandler(tmp_path: Path) -> None:

@@ -30,6 +30,7 @@ import os
 import signal
 import sys
 import threading
+import time
 from types import FrameType
 
 _PR_SET_PDEATHSIG = 1
@@ -38,6 +39,9 @@ STOP_BOUND_S = 3.0  # s: a clean-up longer than this ends the process with statu
 STOP_BOUND_STATUS = 3
 _managed = False  # True inside start(): this process is a node executable
 _phase = "stopping"  # what the clean-up is doing, for the one line of a stop that overruns
+_phases: list[tuple[float, str]] = []  # (time.monotonic() s, phase) from bound_cleanup on
+_cleanup_name = ""  # the node(s) whose clean-up is bounded
+SLOW_STOP_S = 1.5  # s: a clean-up longer than this says how long each phase took
 
 
 class StoppedWhileStarting(BaseException):
@@ -164,6 +168,11 @@ def _exit_now(status: int) -> None:
             rclpy.get_default_context().destroy()
         except Exception as exc:
             say(f"rclpy context not destroyed: {exc}")
+    if _phases:
+        set_phase("exiting")
+        total = _phases[-1][0] - _phases[0][0]
+        if total > SLOW_STOP_S:
+            say(f"[{_cleanup_name}] clean-up took {total:.1f} s: {phase_times()}")
     import logging
 
     logging.shutdown()
@@ -174,9 +183,23 @@ def _exit_now(status: int) -> None:
 
 
 def set_phase(text: str) -> None:
-    """Name what the clean-up does now (the overrun line says it)."""
+    """Name what the clean-up does now (the overrun line says it, and how long each phase
+    took)."""
     global _phase
     _phase = text
+    if _phases:
+        _phases.append((time.monotonic(), text))
+
+
+def phase_times(now: float | None = None) -> str:
+    """``stopping 0.02 s, destroying mapping_node 1.31 s, ...``: each clean-up phase so far
+    and how long it took (the last one until ``now``, default the present)."""
+    end = time.monotonic() if now is None else now
+    parts = []
+    for i, (t, text) in enumerate(_phases):
+        until = _phases[i + 1][0] if i + 1 < len(_phases) else end
+        parts.append(f"{text} {until - t:.2f} s")
+    return ", ".join(parts)
 
 
 def bound_cleanup(name: str) -> None:
@@ -187,12 +210,15 @@ def bound_cleanup(name: str) -> None:
 
     A no-op outside :func:`start` (a node run inside a test process).
     """
+    global _cleanup_name
     if not _managed:
         return
+    _cleanup_name = name
+    _phases[:] = [(time.monotonic(), "stopping")]
 
     def overrun() -> None:
         say(f"[{name}] clean-up did not finish in {STOP_BOUND_S:g} s ({_phase}); exiting "
-            f"with status {STOP_BOUND_STATUS}")
+            f"with status {STOP_BOUND_STATUS}; so far: {phase_times()}")
         faulthandler.dump_traceback(all_threads=True)
         os._exit(STOP_BOUND_STATUS)
 
