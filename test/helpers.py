@@ -16,6 +16,19 @@ ROOT = Path(__file__).resolve().parents[1]
 _counter = itertools.count()
 
 
+# Lines that say why a node ended badly: its stack from faulthandler, a traceback, the bound's
+# overrun line. A failing test's message ends with them, after the log, so that a CI log
+# truncated in the middle still shows them.
+TELLING = ("clean-up did not finish", "clean-up took", "Traceback", "fatal",
+           "exited with status", "Timeout (", "Thread 0x", "Current thread", "  File ")
+
+
+def telling_lines(log: str, limit: int = 150) -> str:
+    """The lines of ``log`` that say why a node ended badly (see :data:`TELLING`), in order."""
+    lines = [line for line in log.splitlines() if any(t in line for t in TELLING)]
+    return "\n".join(lines[:limit])
+
+
 def next_domain_id() -> int:
     """A ROS domain id no other test of this run uses (1..200, offset by the pid)."""
     return 1 + (os.getpid() * 13 + next(_counter)) % 200

@@ -12,7 +12,7 @@ from typing import Any
 
 import pytest
 import yaml
-from helpers import ROOT, spin_until
+from helpers import ROOT, spin_until, telling_lines
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -62,7 +62,10 @@ def test_launch_runs_the_graph_and_stops_cleanly(tmp_path: Path, ros_context: An
     params = yaml.safe_load((ROOT / "src/esc_bringup/params/esc.yaml").read_text())
     params["sim_bridge_node"]["ros__parameters"].update(image_width=160, image_height=120,
                                                         rate_hz=10.0)
-    params["mapping_node"]["ros__parameters"].update(size_m=10.0)
+    # A small map around the robot's start in house 0, (1.98, 8.03) m: a 10 m map at the
+    # default origin (-20, -20) would not hold it ("outside the map" in the log).
+    params["mapping_node"]["ros__parameters"].update(size_m=10.0, origin_x_m=-3.0,
+                                                     origin_y_m=3.0)
     pfile = tmp_path / "params.yaml"
     pfile.write_text(yaml.safe_dump(params))
     launcher = subprocess.Popen(
@@ -115,10 +118,11 @@ def test_launch_runs_the_graph_and_stops_cleanly(tmp_path: Path, ros_context: An
         launcher.send_signal(stop_signal)  # SIGINT is what Ctrl-C sends
         out, _ = launcher.communicate(timeout=60)
         stop_s = time.monotonic() - t0
-    assert launcher.returncode == 0, out
-    assert stop_s < 30, f"stop took {stop_s:.1f} s"
+    why = f"{out}\n--- why (the lines that tell) ---\n{telling_lines(out)}"
+    assert launcher.returncode == 0, why
+    assert stop_s < 30, f"stop took {stop_s:.1f} s\n{why}"
     assert "stopped: recorder=0, sim_bridge_node=0, perception_node=0, mapping_node=0, " \
-           "reasoning_node=0, planner_node=0" in out, out
+           "reasoning_node=0, planner_node=0" in out, why
     deadline = time.monotonic() + 10
     while _graph_pids(domain_id) and time.monotonic() < deadline:
         time.sleep(0.1)

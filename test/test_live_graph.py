@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from helpers import small_params
+from helpers import small_params, telling_lines
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
@@ -352,16 +352,6 @@ def test_navigate_to_pose_canceled_by_another_client_ends_the_search(
 
 # Lines of a launch log a failure's message must show whole: a node's clean-up that overran
 # (and the thread stacks it prints after it), a traceback, a fatal error, an exit status.
-_TELLING = ("clean-up did not finish", "Traceback", "fatal", "exited with status",
-            "Timeout (", "Thread 0x", "Current thread", "  File ")
-
-
-def _telling_lines(log: str, limit: int = 150) -> str:
-    """The lines of ``log`` that say why a node ended badly (see _TELLING), in order."""
-    lines = [line for line in log.splitlines() if any(t in line for t in _TELLING)]
-    return "\n".join(lines[:limit])
-
-
 def _lockstep(tmp_path: Path, env: dict[str, str], *extra: str) -> dict[str, Any]:
     r = subprocess.run(
         [sys.executable, "-m", "esc.cli", "launch", "--params", str(small_params(tmp_path)),
@@ -369,11 +359,11 @@ def _lockstep(tmp_path: Path, env: dict[str, str], *extra: str) -> dict[str, Any
         env=env, text=True, capture_output=True, timeout=300, check=False)
     log = tmp_path / f"launch{'-'.join(extra).replace('-', '_')}.log"
     log.write_text(r.stdout + "\n--- stderr ---\n" + r.stderr)  # the whole log, kept
-    assert r.returncode == 0, (f"{log}\n" + _telling_lines(r.stdout + r.stderr) +
+    assert r.returncode == 0, (f"{log}\n" + telling_lines(r.stdout + r.stderr) +
                                "\n--- stderr tail ---\n" + r.stderr[-2000:])
     summary: dict[str, Any] = json.loads(r.stdout.strip().splitlines()[-1])
     # For a failure's message: why a node ended badly, whole, then the log's tail.
-    summary["_log"] = (f"{log}\n" + _telling_lines(r.stdout + r.stderr) +
+    summary["_log"] = (f"{log}\n" + telling_lines(r.stdout + r.stderr) +
                        "\n--- tail ---\n" + r.stdout[-1500:] + r.stderr[-1000:])
     return summary
 

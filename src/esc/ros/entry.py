@@ -217,8 +217,12 @@ def bound_cleanup(name: str) -> None:
     _phases[:] = [(time.monotonic(), "stopping")]
 
     def overrun() -> None:
-        say(f"[{name}] clean-up did not finish in {STOP_BOUND_S:g} s ({_phase}); exiting "
-            f"with status {STOP_BOUND_STATUS}; so far: {phase_times()}")
+        # Straight to fd 2, as faulthandler writes: a print would wait for sys.stderr's lock,
+        # which the stuck main thread may hold (a print of its own into a full pipe).
+        line = (f"[{name}] clean-up did not finish in {STOP_BOUND_S:g} s ({_phase}); exiting "
+                f"with status {STOP_BOUND_STATUS}; so far: {phase_times()}\n")
+        with contextlib.suppress(OSError):
+            os.write(2, line.encode())
         faulthandler.dump_traceback(all_threads=True)
         os._exit(STOP_BOUND_STATUS)
 
