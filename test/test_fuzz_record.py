@@ -71,3 +71,20 @@ def test_the_summary_counts_crashes_by_node_and_by_cause() -> None:
     assert "crashes 3 (by node: planner_node 2, mapping_node 1;" in line
     assert "graph stopped during the fuzz 1" in line
     assert "crashes 0 (by node: none; by cause: none)" in summary_line(summarize([_run(0, {})]))
+
+
+def test_a_launcher_that_ends_before_the_graph_is_up_is_a_recorded_failure(
+        tmp_path: Any) -> None:
+    # A real `esc launch` that exits at once (its parameter file does not exist): the bench
+    # fuzzes nothing, counts every node as not running, keeps the launcher's log and says so,
+    # instead of failing on the gone launcher's process (seen once under load, issue 31).
+    from esc.commands.fuzz import fuzz_graph
+
+    rec = fuzz_graph("smoke/901-1", "picture", tmp_path / "missing.yaml", 241, 10, 0, 60.0,
+                     None, keep_dir=tmp_path / "kept")
+    assert rec["fuzzed"] is False and rec["launcher_status"] == 2
+    assert rec["crashes"] == len(rec["nodes"]) == 5
+    assert {n["cause"] for n in rec["nodes"].values()} == {"not running when the fuzz began"}
+    kept = (tmp_path / "kept").glob("seed-0-*.log")
+    log = next(kept).read_text()
+    assert rec["log"] and "cannot read parameter file" in log, log

@@ -85,6 +85,7 @@ def test_launch_runs_the_graph_and_stops_cleanly(tmp_path: Path, ros_context: An
         probe.create_subscription(cls, name, got[name].append, sub_qos(name))
     ex = SingleThreadedExecutor(context=ros_context)
     ex.add_node(probe)
+    failed: AssertionError | None = None
     try:
         ok = spin_until(ex, lambda: all(got.values()) and len(got["/esc/prior"]) >= 2, 90.0)
         missing = [t for t, v in got.items() if not v]
@@ -111,6 +112,8 @@ def test_launch_runs_the_graph_and_stops_cleanly(tmp_path: Path, ros_context: An
                        for d in got["/esc/detections/objects"])
 
         assert spin_until(ex, stamps_flow, 30.0), "no detection has a colour frame's stamp"
+    except AssertionError as exc:  # said below, with the graph's output
+        failed = exc
     finally:
         ex.shutdown()
         probe.destroy_node()
@@ -119,6 +122,8 @@ def test_launch_runs_the_graph_and_stops_cleanly(tmp_path: Path, ros_context: An
         out, _ = launcher.communicate(timeout=60)
         stop_s = time.monotonic() - t0
     why = f"{out}\n--- why (the lines that tell) ---\n{telling_lines(out)}"
+    if failed is not None:
+        raise AssertionError(f"{failed}\n--- the graph's output ---\n{why}") from failed
     assert launcher.returncode == 0, why
     assert stop_s < 30, f"stop took {stop_s:.1f} s\n{why}"
     assert "stopped: recorder=0, sim_bridge_node=0, perception_node=0, mapping_node=0, " \

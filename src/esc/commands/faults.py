@@ -52,7 +52,11 @@ def _pump(proc: subprocess.Popen[str], stream: _Stream) -> None:
 def _node_pid(launcher_pid: int, node: str) -> int | None:
     import psutil  # type: ignore[import-untyped]
 
-    for p in psutil.Process(launcher_pid).children(recursive=True):
+    try:
+        children = psutil.Process(launcher_pid).children(recursive=True)
+    except psutil.NoSuchProcess:  # the launcher has ended: it has no nodes
+        return None
+    for p in children:
         try:
             if any(part.endswith(f"/{node}") for part in p.cmdline()):
                 return int(p.pid)

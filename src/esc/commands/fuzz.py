@@ -164,6 +164,10 @@ def _status_text(code: int | None) -> str:
     return str(code)
 
 
+class _EndedEarlyError(Exception):
+    """The launcher exited before the graph was up (a node failed to start, say)."""
+
+
 def fuzz_graph(episode_id: str, goal: str, params: Path, domain_id: int, n_messages: int,
                seed: int, timeout_s: float, log_path: Path | None, *,
                steps: int = DEFAULT_STEPS, keep_dir: Path = KEEP_DIR) -> dict[str, Any]:
@@ -193,6 +197,8 @@ def fuzz_graph(episode_id: str, goal: str, params: Path, domain_id: int, n_messa
             if stream.find(KILL_AFTER) is not None:
                 break
             time.sleep(0.1)
+        if proc.poll() is not None:  # the launcher ended before the episode was under way
+            raise _EndedEarlyError
         pids = {n: _node_pid(proc.pid, n) for n in ORDER}
         watcher = threading.Thread(target=_watch, args=(pids, gone, watching), daemon=True)
         watcher.start()
@@ -206,6 +212,9 @@ def fuzz_graph(episode_id: str, goal: str, params: Path, domain_id: int, n_messa
     except subprocess.TimeoutExpired:
         os.killpg(proc.pid, signal.SIGINT)
         proc.wait(timeout=60)
+    except _EndedEarlyError:  # nothing fuzzed: each node is "not running when the fuzz began"
+        print(f"  the launcher ended with status {proc.returncode} before the episode was "
+              "under way; nothing fuzzed", flush=True)
     finally:
         watching.set()
         if got is not None:
@@ -256,7 +265,7 @@ def fuzz_graph(episode_id: str, goal: str, params: Path, domain_id: int, n_messa
         "fuzz_end_s": round(t_fuzz_end - t0, 2), "launcher_status": proc.returncode,
         "sent": got["sent"] if got else {},
         "sent_total": sum(got["sent"].values()) if got else 0,
-        "fuzz_s": got["fuzz_s"] if got else 0.0,
+        "fuzz_s": got["fuzz_s"] if got else 0.0, "fuzzed": got is not None,
         "seconds": round(time.monotonic() - t_start, 1), "log": None}
     if ep is not None:
         rec.update(success=bool(ep["success"]), reason=ep["reason"], steps=int(ep["steps"]))
