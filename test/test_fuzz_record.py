@@ -80,7 +80,7 @@ def test_a_launcher_that_ends_before_the_graph_is_up_is_a_recorded_failure(
     # instead of failing on the gone launcher's process (seen once under load, issue 31).
     from esc.commands.fuzz import fuzz_graph
 
-    rec = fuzz_graph("smoke/901-1", "picture", tmp_path / "missing.yaml", 241, 10, 0, 60.0,
+    rec = fuzz_graph("smoke/901-1", "picture", tmp_path / "missing.yaml", 201, 10, 0, 60.0,
                      None, keep_dir=tmp_path / "kept")
     assert rec["fuzzed"] is False and rec["launcher_status"] == 2
     assert rec["crashes"] == len(rec["nodes"]) == 5

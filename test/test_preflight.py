@@ -41,3 +41,21 @@ def test_need_ros2_and_need_graph_name_what_is_missing(ros_env: dict[str, str]) 
     with pytest.raises(UserError, match=r"not built or not sourced.*make setup"):
         need_graph({**ros_env, "AMENT_PREFIX_PATH": ""})
     need_graph(ros_env, manager=True)  # the built workspace has every executable
+
+
+def test_a_domain_id_past_232_is_refused_before_anything_runs(ros_env: dict[str, str]) -> None:
+    # `esc bench fuzz --domain-id 230 --seeds 16-19` gave its fourth run domain 233: its nodes
+    # exited at once with Fast DDS's "Calculated port number is too high" (issue 31).
+    from esc.commands.preflight import need_domains
+
+    need_domains(213, 20)  # 213 ... 232: the last valid one
+    with pytest.raises(UserError, match=r"ROS domain 230-233 \(4 runs.*0-232"):
+        need_domains(230, 4)
+    for argv, said in ((["bench", "fuzz", "--domain-id", "230", "--seeds", "16-19"],
+                        "ROS domain 230-233"),
+                       (["launch", "--domain-id", "233"], "a ROS domain id is 0-232"),
+                       (["bench", "stop", "--domain-id", "-1"], "a ROS domain id is 0-232")):
+        r = subprocess.run([sys.executable, "-m", "esc.cli", *argv], env=ros_env, text=True,
+                           capture_output=True, timeout=60, check=False)
+        assert r.returncode == 2 and said in r.stderr, (argv, r.stdout, r.stderr)
+        assert "fuzzing" not in r.stdout and "started" not in r.stdout

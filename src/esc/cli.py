@@ -23,6 +23,19 @@ DEMO_EPISODE = "small-val/114-6"  # the first benchmark's houses (README)
 NOISE_LEVEL_NAMES = ("perfect", "paper", "harsh")  # esc.perception.sim_detector.NOISE_LEVELS
 
 
+
+def _domain_id(text: str) -> int:
+    """``--domain-id``: a ROS domain id, 0 to 232 (Fast DDS refuses a higher one)."""
+    from esc.commands.preflight import MAX_DOMAIN_ID
+
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if not 0 <= value <= MAX_DOMAIN_ID:
+        raise argparse.ArgumentTypeError(f"{value}: a ROS domain id is 0-{MAX_DOMAIN_ID}")
+    return value
+
 def _json_option(sp: argparse.ArgumentParser) -> None:
     """``--json``: the machine-readable result, as the last line of the output."""
     sp.add_argument("--json", action="store_true", help="print a JSON object last")
@@ -61,7 +74,7 @@ def build_parser() -> argparse.ArgumentParser:
         sp.add_argument("--goal", help="object to find, latched on /esc/goal")
         sp.add_argument("--seed", type=int, help="house seed for the simulator")
         sp.add_argument("--duration", type=float, help="stop after this many seconds")
-        sp.add_argument("--domain-id", type=int, help="ROS_DOMAIN_ID for the graph")
+        sp.add_argument("--domain-id", type=_domain_id, help="ROS_DOMAIN_ID for the graph")
         sp.add_argument("--lockstep", action="store_true",
                         help="simulator steps once per planner answer (reproducible); the "
                         "default is live: the simulator steps on its own at 10 Hz")
@@ -298,7 +311,8 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--rate", type=float, default=10.0, help="Hz (default: %(default)s)")
     sp.add_argument("--width", type=int, default=640)
     sp.add_argument("--height", type=int, default=480)
-    sp.add_argument("--domain-id", type=int, default=199, help="ROS domain (default: %(default)s)")
+    sp.add_argument("--domain-id", type=_domain_id, default=199,
+                    help="ROS domain (default: %(default)s)")
     _json_option(sp)
     sp.set_defaults(func="bench:cmd_bench_transport")
     sp = bsub2.add_parser("latency", help="the whole graph live on an episode: camera frame "
@@ -310,7 +324,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "%(default)s)")
     sp.add_argument("--width", type=int, default=640)
     sp.add_argument("--height", type=int, default=480)
-    sp.add_argument("--domain-id", type=int, default=198, help="ROS domain (default: "
+    sp.add_argument("--domain-id", type=_domain_id, default=198, help="ROS domain (default: "
                     "%(default)s)")
     sp.add_argument("--log", help="write the nodes' output here (default: a temporary file)")
     sp.add_argument("--one-process", action="store_true",
@@ -332,7 +346,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--height", type=int, default=120)
     sp.add_argument("--timeout", type=float, default=300.0,
                     help="seconds after which a run is stopped (default: %(default)s)")
-    sp.add_argument("--domain-id", type=int, default=150, help="ROS domain of the first run "
+    sp.add_argument("--domain-id", type=_domain_id, default=150, help="ROS domain of the first run "
                     "(each run takes the next; default: %(default)s)")
     sp.add_argument("--log-dir", help="write each run's output here")
     _json_option(sp)
@@ -361,7 +375,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "(default: %(default)s)")
     sp.add_argument("--width", type=int, default=160)
     sp.add_argument("--height", type=int, default=120)
-    sp.add_argument("--domain-id", type=int, default=100, help="ROS domain of the first run "
+    sp.add_argument("--domain-id", type=_domain_id, default=100, help="ROS domain of the first run "
                     "(each run takes the next of 40; default: %(default)s)")
     sp.add_argument("--out", default="results/bench/stop",
                     help="logs and native stacks of bad runs (default: %(default)s)")
@@ -387,7 +401,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--height", type=int, default=120)
     sp.add_argument("--timeout", type=float, default=600.0,
                     help="seconds after which a run is stopped (default: %(default)s)")
-    sp.add_argument("--domain-id", type=int, default=170, help="ROS domain of the first run "
+    sp.add_argument("--domain-id", type=_domain_id, default=170, help="ROS domain of the first run "
                     "(each run takes the next of 20; default: %(default)s)")
     sp.add_argument("--log", help="write the graph's output here (a folder with one log per "
                     "seed when there are several runs)")
@@ -408,7 +422,7 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--warmup", type=float, default=60.0,
                     help="seconds before the first memory sample (default: %(default)s)")
     sp.add_argument("--bag", help="keep the recording here (default: a temporary folder)")
-    sp.add_argument("--domain-id", type=int, default=180, help="ROS domain (default: "
+    sp.add_argument("--domain-id", type=_domain_id, default=180, help="ROS domain (default: "
                     "%(default)s)")
     sp.add_argument("--log", help="write the graph's output here")
     _json_option(sp)

@@ -150,8 +150,9 @@ def cmd_bench_faults(args: argparse.Namespace) -> int:
     modes = [m.strip() for m in args.modes.split(",")]
     if not set(modes) <= {"lockstep", "realtime"} or not modes:
         raise UserError("--modes: lockstep, realtime or both")
-    from esc.commands.preflight import need_graph, need_psutil
+    from esc.commands.preflight import need_domains, need_graph, need_psutil
 
+    need_domains(args.domain_id, len(modes) * len(nodes))  # each run takes the next
     need_graph()
     need_psutil("esc bench faults")
     params = yaml.safe_load(default_params_file().read_text())

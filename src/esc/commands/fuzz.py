@@ -93,8 +93,9 @@ def cmd_bench_fuzz(args: argparse.Namespace) -> int:
     except ValueError as exc:
         raise UserError(f"--seeds: {exc}") from None
     _, episode = find_episode(args.episode)
-    from esc.commands.preflight import need_graph, need_psutil
+    from esc.commands.preflight import need_domains, need_graph, need_psutil
 
+    need_domains(args.domain_id, min(len(seeds), 20))  # each run takes the next of 20
     need_graph()
     need_psutil("esc bench fuzz")
     params = yaml.safe_load(default_params_file().read_text())
@@ -134,6 +135,17 @@ def _seed_text(seeds: list[int]) -> str:
 
 def _print_run(i: int, n: int, rec: dict[str, Any]) -> None:
     nodes = rec["nodes"]
+    if not rec.get("fuzzed", True):
+        print(f"[{i + 1}/{n}] seed {rec['seed']}: not fuzzed: the launcher ended with status "
+              f"{rec['launcher_status']} before the episode was under way", flush=True)
+    else:
+        _print_fuzzed(i, n, rec)
+    _print_nodes(nodes)
+    if rec.get("log"):
+        print(f"  log: {rec['log']}", flush=True)
+
+
+def _print_fuzzed(i: int, n: int, rec: dict[str, Any]) -> None:
     print(f"[{i + 1}/{n}] seed {rec['seed']}: {rec['sent_total']} malformed messages on "
           f"{len(rec['sent'])} topics in {rec['fuzz_s']:.1f} s; graph up for the whole fuzz: "
           f"{not rec['ended_during_fuzz']}"
@@ -141,6 +153,9 @@ def _print_run(i: int, n: int, rec: dict[str, Any]) -> None:
              else "")
           + f"; episode completed afterwards: {rec['completed']} ({rec.get('reason')}, "
           f"success={rec.get('success')})", flush=True)
+
+
+def _print_nodes(nodes: dict[str, dict[str, Any]]) -> None:
     print(f"  {'node':<17} {'exit':>5} {'crash':>5} {'recovered':>9} {'errors':>6}  cause / "
           f"error kinds")
     for name, nd in nodes.items():
@@ -149,8 +164,6 @@ def _print_run(i: int, n: int, rec: dict[str, Any]) -> None:
               f"{nd['recovered']!s:>9} {nd['error_lines']:>6}  {what}")
         if nd["crash"] and nd["traceback"]:
             print("    " + "\n    ".join(nd["traceback"][-6:]))
-    if rec.get("log"):
-        print(f"  log: {rec['log']}", flush=True)
 
 
 def _status_text(code: int | None) -> str:

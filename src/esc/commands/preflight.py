@@ -59,3 +59,24 @@ def need_psutil(command: str) -> None:
     """
     if importlib.util.find_spec("psutil") is None:
         raise UserError(f"{command} needs psutil: {SETUP_HINT}")
+
+
+# The highest ROS_DOMAIN_ID: the RTPS port rule (7400 + 250 x domain + offsets) leaves the
+# 16-bit port range above it; Fast DDS refuses it ("Calculated port number is too high") and
+# the node exits 1 (docs.ros.org, Concepts > The ROS_DOMAIN_ID).
+MAX_DOMAIN_ID = 232
+
+
+def need_domains(first: int, count: int, option: str = "--domain-id") -> None:
+    """``count`` runs take the ROS domains ``first`` ... ``first + count - 1``: all valid.
+
+    ``esc bench fuzz --domain-id 230 --seeds 16-19`` once gave its fourth run domain 233: the
+    launcher's nodes exited at once with Fast DDS's port error (issue 31).
+
+    :raises UserError: naming the domains and the range.
+    """
+    last = first + max(count, 1) - 1
+    if first < 0 or last > MAX_DOMAIN_ID:
+        span = f"{first}" if count <= 1 else f"{first}-{last} ({count} runs, one domain each)"
+        raise UserError(f"{option} {first}: the runs would use ROS domain {span}; a ROS "
+                        f"domain id is 0-{MAX_DOMAIN_ID}")

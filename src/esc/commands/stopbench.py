@@ -351,8 +351,9 @@ def cmd_bench_stop(args: argparse.Namespace) -> int:
     if not wanted or any(x not in ("SIGINT", "SIGTERM") for x in wanted):
         raise UserError(f"--signals: SIGINT and/or SIGTERM, not {args.signals!r}")
     modes = [m for m in MODES if m[0] in launchers and signal.Signals(m[1]).name in wanted]
-    from esc.commands.preflight import need_graph, need_psutil, need_ros2
+    from esc.commands.preflight import need_domains, need_graph, need_psutil, need_ros2
 
+    need_domains(args.domain_id, min(args.runs, 40))  # each run takes the next of 40
     need_graph(manager="ros2" in launchers)  # every check before the first run
     need_psutil("esc bench stop")
     if "ros2" in launchers:
