@@ -58,11 +58,8 @@ def test_replayed_bag_gives_the_same_frontiers_and_commands(
     bag1, bag2 = tmp_path / "run", tmp_path / "replay"
     run = subprocess.run(_esc("launch", "--episode", "smoke/901-1", "--lockstep", "--params",
                               str(params), "--record", str(bag1), "--duration", "240",
-                              # Its first 120 steps: choices and commands enough to compare
-                              # (the test ran the whole episode before, 80 s of CI's time).
-                              "--set", "sim_bridge_node.max_steps=120", env=ros_env),
-                         env=ros_env, text=True, capture_output=True, timeout=300, cwd=ROOT,
-                         check=False)
+                              env=ros_env), env=ros_env, text=True, capture_output=True,
+                         timeout=300, cwd=ROOT, check=False)
     assert run.returncode == 0 and "episode 901-1 over" in run.stdout, run.stdout[-3000:]
     fronts1, cmds1 = _decisions(bag1)
     assert len(fronts1) >= 2 and len(cmds1) >= 20, (fronts1, len(cmds1))
