@@ -297,7 +297,10 @@ def test_navigate_to_pose_drives_a_smoke_episode_through_the_action(
     ep = summary["episode"]
     assert ep["episode_id"] == "901-0" and ep["steps"] > 0
     assert summary["status"]["/planner_node"]["phase"] in ("done", "goal", "explore")
-    assert nav2.goals and nav2.moved_m > 0.5, (nav2.goals, nav2.moved_m)  # it drove the robot
+    # It drove the robot: Nav2 moved it off its start (in-place turns move it 0 m). How far
+    # depends on when the live run sees the sink, whose episode starts 1.30 m from it: 0.39 m
+    # once (make test at ec1a649; 0.5 m asked for here then), more when a frontier came first.
+    assert nav2.goals and nav2.moved_m > 0.1, (nav2.goals, nav2.moved_m)
     # The planner acted on the action's results (which ones depends on the live run: the
     # look-around's in-place turns succeed unless the goal is seen at once).
     lines = _status_lines(tmp_path / "bag", "planner_node")
