@@ -23,7 +23,6 @@ DEMO_EPISODE = "small-val/114-6"  # the first benchmark's houses (README)
 NOISE_LEVEL_NAMES = ("perfect", "paper", "harsh")  # esc.perception.sim_detector.NOISE_LEVELS
 
 
-
 def _domain_id(text: str) -> int:
     """``--domain-id``: a ROS domain id, 0 to 232 (Fast DDS refuses a higher one)."""
     from esc.commands.preflight import MAX_DOMAIN_ID
@@ -35,6 +34,7 @@ def _domain_id(text: str) -> int:
     if not 0 <= value <= MAX_DOMAIN_ID:
         raise argparse.ArgumentTypeError(f"{value}: a ROS domain id is 0-{MAX_DOMAIN_ID}")
     return value
+
 
 def _json_option(sp: argparse.ArgumentParser) -> None:
     """``--json``: the machine-readable result, as the last line of the output."""
