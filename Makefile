@@ -26,8 +26,10 @@ lint: setup  ## ruff, mypy, and the import layering contracts (pyproject.toml)
 
 # Two passes: the core tests with ROS hidden from Python (test/no_ros: they need none of it),
 # then the tests marked ros. Together they are every test (`python -m pytest` runs them in one).
+# The core pass runs on two pytest-xdist workers (each test has its own tmp_path); the ROS pass
+# stays serial, one live graph at a time, so that its timings are not halved by a neighbour.
 pytest: setup  ## the test suite only: core tests without ROS, then the ROS tests
-	@$(ENV) PYTHONPATH="$$PWD/test/no_ros:$$PYTHONPATH" python -m pytest -p esc_no_ros -m "not ros" --durations=10
+	@$(ENV) PYTHONPATH="$$PWD/test/no_ros:$$PYTHONPATH" python -m pytest -p esc_no_ros -m "not ros" -n 2 --durations=10
 	@$(ENV) python -m pytest -m ros --durations=15
 
 test: lint pytest  ## everything CI runs: set-up, lint, the full test suite

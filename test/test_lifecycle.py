@@ -11,7 +11,7 @@ from typing import Any
 
 import pytest
 from geometry_msgs.msg import Twist
-from helpers import spin_until
+from helpers import spin_until, wait_until
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.lifecycle import TransitionCallbackReturn
 from rclpy.node import Node
@@ -89,9 +89,23 @@ def test_autostart_refuses_a_bad_parameter_in_one_line(ros_context: Any) -> None
 
 
 def _ros2(env: dict[str, str], *args: str) -> subprocess.CompletedProcess[str]:
-    # No daemon (an isolated domain per test): each call discovers the graph for 3 s.
-    return subprocess.run(["ros2", *args, "--no-daemon", "--spin-time", "3"], env=env,
-                          text=True, capture_output=True, timeout=60, check=False)
+    # Through the ros2 daemon of this test's own domain, as a user's shell runs it: one
+    # discovery for the whole test, not a 3 s --no-daemon spin for every call.
+    return subprocess.run(["ros2", *args], env=env, text=True, capture_output=True,
+                          timeout=60, check=False)
+
+
+def _daemons(domain: str) -> list[Any]:
+    """The ros2 daemons running for ``domain`` (a later test given it must find none)."""
+    import psutil
+
+    found = []
+    for p in psutil.process_iter(["cmdline"]):
+        args = p.info["cmdline"] or []
+        if any("ros2cli.daemon" in a for a in args) and "--ros-domain-id" in args \
+                and args[args.index("--ros-domain-id") + 1:][:1] == [domain]:
+            found.append(p)
+    return found
 
 
 def test_ros2_lifecycle_drives_the_planner(ros_env: dict[str, str]) -> None:
@@ -104,6 +118,8 @@ def test_ros2_lifecycle_drives_the_planner(ros_env: dict[str, str]) -> None:
                             env=ros_env, text=True, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, start_new_session=True)
     try:
+        r = _ros2(ros_env, "daemon", "start")
+        assert r.returncode == 0, r.stdout + r.stderr
         end = time.monotonic() + 60
         while time.monotonic() < end:
             r = _ros2(ros_env, "lifecycle", "nodes")
@@ -120,6 +136,11 @@ def test_ros2_lifecycle_drives_the_planner(ros_env: dict[str, str]) -> None:
             assert r.returncode == 0 and "Transitioning successful" in r.stdout, r
             assert _ros2(ros_env, "lifecycle", "get", "/planner_node").stdout.strip() == state
     finally:
+        _ros2(ros_env, "daemon", "stop")
         os.killpg(node.pid, signal.SIGINT)  # Ctrl-C: ros2 run and its node both get it
         out, _ = node.communicate(timeout=30)
+        gone = wait_until(lambda: not _daemons(ros_env["ROS_DOMAIN_ID"]), 15.0)
+        for p in _daemons(ros_env["ROS_DOMAIN_ID"]):
+            p.kill()
     assert node.returncode == 0, out
+    assert gone, "ros2 daemon stop left this domain's daemon running"
