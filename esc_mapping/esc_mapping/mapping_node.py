@@ -133,7 +133,8 @@ class MappingNode(ManagedNode):
     # -- state -----------------------------------------------------------------------------
     def _new_semantic(self) -> SemanticMap:
         c = self.config
-        return SemanticMap((c.cells, c.cells), c.resolution_m, (c.origin_x_m, c.origin_y_m))
+        return SemanticMap((c.cells, c.cells), c.resolution_m, (c.origin_x_m, c.origin_y_m),
+                           floor_band_m=c.floor_band_m)
 
     def _clear(self, why: str, keep_inputs: bool = False, warn: bool = False) -> None:
         """Forget the maps (and, unless ``keep_inputs``, the buffered inputs); ``warn``: an
@@ -300,7 +301,8 @@ class MappingNode(ManagedNode):
         grid_msg = convert.grid_to_msg(self.mapper.grid(), c.resolution_m,
                                        (c.origin_x_m, c.origin_y_m), stamp, c.map_frame)
         self._pub_map.publish(grid_msg)
-        self._pub_sem.publish(convert.semantic_map_msg(self.semantic, grid_msg))
+        self._pub_sem.publish(convert.semantic_map_msg(self.semantic, grid_msg,
+                                                           self.mapper.sight_blocked()))
         if self._pub_sem_markers.get_subscription_count():  # RViz's view, when someone looks
             self._pub_sem_markers.publish(convert.semantic_markers(self.semantic,
                                                                    grid_msg.header))

@@ -267,8 +267,18 @@ def planner_view(grid_msg: Any, semantic_msg: Any, frontiers_msg: Any) -> Any:
         percent = np.frombuffer(bytes(semantic_msg.room_confidence), np.uint8).reshape(
             grid.shape)
         rooms = rooms_from_percent(ids, percent, tuple(semantic_msg.room_labels), res, origin)
+    if len(semantic_msg.sight_blocked) not in (0, n):
+        raise ConversionError(f"semantic map sight layer of {len(semantic_msg.sight_blocked)} "
+                              f"cells for a {grid.shape[1]}x{grid.shape[0]} map")
+    sight = None
+    if len(semantic_msg.sight_blocked) == n:
+        sight = np.frombuffer(bytes(semantic_msg.sight_blocked), np.uint8).reshape(
+            grid.shape) != 0
+    # An extent cell off the grid is dropped (the planner reads only cells of this grid).
     objects = [SemanticObject(o.label, float(o.score), float(o.position.x),
-                              float(o.position.y)) for o in semantic_msg.objects
+                              float(o.position.y), int(o.id),
+                              tuple(int(c) for c in o.cells if int(c) < n))
+               for o in semantic_msg.objects
                if math.isfinite(o.position.x) and math.isfinite(o.position.y)]
     fronts = []
     for f in frontiers_msg.frontiers:
@@ -276,4 +286,4 @@ def planner_view(grid_msg: Any, semantic_msg: Any, frontiers_msg: Any) -> Any:
         i, j = geometry.cell(x, y)
         fronts.append(Frontier(int(f.id), (x, y), int(f.size_cells), float(f.path_distance_m),
                                (i, j)))
-    return MapView(grid, res, origin, fronts, objects, rooms)
+    return MapView(grid, res, origin, fronts, objects, rooms, sight)

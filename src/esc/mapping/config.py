@@ -34,6 +34,12 @@ class MappingConfig:
                                unit="m", min=0.2, max=3.0)
     min_obstacle_hits: int = param(2, "Obstacle points a cell needs to be occupied.", min=1,
                                    max=100)
+    sight_top_m: float = param(1.8, "Points higher than the camera and at most this high mark "
+                               "their cell as hiding what lies behind it (walls, tall "
+                               "furniture; a sofa or a table lower than the camera does not): "
+                               "the line of sight of the planner's view points. Below a door's "
+                               "lintel (about 2.0 m), so that a doorway stays open; 0: no such "
+                               "layer.", unit="m", min=0.0, max=5.0)
     carve_free_rays: bool = param(True, "Also mark free the floor each image column sees "
                                   "before its first obstacle (fills the blind ring below the "
                                   "camera's view).")

@@ -30,6 +30,11 @@ class NavigationMap:
     :param floor_band_m: points below this height count as floor.
     :param robot_top_m: points between ``floor_band_m`` and this height are obstacles.
     :param min_obstacle_hits: obstacle points a cell needs to be occupied (rejects specks).
+
+    ``sight_hits`` counts, per cell, the points seen higher than the camera (and below
+    ``MappingConfig.sight_top_m``): structure that hides from the camera what lies behind it,
+    as a wall or a wardrobe does and a sofa or a table does not. :meth:`sight_blocked` is the
+    layer a line of sight over the map may not cross (the planner's view points).
     """
 
     cells: tuple[int, int]
@@ -40,12 +45,14 @@ class NavigationMap:
     min_obstacle_hits: int = 2
     floor_hits: npt.NDArray[np.int32] = field(init=False)
     obstacle_hits: npt.NDArray[np.int32] = field(init=False)
+    sight_hits: npt.NDArray[np.int32] = field(init=False)
 
     def __post_init__(self) -> None:
         if self.resolution_m <= 0:
             raise ValueError(f"resolution must be > 0, got {self.resolution_m}")
         self.floor_hits = np.zeros(self.cells, np.int32)
         self.obstacle_hits = np.zeros(self.cells, np.int32)
+        self.sight_hits = np.zeros(self.cells, np.int32)
 
     @property
     def geometry(self) -> GridGeometry:
@@ -114,10 +121,14 @@ class NavigationMap:
         return int(np.count_nonzero(inside))
 
     def add_hits(self, floor_cells: npt.NDArray[np.int32],
-                 obstacle_cells: npt.NDArray[np.int32]) -> None:
+                 obstacle_cells: npt.NDArray[np.int32],
+                 sight_cells: npt.NDArray[np.int32] | None = None) -> None:
         """Count points by flat cell index (``i * cols + j``, on the grid): each cell's
         points are one addition, a ``bincount`` over the span of cells touched."""
-        for hits, sel in ((self.floor_hits, floor_cells), (self.obstacle_hits, obstacle_cells)):
+        pairs = [(self.floor_hits, floor_cells), (self.obstacle_hits, obstacle_cells)]
+        if sight_cells is not None:
+            pairs.append((self.sight_hits, sight_cells))
+        for hits, sel in pairs:
             if sel.size:
                 lo, hi = int(sel.min()), int(sel.max()) + 1
                 hits.reshape(-1)[lo:hi] += np.bincount(sel - lo, minlength=hi - lo).astype(
@@ -144,3 +155,8 @@ class NavigationMap:
         out[self.floor_hits > 0] = FREE
         out[self.obstacle_hits >= self.min_obstacle_hits] = OCCUPIED
         return out
+
+    def sight_blocked(self) -> npt.NDArray[np.bool_]:
+        """Cells a line of sight over the map may not cross: as many sight points as an
+        obstacle needs (``min_obstacle_hits``)."""
+        return self.sight_hits >= self.min_obstacle_hits

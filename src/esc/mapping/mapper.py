@@ -76,11 +76,11 @@ class Mapper:
         t = camera_pose(c, pose) if map_T_camera is None else map_T_camera
         if not np.isfinite(t).all():
             raise ValueError("camera pose is not finite")
-        floor, obstacle, n = depth_cells(depth_m, k, t, c.depth_max_m, c.floor_band_m,
-                                         c.robot_top_m, c.resolution_m,
-                                         (c.origin_x_m, c.origin_y_m), self.map.cells,
-                                         c.pixel_stride)
-        self.map.add_hits(floor, obstacle)
+        floor, obstacle, sight, n = depth_cells(depth_m, k, t, c.depth_max_m, c.floor_band_m,
+                                                c.robot_top_m, c.resolution_m,
+                                                (c.origin_x_m, c.origin_y_m), self.map.cells,
+                                                c.pixel_stride, c.sight_top_m)
+        self.map.add_hits(floor, obstacle, sight)
         if c.carve_free_rays:
             rays = visible_free_rays(depth_m, k, t, c.depth_max_m, c.floor_band_m,
                                      c.robot_top_m, c.resolution_m)
@@ -106,6 +106,11 @@ class Mapper:
     def grid(self) -> npt.NDArray[np.int8]:
         """The current occupancy grid (0 free, 100 occupied, -1 unknown)."""
         return self.map.grid()
+
+    def sight_blocked(self) -> npt.NDArray[np.bool_]:
+        """The cells a line of sight over the map may not cross
+        (:meth:`NavigationMap.sight_blocked`)."""
+        return self.map.sight_blocked()
 
     def frontiers(self, robot_xy: tuple[float, float]) -> list[Frontier]:
         """Frontier clusters with path distances from ``robot_xy``."""

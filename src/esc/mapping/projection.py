@@ -84,17 +84,21 @@ def back_project(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
 def depth_cells(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
                 map_T_camera: npt.NDArray[np.float64], max_depth_m: float, floor_band_m: float,
                 robot_top_m: float, resolution_m: float, origin: tuple[float, float],
-                cells: tuple[int, int], stride: int = 1
-                ) -> tuple[npt.NDArray[np.int32], npt.NDArray[np.int32], int]:
+                cells: tuple[int, int], stride: int = 1, sight_top_m: float = 0.0
+                ) -> tuple[npt.NDArray[np.int32], npt.NDArray[np.int32],
+                           npt.NDArray[np.int32], int]:
     """The grid cells of a depth frame's points, by class, without building the points.
 
     A pixel's ray in ``map`` is separable, ``R @ [rx(u), ry(v), 1]`` = ``a(u) + b(v)``, so
     each map coordinate of every pixel is ``depth * (a[u] + b[v]) + t``: three whole-image
     operations, no gather. Points are classified as :meth:`NavigationMap.integrate` does
-    (floor below ``floor_band_m``; obstacle up to ``robot_top_m``).
+    (floor below ``floor_band_m``; obstacle up to ``robot_top_m``). Sight points: those higher
+    than the camera itself and at most ``sight_top_m`` (0: none are kept), on structure that
+    hides what lies behind it from the camera (walls, tall furniture; see
+    :attr:`NavigationMap.sight_hits`).
 
-    :return: flat cell indices (``i * cols + j``) of the floor points and of the obstacle
-        points that fall on the grid, and how many valid points fell on it.
+    :return: flat cell indices (``i * cols + j``) of the floor points, of the obstacle points
+        and of the sight points that fall on the grid, and how many valid points fell on it.
     :raises ValueError: when the image does not match the intrinsics.
     """
     if depth_m.shape != (k.height, k.width):
@@ -128,7 +132,11 @@ def depth_cells(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,
     flat = i * np.int32(cols) + j
     floor = z < np.float32(floor_band_m)
     obstacle = ~floor & (z <= np.float32(robot_top_m))
-    return flat[ok & floor], flat[ok & obstacle], int(np.count_nonzero(ok))
+    if sight_top_m > t[2]:
+        sight = flat[ok & (z > t[2]) & (z <= np.float32(sight_top_m))]
+    else:
+        sight = np.zeros(0, np.int32)
+    return flat[ok & floor], flat[ok & obstacle], sight, int(np.count_nonzero(ok))
 
 
 def visible_free_rays(depth_m: npt.NDArray[np.floating], k: CameraIntrinsics,

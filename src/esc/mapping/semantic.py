@@ -4,6 +4,10 @@ Objects: "we take the center of a bounding box and project it to a 2D location" 
 centre's depth (median of a small window, robust to the box edge) is back-projected to a
 map-frame point; a detection with the same label within ``merge_distance_m`` of an instance is
 fused into it (position: score-weighted mean; score: the highest seen), else starts a new one.
+Each instance also keeps its **extent**: the cells under the box's pixels whose depth lies
+within the object's own depth of the box centre's (half the box's width in metres, at least
+two cells; the wall or the host behind it is left out), above the floor. The union over its
+detections is the footprint the planner's stop rule measures from (``Instance.cells``).
 Rooms: "we project all the pixels in a bounding box into a 2D map and record the projected
 locations as the corresponding room" — every valid depth pixel of the box goes to its cell,
 which collects score-weighted votes per room (see :meth:`SemanticMap.add_room`; the paper
@@ -16,7 +20,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
@@ -37,6 +41,7 @@ class Instance:
     position: tuple[float, float, float]
     observations: int
     weight: float  # sum of fused scores, for the running mean
+    cells: set[int] = field(default_factory=set)  # extent: flat cell indices (i * cols + j)
 
 
 def box_center_depth(depth_m: npt.NDArray[np.floating], cx: float, cy: float,
@@ -66,12 +71,15 @@ class SemanticMap:
     :param resolution_m: cell side, metres.
     :param origin: map-frame corner of cell (0, 0), metres.
     :param merge_distance_m: same-label detections closer than this are one instance.
+    :param floor_band_m: an object's extent leaves out points lower than this (the floor).
     """
 
     def __init__(self, cells: tuple[int, int], resolution_m: float,
-                 origin: tuple[float, float], merge_distance_m: float = 0.8) -> None:
+                 origin: tuple[float, float], merge_distance_m: float = 0.8,
+                 floor_band_m: float = 0.1) -> None:
         self.cells, self.resolution_m, self.origin = cells, resolution_m, origin
         self.merge_distance_m = merge_distance_m
+        self.floor_band_m = floor_band_m
         self.instances: list[Instance] = []
         self.room_labels: list[str] = []
         self.room_ids = np.zeros(cells, np.uint8)  # 0 = none, k = room_labels[k - 1]
@@ -79,9 +87,15 @@ class SemanticMap:
         self._evidence: list[npt.NDArray[np.float32]] = []  # per room label, sum of scores
         self._counts: list[npt.NDArray[np.uint16]] = []  # per room label, detections
 
-    def add_object(self, label: str, score: float, position: tuple[float, float, float]
-                   ) -> Instance:
-        """Fuse one object detection at a map-frame position."""
+    @property
+    def geometry(self) -> GridGeometry:
+        """Where the grid lies (:mod:`esc.gridcells`)."""
+        return GridGeometry(self.origin, self.resolution_m, self.cells)
+
+    def add_object(self, label: str, score: float, position: tuple[float, float, float],
+                   cells: npt.NDArray[np.int64] | None = None) -> Instance:
+        """Fuse one object detection at a map-frame position (``cells``: the flat indices of
+        its extent in this frame, :func:`object_cells`)."""
         best, best_d = None, self.merge_distance_m
         for inst in self.instances:
             if inst.label != label:
@@ -92,12 +106,16 @@ class SemanticMap:
         if best is None:
             best = Instance(len(self.instances) + 1, label, score, position, 1, score)
             self.instances.append(best)
+            if cells is not None:
+                best.cells.update(cells.tolist())
             return best
         w = best.weight + score
         best.position = tuple((np.asarray(best.position) * best.weight
                                + np.asarray(position) * score) / w)
         best.weight, best.score = w, max(best.score, score)
         best.observations += 1
+        if cells is not None:
+            best.cells.update(cells.tolist())
         return best
 
     def add_room(self, label: str, score: float, xy: npt.NDArray[np.floating]) -> int:
@@ -151,6 +169,43 @@ class SemanticMap:
         return self.add_room(label, score, pts[:, :2])
 
 
+def object_cells(depth_m: npt.NDArray[np.floating], box: tuple[float, float, float, float],
+                 z_centre: float, k: CameraIntrinsics, map_T_camera: npt.NDArray[np.float64],
+                 geometry: GridGeometry, max_depth_m: float, floor_band_m: float,
+                 stride: int = 2) -> npt.NDArray[np.int64]:
+    """The extent of one object detection: the flat cell indices (sorted, unique) under the
+    pixels of ``box`` (``cx, cy, size_x, size_y``, px) whose depth lies within the object's
+    own depth of ``z_centre`` (the box centre's depth, m) and whose point is above
+    ``floor_band_m``, every ``stride``-th pixel.
+
+    The object's depth is taken as half its width (the box's width at ``z_centre``, metres),
+    at least two cells: what lies farther behind (the wall, the sofa a cushion sits on) or in
+    front is another surface.
+    """
+    if geometry.shape is None:
+        raise ValueError("object_cells needs the grid's shape")
+    cx, cy, sx, sy = box
+    h, w = depth_m.shape
+    u0, u1 = max(int(cx - sx / 2), 0), min(math.ceil(cx + sx / 2), w)
+    v0, v1 = max(int(cy - sy / 2), 0), min(math.ceil(cy + sy / 2), h)
+    if u0 >= u1 or v0 >= v1 or not math.isfinite(z_centre):
+        return np.zeros(0, np.int64)
+    band = max(0.5 * sx * z_centre / k.fx, 2.0 * geometry.resolution_m)
+    vv, uu = np.mgrid[v0:v1:stride, u0:u1:stride]
+    z = depth_m[vv, uu].astype(np.float64)
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(z) & (z > 0) & (z < max_depth_m - 1e-3) & (np.abs(z - z_centre) <= band)
+    if not ok.any():
+        return np.zeros(0, np.int64)
+    z, uu, vv = z[ok], uu[ok], vv[ok]
+    p = np.stack([(uu - k.cx) * z / k.fx, (vv - k.cy) * z / k.fy, z, np.ones_like(z)])
+    q = map_T_camera @ p
+    above = q[2] >= floor_band_m
+    i, j = geometry.cells(q[0][above], q[1][above])
+    inside = geometry.contains(i, j)
+    return _unique_cells(i[inside] * geometry.shape[1] + j[inside])
+
+
 def _unique_cells(flat: npt.NDArray[np.integer]) -> npt.NDArray[np.int64]:
     """``np.unique(flat)`` of non-negative cell indices, by marking a window of the index
     range instead of sorting (the same sorted values; many times faster for a frame's
@@ -180,8 +235,10 @@ def fuse_detections(semantic: SemanticMap, detections: Sequence[Detection], room
             continue
         z = box_center_depth(depth_m, *d.box, max_depth_m)
         if math.isfinite(z):
+            cells = object_cells(depth_m, d.box, z, k, map_T_camera, semantic.geometry,
+                                 max_depth_m, semantic.floor_band_m)
             semantic.add_object(d.label, d.score, pixel_to_map(d.box[0], d.box[1], z, k,
-                                                               map_T_camera))
+                                                               map_T_camera), cells)
             used += 1
     return used
 

@@ -288,11 +288,13 @@ def semantic_markers(semantic: Any, header: Any, stride: int = SEMANTIC_MARKER_S
 
 
 # -- mapping_node -----------------------------------------------------------------------------
-def semantic_map_msg(semantic: SemanticMap, grid_msg: OccupancyGrid) -> esc_msg.SemanticMap:
+def semantic_map_msg(semantic: SemanticMap, grid_msg: OccupancyGrid,
+                     sight: npt.NDArray[np.bool_] | None = None) -> esc_msg.SemanticMap:
     """An ``esc_interfaces/SemanticMap`` of a core semantic map, with the header and grid
     geometry of its navigation map ``grid_msg``: object instances (positions in m in the
-    map's frame, float32 scores) and per-cell room ids and confidences in whole percent
-    (:func:`esc.planner.view.room_percent`)."""
+    map's frame, float32 scores, their extent's cells) and per-cell room ids and confidences
+    in whole percent (:func:`esc.planner.view.room_percent`), and the sight layer ``sight``
+    of the navigation map (:meth:`esc.mapping.mapper.Mapper.sight_blocked`) when given."""
     sem = esc_msg.SemanticMap()
     sem.header, sem.info = grid_msg.header, grid_msg.info
     for inst in semantic.instances:
@@ -300,10 +302,13 @@ def semantic_map_msg(semantic: SemanticMap, grid_msg: OccupancyGrid) -> esc_msg.
         o.id, o.label, o.score, o.observations = (inst.id, inst.label, inst.score,
                                                   inst.observations)
         o.position = Point(x=inst.position[0], y=inst.position[1], z=inst.position[2])
+        o.cells = sorted(inst.cells)
         sem.objects.append(o)
     sem.room_labels = list(semantic.room_labels)
     sem.room_ids = semantic.room_ids.tobytes()
     sem.room_confidence = room_percent(semantic).tobytes()
+    if sight is not None:
+        sem.sight_blocked = sight.astype(np.uint8).tobytes()
     return sem
 
 

@@ -8,3 +8,6 @@ float32 score
 geometry_msgs/Point position
 # Number of detections fused into this instance.
 uint32 observations
+# Its extent: the cells its detections covered, row-major indices (row * width + column) into
+# the grid of the SemanticMap that carries it (empty: not known).
+uint32[] cells

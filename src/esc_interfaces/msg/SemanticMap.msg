@@ -10,3 +10,6 @@ string[] room_labels
 uint8[] room_ids
 # Row-major confidence per cell of its room label, in percent (0..100).
 uint8[] room_confidence
+# Row-major, 1 where the depth camera saw structure higher than itself (walls, tall furniture):
+# a line of sight over the map does not cross it (empty: not known).
+uint8[] sight_blocked
