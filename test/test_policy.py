@@ -76,15 +76,21 @@ def test_groundings_follow_the_maps() -> None:
     assert g.cooccur_obj.tolist() == [0.1, 0.9]
 
 
-def test_look_around_then_drive_to_a_visible_goal_and_stop() -> None:
+# Where each approach stops from a goal given by its centre alone: paper-v1 within
+# goal_stop_radius_m, view-point within view_distance_m - stop_margin_m of its one cell.
+STOP_WITHIN = {"paper-v1": 0.5, "view-point": 1.0 - 0.25}
+
+
+@pytest.mark.parametrize("approach", sorted(STOP_WITHIN))
+def test_look_around_then_drive_to_a_visible_goal_and_stop(approach: str) -> None:
     grid = room()
-    agent = Agent(PlannerConfig(method="gow"), "toilet", {}, {})
+    agent = Agent(PlannerConfig(method="gow", approach=approach), "toilet", {}, {})
     goal = [SemanticObject("toilet", 0.8, 4.0, 1.0)]
     pose, actions = drive(agent, grid, (0.5, 1.0, 0.0), 200, goal)
     assert all(a.turn_rad == pytest.approx(math.radians(30)) and not a.forward_m
                for a in actions[:LOOK_AROUND_STEPS])
     assert actions[-1].stop and actions[-1].reason == "at the goal"
-    assert math.dist(pose[:2], (4.0, 1.0)) <= 0.5 + RES
+    assert math.dist(pose[:2], (4.0, 1.0)) <= STOP_WITHIN[approach] + RES
     assert all(abs(a.forward_m) <= 0.25 + 1e-9 and abs(a.turn_rad) <= math.radians(30) + 1e-9
                for a in actions)
 
@@ -185,14 +191,16 @@ def test_rule_weights_are_the_papers_unless_configured() -> None:
                                                                                1.0)
 
 
-def test_goal_pose_driver_looks_around_then_sends_frontiers_then_the_approach() -> None:
+@pytest.mark.parametrize("approach", sorted(STOP_WITHIN))
+def test_goal_pose_driver_looks_around_then_sends_frontiers_then_the_approach(
+        approach: str) -> None:
     from esc.planner.goalpose import LOOK_AROUND_GOALS, GoalPoseDriver, approach_point
     from esc.planner.policy import make_agent
 
     grid = room()
     grid[20:-20, -20:] = -1  # the room's east part is unknown: a frontier there
     grid[20:-20, -21] = 0
-    cfg = dataclasses.replace(PlannerConfig(), method="gow")
+    cfg = dataclasses.replace(PlannerConfig(), method="gow", approach=approach)
     pose = (1.0, 1.0, 0.0)
     driver = GoalPoseDriver(make_agent(cfg, "bed", {}, {}, pose))
     targets = []
@@ -213,29 +221,34 @@ def test_goal_pose_driver_looks_around_then_sends_frontiers_then_the_approach() 
     nav = driver.step(pose, view(grid, pose[:2], [bed]))
     assert nav.phase == "goal" and nav.new_target and nav.target is not None
     x, y, yaw = nav.target
-    assert math.dist((x, y), (3.0, 2.0)) <= cfg.goal_stop_radius_m
+    assert math.dist((x, y), (3.0, 2.0)) <= STOP_WITHIN[approach] + RES / 2
     assert grid[math.floor((y - ORIGIN[1]) / RES), math.floor((x - ORIGIN[0]) / RES)] == 0
-    assert yaw == pytest.approx(math.atan2(2.0 - y, 3.0 - x))
-    assert (x, y) == approach_point(view(grid, pose[:2]), (3.0, 2.0), pose[:2],
-                                    cfg.goal_stop_radius_m)
+    if approach == "paper-v1":
+        assert yaw == pytest.approx(math.atan2(2.0 - y, 3.0 - x))
+        assert (x, y) == approach_point(view(grid, pose[:2]), (3.0, 2.0), pose[:2],
+                                        cfg.goal_stop_radius_m)
+    else:  # facing the bed's one mapped cell, whose centre is within half a cell of (3, 2)
+        assert abs(math.remainder(yaw - math.atan2(2.0 - y, 3.0 - x), math.tau)) < 0.05
     stop = driver.step((x, y, yaw), view(grid, (x, y), [bed]))
     assert stop.stop and stop.reason == "at the goal"
 
 
-def test_discrete_actions_reach_the_goal_with_whole_steps() -> None:
+@pytest.mark.parametrize("approach", sorted(STOP_WITHIN))
+def test_discrete_actions_reach_the_goal_with_whole_steps(approach: str) -> None:
     """In the benchmark's action space every step is one of Habitat's actions, at its full
     size: MOVE_FORWARD 0.25 m, TURN_LEFT / TURN_RIGHT 30 degrees, or STOP."""
     from esc.actions import NavAction
 
     grid = room()
-    agent = Agent(PlannerConfig(method="gow", action_space="discrete"), "toilet", {}, {})
+    agent = Agent(PlannerConfig(method="gow", action_space="discrete", approach=approach),
+                  "toilet", {}, {})
     goal = [SemanticObject("toilet", 0.8, 4.0, 2.5)]
     pose, actions = drive(agent, grid, (0.5, 1.0, 0.0), 200, goal)
     assert [a.discrete for a in actions[:LOOK_AROUND_STEPS]] == \
         [NavAction.TURN_LEFT] * LOOK_AROUND_STEPS
     assert actions[-1].stop and actions[-1].discrete is NavAction.STOP
     assert actions[-1].reason == "at the goal"
-    assert math.dist(pose[:2], (4.0, 2.5)) <= 0.5 + RES
+    assert math.dist(pose[:2], (4.0, 2.5)) <= STOP_WITHIN[approach] + RES
     moves = {NavAction.MOVE_FORWARD: (0.25, 0.0), NavAction.TURN_LEFT: (0.0, math.radians(30)),
              NavAction.TURN_RIGHT: (0.0, -math.radians(30))}
     for a in actions[:-1]:
@@ -246,7 +259,8 @@ def test_discrete_actions_reach_the_goal_with_whole_steps() -> None:
     assert not kinds & {NavAction.LOOK_UP, NavAction.LOOK_DOWN}  # the policy never tilts
 
 
-def test_goal_pose_driver_takes_the_navigation_stacks_results() -> None:
+@pytest.mark.parametrize("approach", sorted(STOP_WITHIN))
+def test_goal_pose_driver_takes_the_navigation_stacks_results(approach: str) -> None:
     """NavigateToPose's outcome steers the search: succeeded ends the target, aborted
     blacklists it (another frontier follows), an unreachable approach pose ends the search."""
     from esc.planner.goalpose import LOOK_AROUND_GOALS, GoalPoseDriver
@@ -257,7 +271,7 @@ def test_goal_pose_driver_takes_the_navigation_stacks_results() -> None:
     grid[20:-20, -21] = 0
     grid[20:-20, :20] = -1
     grid[20:-20, 20] = 0
-    cfg = dataclasses.replace(PlannerConfig(), method="gow")
+    cfg = dataclasses.replace(PlannerConfig(), method="gow", approach=approach)
     pose = (4.0, 2.0, 0.0)
     driver = GoalPoseDriver(make_agent(cfg, "bed", {}, {}, pose))
     first = driver.step(pose, view(grid, pose[:2]))
@@ -282,10 +296,16 @@ def test_goal_pose_driver_takes_the_navigation_stacks_results() -> None:
     assert math.dist(other.target[:2], chosen) > 2.0
     driver.reached()  # succeeded: a new choice at once, even away from frontier_reached_m
     assert driver.agent.state.target is None
-    # The goal's approach pose is unreachable: the search ends near it, with that reason.
     bed = SemanticObject("bed", 0.9, 6.0, 2.0)
     nav = driver.step(pose, view(grid, pose[:2], [bed]))
     assert nav.phase == "goal" and nav.new_target
-    assert driver.unreachable().startswith("the goal's approach pose is unreachable")
-    stop = driver.step(pose, view(grid, pose[:2], [bed]))
-    assert stop.stop and stop.reason == "goal not reachable; stopping near it"
+    if approach == "paper-v1":
+        # The goal's approach pose is unreachable: the search ends near it, with that reason.
+        assert driver.unreachable().startswith("the goal's approach pose is unreachable")
+        stop = driver.step(pose, view(grid, pose[:2], [bed]))
+        assert stop.stop and stop.reason == "goal not reachable; stopping near it"
+    else:  # that hypothesis is dropped, and the search goes on with the frontiers
+        assert driver.unreachable() == \
+            "the goal's view point is unreachable: that hypothesis is dropped"
+        on = driver.step(pose, view(grid, pose[:2], [bed]))
+        assert not on.stop and on.phase == "explore"

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 from esc.actions import ACTION_SPACES
 from esc.config import param
 from esc.frames import check_frame_id
+from esc.planner.approach import APPROACHES
 from esc.planner.methods import METHODS
 from esc.planner.psl import SOLVERS
 
@@ -45,9 +46,30 @@ class PlannerConfig:
                                   max=1.0)
     inflation_margin_m: float = param(0.05, "Extra clearance kept from obstacles when planning.",
                                       unit="m", min=0.0, max=1.0)
-    goal_stop_radius_m: float = param(0.5, "STOP within this distance of the detected goal "
-                                      "(inside the 1 m of success, with room for the error of "
-                                      "its mapped position).",
+    approach: str = param("view-point", "How a detected goal is approached and when to STOP. "
+                          "view-point: the goal hypothesis persists until reached or found "
+                          "unreachable; drive to a mapped view point (within "
+                          "view_distance_m - stop_margin_m of the instance's mapped extent, "
+                          "with a line of sight over the map) and STOP there; an unreachable "
+                          "one is dropped and the search goes on. paper-v1: the first rule "
+                          "(the best instance of each frame, STOP within goal_stop_radius_m "
+                          "of its centre, or near it once goal_budget_steps are spent); kept "
+                          "so that committed records stay reproducible.",
+                          choices=APPROACHES)
+    view_distance_m: float = param(1.0, "view-point: d_s, the success rule's distance: a view "
+                                   "point lies within this of the object's footprint and sees "
+                                   "it (Habitat ObjectNav's 1.0 m, the paper's section 3.1; "
+                                   "esc.sim.metrics).", unit="m", min=0.1, max=5.0)
+    stop_margin_m: float = param(0.25, "view-point: STOP this much inside view_distance_m of "
+                                 "the mapped extent, room for the error of its mapped position "
+                                 "(one 0.25 m forward step).", unit="m", min=0.0, max=2.0)
+    hypothesis_switch_margin: float = param(0.1, "view-point: another goal instance takes the "
+                                            "target from the one pursued only when its score "
+                                            "(its highest detection confidence) is higher by "
+                                            "this much.", min=0.0, max=1.0)
+    goal_stop_radius_m: float = param(0.5, "paper-v1: STOP within this distance of the "
+                                      "detected goal's centre (inside the 1 m of success, "
+                                      "with room for the error of its mapped position).",
                                       unit="m", min=0.05, max=3.0)
     stuck_steps: int = param(100, "Drop a target after this many steps without getting 1 m "
                              "from where the robot was.", min=5, max=10000)
@@ -71,7 +93,8 @@ class PlannerConfig:
                                      "as progress (stuck_steps).", unit="m", min=0.1,
                                      max=10.0)
     goal_budget_steps: int = param(150, "Steps the approach to a detected goal may take; then "
-                                   "STOP near it.", min=1, max=10000)
+                                   "view-point: that hypothesis is dropped and the search goes "
+                                   "on; paper-v1: STOP near it.", min=1, max=10000)
     far_goal_distance_m: float = param(3.0, "A goal seen beyond the depth range: drive this "
                                        "far towards its bearing, then look again.", unit="m",
                                        min=0.25, max=20.0)

@@ -10,9 +10,13 @@ pose for the other stack:
    dropped after ``LOOK_TIMEOUT_STEPS`` steps;
 2. **explore**: the agent's frontier, as a pose at the frontier facing away from the robot;
    the agent re-plans when it is reached, gone, or timed out;
-3. **goal**: once the semantic map holds the goal, the approach pose: the free cell within
-   ``goal_stop_radius_m`` of the goal closest to the robot, facing the goal; STOP once the robot
-   is within ``goal_stop_radius_m`` of the goal (or the approach times out).
+3. **goal**: once the semantic map holds the goal, the approach pose. ``approach:
+   view-point`` (:mod:`esc.planner.approach`): the view point of the pursued hypothesis
+   nearest the robot, facing the object's extent; STOP where the stop rule holds; a
+   hypothesis whose approach pose the stack cannot reach is dropped and the search goes on.
+   ``paper-v1``: the free cell within ``goal_stop_radius_m`` of the goal closest to the robot,
+   facing the goal; STOP once the robot is within ``goal_stop_radius_m`` of the goal (or the
+   approach times out, or the stack cannot reach it).
 
 Frames: ``map``, metres and radians.
 """
@@ -89,7 +93,10 @@ class GoalPoseDriver:
                           for k in range(1, LOOK_AROUND_GOALS + 1)]
             self._look_since = s.steps
         if self._look:
-            a.update_goal(view)
+            if a.approach is None:
+                a.update_goal(view)
+            else:
+                a.approach_target(pose, view, may_stop=False)
             if s.goal_xy is None:
                 err = abs(math.remainder(self._look[0] - pose[2], math.tau))
                 reached = err < YAW_REACHED and not self.stack_reports_arrival
@@ -101,10 +108,20 @@ class GoalPoseDriver:
             else:
                 self._look = []
         choice, stop = a.decide(pose, view, far_goal_bearing)
+        if stop is not None and not stop.stop and a.approach is not None and \
+                a.approach.points is not None:  # at a view point: face the object, then STOP
+            return self._emit((pose[0], pose[1], a.approach.points.facing(view.geometry,
+                                                                          pose[:2])), "goal")
         if stop is not None:
             return NavStep(None, False, True, stop.reason, stop.phase)
         t = s.target
         assert t is not None
+        if t.kind == "goal" and a.approach is not None:
+            # decide() has stopped already where the stop rule holds
+            target = a.approach.approach_pose(view.geometry, pose[:2])
+            if target is None:
+                target = (t.xy[0], t.xy[1], math.atan2(t.xy[1] - pose[1], t.xy[0] - pose[0]))
+            return self._emit(target, "goal")
         if t.kind == "goal":
             if math.dist(pose[:2], t.xy) <= c.goal_stop_radius_m:
                 return NavStep(None, False, True, StopReason.AT_GOAL, "goal")
@@ -154,6 +171,10 @@ class GoalPoseDriver:
         t = s.target
         if t is None:
             return "no target was active"
+        if t.kind == "goal" and self.agent.approach is not None:
+            self.agent.approach.unreachable(s.steps)
+            s.target = None
+            return "the goal's view point is unreachable: that hypothesis is dropped"
         if t.kind == "goal":
             self._give_up = True
             return "the goal's approach pose is unreachable: the search ends near it"

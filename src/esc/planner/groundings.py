@@ -28,12 +28,20 @@ from esc.planner.psl import Groundings
 
 @dataclass(frozen=True)
 class SemanticObject:
-    """One instance of the semantic map."""
+    """One instance of the semantic map.
+
+    :param x: centre, map frame, metres (``y`` likewise).
+    :param id: the semantic map's instance id (0: not given).
+    :param cells: its extent, flat indices ``i * cols + j`` into the navigation grid the
+        planner gets with it (empty: not given).
+    """
 
     label: str
     score: float
     x: float
     y: float
+    id: int = 0
+    cells: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)

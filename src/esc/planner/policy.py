@@ -14,8 +14,10 @@ to 30 degrees and a forward motion of up to 0.25 m in the same step:
    at least ``d_f`` away) and ``random-frontier``; drive there along the fast-marching
    distance field over the cells not within the robot radius (+ margin) of an obstacle
    (unknown cells count as traversable);
-3. **goal**: once the semantic map holds the goal, drive to the cells within
-   ``goal_stop_radius_m`` of it and STOP there;
+3. **goal**: once the semantic map holds the goal, approach it (``approach``): by default
+   pursue one goal hypothesis to a view point of its mapped extent and STOP there, or drop it
+   when it is unreachable and search on (:mod:`esc.planner.approach`); ``paper-v1``: drive to
+   the cells within ``goal_stop_radius_m`` of the best instance's centre and STOP there;
 4. **far goal**: a goal detected beyond the depth range (no instance in the map, appendix A.4's
    long-distance rule) is a bearing: drive a few metres towards it and look again;
 5. **stuck**: a forward step that moves less than half its length counts as blocked;
@@ -39,7 +41,6 @@ import time
 import zlib
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -48,8 +49,11 @@ from esc.actions import NavAction
 from esc.geodesic import geodesic_distance, inflate
 from esc.gridcells import GridGeometry
 from esc.mapping.frontiers import Frontier, frontier_mask
-from esc.mapping.grid import OCCUPIED, UNKNOWN
+from esc.mapping.grid import OCCUPIED
+from esc.planner.approach import Approach, ApproachRule, ViewPoints
+from esc.planner.choice import Candidate, FrontierChoice
 from esc.planner.config import PlannerConfig
+from esc.planner.driving import field_window, value_at, waypoint
 from esc.planner.groundings import RoomLayer, SemanticObject
 from esc.planner.methods import METHODS, Choosing
 from esc.planner.outcome import StopReason
@@ -76,6 +80,7 @@ class MapView:
     frontiers: Sequence[Frontier] | Callable[[], Sequence[Frontier]]
     objects: Sequence[SemanticObject] = ()
     rooms: RoomLayer | None = None
+    sight: npt.NDArray[np.bool_] | None = None  # cells a line of sight may not cross
 
     @property
     def geometry(self) -> GridGeometry:
@@ -87,47 +92,6 @@ class MapView:
         if callable(self.frontiers):
             self.frontiers = list(self.frontiers())
         return self.frontiers
-
-
-@dataclass(frozen=True)
-class Candidate:
-    """One candidate frontier of a decision.
-
-    :param x: position in ``map``, metres.
-    :param y: position in ``map``, metres.
-    :param path_m: path distance from the robot, metres.
-    :param loss: its one-hot loss (GoW: the path distance; random-frontier: 0).
-    :param rules: each rule's share of the loss, by rule name.
-    """
-
-    x: float
-    y: float
-    path_m: float
-    loss: float
-    rules: dict[str, float]
-
-
-@dataclass
-class FrontierChoice:
-    """One frontier decision, with why it won."""
-
-    step: int
-    x: float
-    y: float
-    method: str
-    candidates: list[Candidate]
-    index: int
-    loss: float
-    rules: dict[str, float]
-    solve_ms: float = 0.0  # wall time of the grounding and the PSL inference, milliseconds
-    # With Agent(counterfactual=True): the candidate a uniform prior (0.5 everywhere, no
-    # commonsense) would have chosen from the same groundings; None when not computed.
-    uniform_index: int | None = None
-
-    def as_dict(self) -> dict[str, Any]:
-        """Plain dict (episode records)."""
-        return {"step": self.step, "x": self.x, "y": self.y, "loss": self.loss,
-                "rules": self.rules, "candidates": len(self.candidates)}
 
 
 @dataclass
@@ -191,6 +155,9 @@ def make_agent(config: PlannerConfig, goal: str, object_prior: Mapping[str, floa
                  seed=agent_seed(goal, start_pose, config.seed), counterfactual=counterfactual)
 
 
+__all__ = ["Action", "Agent", "AgentState", "Candidate", "FrontierChoice", "MapView",
+           "agent_seed", "make_agent"]
+
 ChoiceHook = Callable[["Agent", tuple[float, float, float], MapView], None]
 
 
@@ -229,6 +196,10 @@ class Agent:
         # Called with (agent, pose, view) before each frontier choice, with the inputs the
         # choice reads (``esc bench decision`` records them); None: no one listens.
         self.on_choice: ChoiceHook | None = None
+        self.approach = None if config.approach == "paper-v1" else Approach(goal, ApproachRule(
+            config.view_distance_m - config.stop_margin_m, config.robot_radius_m,
+            config.hypothesis_switch_margin, config.goal_budget_steps, config.stuck_steps,
+            math.radians(config.heading_tolerance_deg)))
 
     # -- the step --------------------------------------------------------------------------
     def step(self, pose: tuple[float, float, float], view: MapView,
@@ -241,16 +212,21 @@ class Agent:
         if s.steps > c.max_steps:
             return Action(stop=True, phase="done", reason=StopReason.STEP_BUDGET)
         if s.steps <= LOOK_AROUND_STEPS:
-            self.update_goal(view)
+            if self.approach is None:
+                self.update_goal(view)
+            else:
+                self.approach_target(pose, view, may_stop=False)
             return Action(turn_rad=TURN_STEP, phase="look_around",
                           discrete=NavAction.TURN_LEFT if self._discrete else None)
-        choice, stop = self.decide(pose, view, far_goal_bearing)
-        if stop is not None:
-            return stop
-        assert s.target is not None
-        action = self._drive(pose, view, stop_at_goal=s.target.kind == "goal")
-        action.choice = choice
-        return action
+        while True:  # once, or again after the approach found no path to a hypothesis
+            choice, stop = self.decide(pose, view, far_goal_bearing)
+            if stop is not None:
+                return stop
+            assert s.target is not None
+            action = self._drive(pose, view, stop_at_goal=s.target.kind == "goal")
+            if action is not None:
+                action.choice = choice
+                return action
 
     def decide(self, pose: tuple[float, float, float], view: MapView,
                far_goal_bearing: float | None = None
@@ -259,16 +235,25 @@ class Agent:
         the goal once the semantic map holds it, else a far-goal bearing, else a frontier
         (chosen anew when none is active or the active one is reached, gone or timed out).
 
-        :return: the new frontier choice of this step (None when the target stays), and a
-            STOP action when there is nowhere left to go (else None).
+        :return: the new frontier choice of this step (None when the target stays), and the
+            action to take instead of driving (else None): a STOP at the goal or when there
+            is nowhere left to go, or the approach's turn on the spot to face the object.
         """
         s = self.state
-        self.update_goal(view)
-        if s.goal_xy is not None:
-            if s.target is None or s.target.kind != "goal" or math.dist(
-                    s.target.xy, s.goal_xy) > 0.3:
-                s.target = _Target("goal", s.goal_xy, s.steps, self.config.goal_budget_steps)
-            return None, None
+        if self.approach is not None:
+            stop = self.approach_target(pose, view, may_stop=True)
+            if stop is not None:
+                return None, stop
+            if s.target is not None and s.target.kind == "goal":
+                return None, None
+        else:
+            self.update_goal(view)
+            if s.goal_xy is not None:
+                if s.target is None or s.target.kind != "goal" or math.dist(
+                        s.target.xy, s.goal_xy) > 0.3:
+                    s.target = _Target("goal", s.goal_xy, s.steps,
+                                       self.config.goal_budget_steps)
+                return None, None
         if far_goal_bearing is not None and (s.target is None or s.target.kind != "far_goal"):
             a, d = pose[2] + far_goal_bearing, self.config.far_goal_distance_m
             xy = (pose[0] + d * math.cos(a), pose[1] + d * math.sin(a))
@@ -318,6 +303,38 @@ class Agent:
         if best is not None:
             s.goal_detected = True
             s.goal_xy = (best.x, best.y)
+
+    def approach_target(self, pose: tuple[float, float, float], view: MapView,
+                         may_stop: bool) -> Action | None:
+        """``approach: view-point``: the hypothesis to pursue as the goal target (or none:
+        a goal target is dropped), or the STOP where the stop rule holds (or the turn on the
+        spot to face the object first)."""
+        s, a = self.state, self.approach
+        assert a is not None
+        d = a.step(pose, view.grid, view.sight, view.geometry, view.objects, s.steps,
+                   s.progress_step, may_stop)
+        s.goal_detected = s.goal_detected or bool(a.tracker.hypotheses)
+        h = d.hypothesis
+        if h is None:
+            if s.target is not None and s.target.kind == "goal":
+                s.target = None
+            return None
+        s.goal_xy = h.xy
+        if d.stop:
+            return Action(stop=True, phase="goal", reason=StopReason.AT_GOAL)
+        if d.turn_rad:
+            s.last_forward = 0.0
+            if self._discrete:
+                left = d.turn_rad > 0
+                return Action(turn_rad=TURN_STEP if left else -TURN_STEP, phase="goal",
+                              discrete=NavAction.TURN_LEFT if left else NavAction.TURN_RIGHT)
+            return Action(turn_rad=float(np.clip(d.turn_rad, -TURN_STEP, TURN_STEP)),
+                          phase="goal")
+        start = h.pursuits[-1].start_step
+        if s.target is None or s.target.kind != "goal" or s.target.since_step != start:
+            s.target = _Target("goal", h.xy, start, self.config.goal_budget_steps)
+        s.target.xy = h.xy
+        return None
 
     def _target_done(self, pose: tuple[float, float, float], view: MapView) -> bool:
         """Reached, gone, or taking too long (then blacklisted)."""
@@ -389,18 +406,28 @@ class Agent:
         return view.geometry.cell(xy[0], xy[1])
 
     def _drive(self, pose: tuple[float, float, float], view: MapView,
-               stop_at_goal: bool) -> Action:
+               stop_at_goal: bool) -> Action | None:
+        """The step towards the target; None when the approach finds no path to the pursued
+        hypothesis's view points (it is dropped: decide again)."""
         s, c = self.state, self.config
         t = s.target
         assert t is not None
         phase = {"goal": "goal", "far_goal": "far_goal"}.get(t.kind, "explore")
-        field_, window = self._distance_field(pose, view, t, stop_at_goal)
-        here = self._value_at(field_, window, view, pose[:2])
-        if stop_at_goal and self._value_at(field_, window, view, pose[:2], 0.0) <= 1e-9:
+        points = self.approach.points if self.approach is not None and stop_at_goal else None
+        field_, window = self._distance_field(pose, view, t, stop_at_goal, points)
+        here = value_at(field_, window, view.geometry, pose[:2])
+        if points is not None:
+            if not math.isfinite(here):
+                assert self.approach is not None
+                self.approach.unreachable(s.steps)
+                s.target = None
+                return None
+            stop_at_goal = False  # the approach has stopped already if the rule holds
+        if stop_at_goal and value_at(field_, window, view.geometry, pose[:2], 0.0) <= 1e-9:
             return Action(stop=True, phase="goal", reason=StopReason.AT_GOAL)
         if stop_at_goal and s.steps - t.since_step > t.budget:
             return Action(stop=True, phase="goal", reason=StopReason.GOAL_UNREACHABLE)
-        way = self._waypoint(field_, window, view, pose)
+        way = waypoint(field_, window, view.geometry, pose, c.lookahead_m)
         if way is None:  # no path: turn towards the target and try the straight line
             way = t.xy
         heading = math.atan2(way[1] - pose[1], way[0] - pose[0])
@@ -424,22 +451,14 @@ class Agent:
         return Action(forward_m=fwd, turn_rad=float(err), phase=phase)
 
     def _distance_field(self, pose: tuple[float, float, float], view: MapView, t: _Target,
-                        to_goal: bool) -> tuple[npt.NDArray[np.float64], tuple[int, int]]:
+                        to_goal: bool, points: ViewPoints | None = None
+                        ) -> tuple[npt.NDArray[np.float64], tuple[int, int]]:
         """Geodesic distance to the target over a window of the grid around the robot, the
-        target and the known cells (cropping keeps fast marching cheap)."""
+        target and the known cells (cropping keeps fast marching cheap); to the sources of
+        ``points`` when given (the view-point approach)."""
         grid, res = view.grid, view.resolution_m
-        rows, cols = grid.shape
-        known = grid != UNKNOWN
-        known_rows = np.flatnonzero(known.any(axis=1))
-        pts = [self._cell(view, pose[:2]), self._cell(view, t.xy)]
-        if known_rows.size:
-            known_cols = np.flatnonzero(known.any(axis=0))
-            pts += [(int(known_rows[0]), int(known_cols[0])),
-                    (int(known_rows[-1]), int(known_cols[-1]))]
-        lo, hi = np.min(pts, axis=0), np.max(pts, axis=0)
-        pad = int(2.0 / res)
-        i0, j0 = max(int(lo[0]) - pad, 0), max(int(lo[1]) - pad, 0)
-        i1, j1 = min(int(hi[0]) + pad + 1, rows), min(int(hi[1]) + pad + 1, cols)
+        i0, j0, i1, j1 = field_window(grid, [self._cell(view, pose[:2]), self._cell(view, t.xy)],
+                                      res)
         sub = grid[i0:i1, j0:j1]
         occupied = sub == OCCUPIED
         for bx, by in self._blocked:
@@ -449,7 +468,16 @@ class Agent:
             occupied[max(bi - r, 0):bi + r + 1, max(bj - r, 0):bj + r + 1] = True
         ti, tj = self._cell(view, t.xy)
         radius = self.config.goal_stop_radius_m if to_goal else 0.2
-        key = (i0, j0, i1, j1, ti, tj, radius, res)
+        key: tuple[object, ...] = (i0, j0, i1, j1, ti, tj, radius, res)
+        src = None
+        if points is not None:
+            src = np.zeros(sub.shape, bool)
+            h, w = sub.shape
+            pi, pj = np.nonzero(points.sources)
+            pi, pj = pi + points.window[0] - i0, pj + points.window[1] - j0
+            ok = (pi >= 0) & (pi < h) & (pj >= 0) & (pj < w)
+            src[pi[ok], pj[ok]] = True
+            key = (i0, j0, i1, j1, "view points", zlib.crc32(np.packbits(src).tobytes()), res)
         memo = self._field_memo
         if self.reuse_field and memo is not None and memo[0] == key and \
                 np.array_equal(memo[1], occupied):
@@ -458,6 +486,11 @@ class Agent:
         self.field_solves += 1
         free = ~inflate(occupied, self.config.robot_radius_m + self.config.inflation_margin_m,
                         res)
+        if src is not None:
+            field_ = geodesic_distance(free | src, src, res)
+            if self.reuse_field:
+                self._field_memo = (key, occupied, field_)
+            return field_, (i0, j0)
         ii, jj = np.mgrid[i0:i1, j0:j1]
         near = np.hypot((ii - ti) * res, (jj - tj) * res) <= radius
         sources = near & free
@@ -467,36 +500,3 @@ class Agent:
         if self.reuse_field:
             self._field_memo = (key, occupied, field_)
         return field_, (i0, j0)
-
-    def _value_at(self, field_: npt.NDArray[np.float64], window: tuple[int, int],
-                  view: MapView, xy: tuple[float, float], radius_m: float = 0.15) -> float:
-        """The field's least finite value within ``radius_m`` of ``xy`` (the robot may stand
-        in the inflation band, where the field is infinite)."""
-        i, j = self._cell(view, xy)
-        i, j = i - window[0], j - window[1]
-        r = math.ceil(radius_m / view.resolution_m)
-        patch = field_[max(i - r, 0):i + r + 1, max(j - r, 0):j + r + 1]
-        finite = patch[np.isfinite(patch)]
-        return float(finite.min()) if finite.size else math.inf
-
-    def _waypoint(self, field_: npt.NDArray[np.float64], window: tuple[int, int],
-                  view: MapView, pose: tuple[float, float, float]
-                  ) -> tuple[float, float] | None:
-        """The lowest-distance cell within a look-ahead disk round the robot."""
-        res = view.resolution_m
-        i, j = self._cell(view, pose[:2])
-        i, j = i - window[0], j - window[1]
-        look = self.config.lookahead_m
-        r = math.ceil(look / res)
-        i0, j0 = max(i - r, 0), max(j - r, 0)
-        patch = field_[i0:i + r + 1, j0:j + r + 1]
-        if not np.isfinite(patch).any():
-            return None
-        pi, pj = np.mgrid[i0:i0 + patch.shape[0], j0:j0 + patch.shape[1]]
-        inside = np.hypot(pi - i, pj - j) * res <= look
-        vals = np.where(inside & np.isfinite(patch), patch, np.inf)
-        k = np.unravel_index(int(np.argmin(vals)), vals.shape)
-        if not np.isfinite(vals[k]):
-            return None
-        ci, cj = int(pi[k]) + window[0], int(pj[k]) + window[1]
-        return view.geometry.centre(ci, cj)

@@ -20,7 +20,8 @@ from esc.planner.groundings import RoomLayer, SemanticObject
 def quantised_objects(semantic: SemanticMap) -> list[SemanticObject]:
     """The semantic map's instances with float32 scores."""
     return [SemanticObject(i.label, float(np.float32(i.score)), float(i.position[0]),
-                           float(i.position[1])) for i in semantic.instances]
+                           float(i.position[1]), i.id, tuple(sorted(i.cells)))
+            for i in semantic.instances]
 
 
 def room_percent(semantic: SemanticMap) -> np.ndarray:
