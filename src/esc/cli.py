@@ -46,6 +46,13 @@ def _add_noise(sp: argparse.ArgumentParser) -> None:
                     "default: %(default)s)")
 
 
+def _add_approach(sp: argparse.ArgumentParser) -> None:
+    sp.add_argument("--approach", default="view-point", choices=("view-point", "paper-v1"),
+                    help="how a detected goal is approached (planner_node's approach: "
+                    "docs/planner.md#the-last-metres); paper-v1 reproduces the records "
+                    "committed before the view-point approach (default: %(default)s)")
+
+
 def _add_episode_runs(sp: argparse.ArgumentParser) -> None:
     """The options of a command that runs a split's episodes in worker processes."""
     sp.add_argument("--episodes", type=int, help="only the first N episodes (after --every)")
@@ -247,6 +254,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="discrete: Habitat's MOVE_FORWARD 0.25 m / TURN 30 deg / STOP, one "
                     "action per step (the benchmark's); continuous: a robot's Twist step, a "
                     "turn and a forward motion together (default: %(default)s)")
+    _add_approach(sp)
     _add_noise(sp)
     _json_option(sp)
     sp.set_defaults(func="evaluate:cmd_eval")
@@ -266,6 +274,7 @@ def build_parser() -> argparse.ArgumentParser:
                     "rows esc-object@oracle, esc-room@oracle, esc+truth-rooms and "
                     "esc+truth-rooms@oracle")
     _add_episode_runs(sp)
+    _add_approach(sp)
     sp.add_argument("--out", default="results/paper", help="results folder: runs/ holds the "
                     "episode records (an interrupted run resumes), TABLE-SPLIT-NOISE.md the "
                     "table "

@@ -83,7 +83,8 @@ def cmd_eval(args: argparse.Namespace) -> int:
 
     if args.solver not in SOLVERS:
         raise UserError(f"--solver {args.solver!r}: one of {', '.join(SOLVERS)}")
-    planner = PlannerConfig(action_space=args.action_space, solver=args.solver)
+    planner = PlannerConfig(action_space=args.action_space, solver=args.solver,
+                            approach=getattr(args, "approach", "view-point"))
     from esc.perception.sim_detector import SimNoise, noise_level
 
     noise = getattr(args, "noise", "paper")

@@ -83,7 +83,8 @@ def _eval(args: argparse.Namespace, methods: tuple[str, ...], solver: str) -> Pa
     With ``--report-only``, run nothing: the table is written from what is recorded."""
     from esc.commands.evaluate import cmd_eval
 
-    out = Path(args.out) / "runs" / f"{args.split}-{_noise(args)}-{solver}"
+    out = Path(args.out) / "runs" / run_name(args.split, _noise(args), solver,
+                                             getattr(args, "approach", "view-point"))
     if getattr(args, "report_only", False):
         ledger = _ledger(args, out)
         if not out.is_dir() and not (ledger is not None and ledger.is_dir()):
@@ -96,11 +97,24 @@ def _eval(args: argparse.Namespace, methods: tuple[str, ...], solver: str) -> Pa
         offset=0, graph="inproc", realtime=False, workers=args.workers, backend="local",
         ray_address=None, size=args.size, out=str(out), no_pictures=True, prior="embedding",
         solver=solver, action_space="discrete", noise=_noise(args), json=False,
+        approach=getattr(args, "approach", "view-point"),
         ledger=(str(Path(args.ledger) / out.name) if getattr(args, "ledger", None) else None))
     rc = cmd_eval(ns)
     if rc not in (0, 1):
         raise UserError(f"esc eval stopped (exit {rc}); the same command resumes")
     return out
+
+
+def run_name(split: str, noise: str, solver: str, approach: str) -> str:
+    """The folder of one run (results and ledger): ``val-paper-onehot`` for the records of
+    ``approach: paper-v1`` (the name they were committed under), with the approach appended
+    for any other, so that the two never mix.
+
+    >>> [run_name("val", "paper", "onehot", a) for a in ("paper-v1", "view-point")]
+    ['val-paper-onehot', 'val-paper-onehot-view-point']
+    """
+    base = f"{split}-{noise}-{solver}"
+    return base if approach == "paper-v1" else f"{base}-{approach}"
 
 
 def _ledger(args: argparse.Namespace, folder: Path) -> Path | None:
@@ -276,7 +290,26 @@ def table4(args: argparse.Namespace) -> list[str]:
     lines += ["", f"Errors are % of all episodes (the paper's definitions: docs/planner.md). Of "
               f"GoW's {len(fails)} failures, {share:.0f}% are exploration failures (the "
               "paper: 14.3 of 67.0 points, 21%)."]
+    lines += ["", "Planning failures by what ended them (% of all episodes; "
+              "esc.eval.failures.planning_cause):", ""]
+    lines += planning_split_lines({m: recs[m] for m in rows})
     return lines
+
+
+def planning_split_lines(recs: dict[str, list[dict[str, Any]]]) -> list[str]:
+    """One line per row: its planning failures split by :func:`planning_cause`, as % of
+    the row's episodes, most frequent first."""
+    from collections import Counter
+
+    from esc.eval.failures import planning_cause
+
+    out = []
+    for m, r in recs.items():
+        causes = Counter(planning_cause(x) for x in r if x.get("failure") == "planning")
+        parts = ", ".join(f"{cause} {100 * n / len(r):.1f}" for cause, n in
+                          sorted(causes.items(), key=lambda kv: (-kv[1], kv[0])))
+        out.append(f"- {m}: {parts or 'none'}")
+    return out
 
 
 def table5(args: argparse.Namespace) -> list[str]:

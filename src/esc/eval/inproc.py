@@ -18,7 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from esc.config import fields_of
-from esc.eval.failures import classify
+from esc.eval.failures import classify, hypothesis_records
 from esc.eval.record import EpisodeRecord
 from esc.eval.rows import Row, parse_row
 from esc.eval.scenes import FrameMaker, mapping_for_sim
@@ -227,7 +227,8 @@ class InprocRunner:
         mcfg = mapping_for_sim(MappingConfig(origin_x_m=ox, origin_y_m=oy), world.config)
         mapper = Mapper(mcfg)
         semantic = SemanticMap((mcfg.cells, mcfg.cells), mcfg.resolution_m,
-                               (mcfg.origin_x_m, mcfg.origin_y_m))
+                               (mcfg.origin_x_m, mcfg.origin_y_m),
+                               floor_band_m=mcfg.floor_band_m)
         truth = TruthRooms(house, semantic, rcfg_rooms(s.reasoning)) if row.truth_rooms \
             else None
         goal = ep.goal
@@ -273,7 +274,7 @@ class InprocRunner:
             view = MapView(grid, message_resolution(mcfg.resolution_m),
                            (mcfg.origin_x_m, mcfg.origin_y_m),
                            partial(_frontiers, mapper, pose[:2]),
-                           quantised_objects(semantic), rooms_layer)
+                           quantised_objects(semantic), rooms_layer, mapper.sight_blocked())
             bearing = far_goal_bearing(dets_o, goal, k.fx, k.cx)
             action = agent.step(pose, view, bearing)
             if action.choice is not None:
@@ -295,6 +296,10 @@ class InprocRunner:
             meter.update(StepInfo(x, y, goal_pixels_fraction=goal_pixel_fraction(ids, goal_ids),
                                   chosen_frontier=chosen))
             step += 1
+        hypotheses = None
+        if agent.approach is not None:
+            agent.approach.finish(agent.state.steps)
+            hypotheses = hypothesis_records(agent.approach.tracker, house, goal)
         rec = EpisodeRecord(
             ep.episode_id, split, method, ep.house_seed, ep.house_profile, goal,
             meter.result(), agent.state.goal_detected,
@@ -311,7 +316,7 @@ class InprocRunner:
             prior_changed_choice=[int(c.uniform_index != c.index) for c in agent.choices
                                   if c.uniform_index is not None],
             # Each frontier choice's grounding + PSL inference, ms (esc paper table5).
-            solve_ms=[round(c.solve_ms, 3) for c in agent.choices])
+            solve_ms=[round(c.solve_ms, 3) for c in agent.choices], hypotheses=hypotheses)
         out = rec.as_dict()
         out["failure"] = rec.failure = classify(out, house)
         return out

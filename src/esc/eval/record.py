@@ -29,7 +29,7 @@ TIMINGS = ("wall_s", "solve_ms")
 
 # Keys of the JSON form that a runner may leave out (None), in their place in the order.
 OPTIONAL = ("frontier_object_distances_m", "action_space", "solver", "prior", "collisions",
-            "prior_changed_choice", "graph", "solve_ms")
+            "prior_changed_choice", "graph", "solve_ms", "hypotheses")
 
 
 @dataclass
@@ -50,6 +50,9 @@ class EpisodeRecord:
         another frontier from the same groundings.
     :param graph: the node graph's mode (``ros-lockstep``, ``ros-realtime``); None in-process.
     :param solve_ms: each choice's grounding and PSL inference time (a timing).
+    :param hypotheses: the goal hypotheses of the view-point approach
+        (:meth:`esc.planner.approach.Hypothesis.as_dict`, with ``true_goal``); None with
+        ``approach: paper-v1``, which has none.
     """
 
     episode_id: str
@@ -73,6 +76,7 @@ class EpisodeRecord:
     prior_changed_choice: list[int] | None = None
     graph: str | None = None
     solve_ms: list[float] | None = None
+    hypotheses: list[dict[str, Any]] | None = None
 
     def as_dict(self) -> dict[str, Any]:
         """The JSON form: the result's metrics inline, unmeasured (None) fields left out."""
@@ -89,7 +93,7 @@ class EpisodeRecord:
             "chosen_frontiers": self.chosen_frontiers,
             "prior_changed_choice": self.prior_changed_choice,
             "trajectory": self.trajectory, "graph": self.graph, "wall_s": self.wall_s,
-            "solve_ms": self.solve_ms, "failure": self.failure}
+            "solve_ms": self.solve_ms, "hypotheses": self.hypotheses, "failure": self.failure}
         return {k: v for k, v in d.items() if not (k in OPTIONAL and v is None)}
 
     @classmethod

@@ -156,7 +156,8 @@ class RosGraphRunner:
                     child.proc.kill()
             self.sup.children.remove(child)
         spec = next(s for s in self._launch.GRAPH if s.executable == "planner_node")
-        self._start(spec, {"method": method, "action_space": self.settings.planner.action_space})
+        self._start(spec, {"method": method, "action_space": self.settings.planner.action_space,
+                           "approach": self.settings.planner.approach})
         self.method = method
         if not self._find.wait_for_server(timeout_sec=60.0):
             raise RosGraphError("planner_node's find_object action did not come up")
