@@ -160,3 +160,25 @@ def test_edge_margin_inside_and_outside() -> None:
     assert m.edge_margin_m(0.0, 0.0) == pytest.approx(0.5)
     assert m.edge_margin_m(0.4, 0.9) == pytest.approx(0.1)
     assert m.edge_margin_m(0.7, 0.0) == pytest.approx(-0.2)  # outside: negative
+
+
+def test_the_sight_layer_holds_what_stands_above_the_camera_and_not_a_low_obstacle() -> None:
+    """A frame of a wall 2 m ahead (x 3.0) above a sofa-high box 1 m ahead (x 2.0): only the
+    wall's points above the camera (0.88 m) and below sight_top_m count as hiding."""
+    from esc.mapping.projection import depth_cells
+
+    t = map_T_camera(1.0, 0.0, 0.0, 0.88)
+    depth = np.full((48, 64), 2.0, np.float32)
+    depth[30:, :] = 1.0  # the lower rows: the box's front at 1 m (below the camera)
+    shape = (40, 40)
+    floor, obstacle, sight, _ = depth_cells(depth, K, t, 5.0, 0.1, 1.05, 0.1, (0.0, -2.0),
+                                            shape, sight_top_m=1.8)
+    m = NavigationMap(shape, 0.1, (0.0, -2.0))
+    m.add_hits(floor, obstacle, sight)
+    blocked = m.sight_blocked()
+    cols = np.flatnonzero(blocked.any(axis=0))
+    assert cols.size and set(cols.tolist()) == {30}  # the wall's column of cells, x 3.0-3.1
+    assert not blocked[:, 20].any()  # the box at x 2.0 hides nothing
+    assert (m.grid()[:, 20] == OCCUPIED).any()  # and is an obstacle all the same
+    none = depth_cells(depth, K, t, 5.0, 0.1, 1.05, 0.1, (0.0, -2.0), shape)[2]
+    assert none.size == 0  # sight_top_m 0: no sight points

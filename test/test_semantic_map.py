@@ -71,3 +71,28 @@ def test_room_box_labels_the_floor_it_sees() -> None:
     assert xs.min() > 1.0 and xs.max() < 5.0  # the floor between 1.4 m and the range
     assert m.add_room_box("bedroom", 0.75, depth, (200.0, 200.0, 5.0, 5.0), k,
                           map_T_camera(0.0, 0.0, 0.0, 0.88), 5.0) == 0  # off the image
+
+
+def test_an_instance_extent_is_the_box_at_the_objects_own_depth() -> None:
+    """A cushion 2 m ahead in front of a wall 3 m ahead: the box covers both, and the extent
+    keeps the cushion's cells only (and none of the floor)."""
+    from esc.camera import CameraIntrinsics
+    from esc.mapping.projection import map_T_camera
+    from esc.mapping.semantic import fuse_detections
+    from esc.perception.detection import Detection
+
+    k = CameraIntrinsics.from_hfov(64, 48, 79.0)
+    depth = np.full((48, 64), 3.0, np.float32)  # the wall behind
+    depth[20:30, 26:38] = 2.0  # the cushion
+    t = map_T_camera(0.0, 0.0, 0.0, 0.88)
+    m = SemanticMap((100, 100), 0.05, (0.0, -2.5))
+    box = (32.0, 25.0, 20.0, 16.0)  # centre, size (px): wider than the cushion
+    assert fuse_detections(m, [Detection("cushion", 0.8, box)], False, depth, k, t, 5.0) == 1
+    inst = m.instances[0]
+    assert inst.cells
+    ii, jj = np.divmod(np.array(sorted(inst.cells)), 100)
+    xs = 0.0 + (jj + 0.5) * 0.05
+    assert np.all(np.abs(xs - 2.0) <= 0.1)  # at the cushion's depth, not the wall's
+    ys = -2.5 + (ii + 0.5) * 0.05
+    half = 6 * 2.0 / k.fx  # 6 px either side of the axis at 2 m
+    assert ys.min() >= -half - 0.1 and ys.max() <= half + 0.1
