@@ -141,3 +141,23 @@ def test_goal_pose_targets_path_and_nav2_results() -> None:
     s.new_goal()
     assert s.agent is None and s.path_length_m == 0.0 and s.progress().phase == "starting"
     assert math.isnan(s.progress().distance_remaining_m)
+
+
+def test_a_goal_hypothesis_with_no_way_to_it_is_said_pursued_then_dropped() -> None:
+    from esc.planner.groundings import SemanticObject
+
+    s = search(action_space="discrete")
+    s.start("towel", PriorTables(), POSE)
+    towel = SemanticObject("towel", 0.9, 4.3, 0.5, 5)  # beyond the closed room's east wall
+    grid = closed_room()
+    said: list[str] = []
+    for i in range(LOOK_AROUND_STEPS + 3):
+        v = MapView(grid, RES, ORIGIN, [], [towel])
+        o = s.step(POSE, v, None, i + 1)
+        said += [line.text for line in o.lines]
+        if o.finish is not None:
+            break
+    assert any(t.startswith("pursuing towel #5 (score 0.90)") for t in said), said
+    assert any("towel #5 at (4.30, 0.50) dropped: no reachable view point; the search goes on"
+               in t for t in said), said
+    assert o.finish is not None and o.finish.reason == StopReason.NO_FRONTIER

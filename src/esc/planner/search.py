@@ -108,6 +108,7 @@ class Search:
         self.last_action: Action | None = None
         self.path_length_m = 0.0
         self._last_xy: tuple[float, float] | None = None  # goal-pose modes: the last pose
+        self._said: tuple[int | None, set[int]] = (None, set())  # pursued, closed: said
 
     # -- lifetime ----------------------------------------------------------------------------
     def new_goal(self) -> None:
@@ -119,6 +120,7 @@ class Search:
         """A fresh agent at the next step, for the same goal (a pose jump, stamps that went
         back); the path so far stays."""
         self.agent, self.driver = None, None
+        self._said = (None, set())
         self.inputs.restart_search()
 
     def forget(self) -> None:
@@ -165,6 +167,7 @@ class Search:
         action = self.agent.step(pose, view, bearing)
         self.last_action = action
         out = self._chosen(Outcome(), action.choice)
+        self._hypotheses(out)
         if action.stop and self._unconfirmed(action.reason, stamp, out):
             out.hold = True
             return out
@@ -187,6 +190,7 @@ class Search:
         action = self.driver.as_action(nav)
         self.last_action = action
         self._chosen(out, nav.choice)
+        self._hypotheses(out)
         if nav.stop and self._unconfirmed(action.reason, stamp, out):
             return out
         if nav.stop:
@@ -231,6 +235,26 @@ class Search:
                                         f"{len(choice.candidates)} (loss {choice.loss:.3f})",
                                   "explore"))
         return out
+
+    def _hypotheses(self, out: Outcome) -> None:
+        """Status lines for the view-point approach: a hypothesis newly pursued, or closed."""
+        approach = self.agent.approach if self.agent is not None else None
+        if approach is None:
+            return
+        said_active, said_closed = self._said
+        t = approach.tracker
+        for h in t.hypotheses.values():
+            if h.closed and h.key not in said_closed:
+                said_closed.add(h.key)
+                if h.closed != "reached":
+                    out.lines.append(Line("warn", f"{h.label} #{h.key} at ({h.xy[0]:.2f}, "
+                                                  f"{h.xy[1]:.2f}) dropped: {h.closed}; the "
+                                                  "search goes on", "goal"))
+        a = t.active
+        if a is not None and a.key != said_active:
+            out.lines.append(Line("ok", f"pursuing {a.label} #{a.key} (score {a.score:.2f}) "
+                                        f"at ({a.xy[0]:.2f}, {a.xy[1]:.2f})", "goal"))
+        self._said = (a.key if a is not None else None, said_closed)
 
     def _unconfirmed(self, reason: str, stamp: int, out: Outcome) -> bool:
         """A live "no frontier" stop not yet seen on enough maps: said, and not carried out."""
