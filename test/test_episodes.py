@@ -115,3 +115,17 @@ def test_sim_command_writes_a_picture(tmp_path: object) -> None:
     assert out.is_file() and out.stat().st_size > 10_000
     obj = json.loads(proc.stdout.strip().splitlines()[-1])
     assert obj["seed"] == 3 and 15 <= obj["objects"] <= 40
+
+
+def test_an_episode_with_another_goal_keeps_its_house_and_start() -> None:
+    from esc.sim.episodes import EpisodeError, with_goal
+    from esc.sim.navgrid import NavGrid
+
+    ep = next(e for e in load_split("smoke") if e.episode_id == "901-0")
+    house = ep.house()
+    nav = NavGrid.from_house(house)
+    other = with_goal(ep, "Cushion", house, nav)  # house 901's cushion lies on its bed
+    assert (other.episode_id, other.goal, other.start) == ("901-0:cushion", "cushion", ep.start)
+    assert 0.0 < other.d0_m < 5.0 and other.d0_m != ep.d0_m
+    with pytest.raises(EpisodeError, match="'piano' is not in house 901"):
+        with_goal(ep, "piano", house, nav)

@@ -59,6 +59,20 @@ def test_live_graph_moves_publishes_frontiers_and_ends_the_episode(
         assert lines and lines[-1]["processed"] > 0 and lines[-1]["rate_hz"] >= 0.0, node
 
 
+def test_live_graph_reaches_a_cushion_on_a_bed(tmp_path: Path, ros_env: dict[str, str]
+                                              ) -> None:
+    """An object that stands on a host (issue 32): house 901's cushion lies on its bed, its
+    centre farther than 0.5 m from any cell the robot can stand on; from episode 901-0's start
+    it is 1.9 m away along the floor. The view-point approach reaches it and stops at a view
+    point (the simulator's own success test)."""
+    summary = _launch(tmp_path, ros_env, "--episode", "smoke/901-0", "--goal", "cushion")
+    ep = summary["episode"]
+    lines = _status_lines(tmp_path / "bag", "planner_node")
+    assert ep["episode_id"] == "901-0:cushion", ep
+    assert ep["reason"] == "stopped" and ep["success"], (ep, lines[-15:])
+    assert any(ln.startswith("pursuing cushion #") for ln in lines), lines[-15:]
+
+
 def _spin(ctx: Any, ex: Any) -> None:
     """Spin a test's helper node in its thread until its context is shut down."""
     while ctx.ok():

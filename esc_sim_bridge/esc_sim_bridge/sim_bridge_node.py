@@ -120,7 +120,8 @@ class SimBridgeNode(GuardedNode):
         self._publish_table()
         if self.config.episode_id:
             ok, msg = self.referee.start_episode(self.config.episode_split,
-                                                 self.config.episode_id)
+                                                 self.config.episode_id,
+                                                 self.config.episode_goal)
             if not ok:
                 raise ValueError(msg)
         self.status.ok(f"house seed {self.world.house.seed} ({len(self.world.house.rooms)} rooms, "
@@ -176,7 +177,7 @@ class SimBridgeNode(GuardedNode):
     def _on_reset(self, req: ResetEpisode.Request,
                   resp: ResetEpisode.Response) -> ResetEpisode.Response:
         if req.episode_id:
-            ok, message = self.referee.start_episode(req.split, req.episode_id)
+            ok, message = self.referee.start_episode(req.split, req.episode_id, req.goal)
         else:
             ok, message = self.referee.place(int(req.house_seed), req.start_x, req.start_y,
                                              req.start_yaw)

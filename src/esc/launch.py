@@ -104,7 +104,7 @@ def select_nodes(text: str) -> list[str]:
 def graph_overrides(spec: NodeSpec, *, seed: int | None = None, lockstep: bool = False,
                     episode: tuple[str, str, int] | None = None,
                     use_sim_time: bool | None = None, goal: str = "",
-                    managed: bool = False) -> dict[str, object]:
+                    managed: bool = False, episode_goal: str = "") -> dict[str, object]:
     """The parameters ``esc launch`` and ``ros2 launch esc_bringup esc.launch.py`` give one
     node on top of the parameter file (the one place both take them from).
 
@@ -119,6 +119,8 @@ def graph_overrides(spec: NodeSpec, *, seed: int | None = None, lockstep: bool =
         launch``; ``esc launch`` latches the goal itself).
     :param managed: a lifecycle manager brings the managed nodes up: they start with
         ``autostart`` false and wait unconfigured.
+    :param episode_goal: with ``episode``: its goal replaced by this one (same house and
+        start; the simulator's ``episode_goal``).
     """
     out: dict[str, object] = {}
     if managed and spec.name in MANAGED:
@@ -130,6 +132,8 @@ def graph_overrides(spec: NodeSpec, *, seed: int | None = None, lockstep: bool =
             out["mode"] = "lockstep"
         if episode is not None:
             out.update(episode_split=episode[0], episode_id=episode[1], house_seed=episode[2])
+            if episode_goal:
+                out["episode_goal"] = episode_goal
     elif use_sim_time is not None:
         out["use_sim_time"] = bool(use_sim_time)
     if lockstep and spec.executable in LOCKSTEP_NODES:

@@ -30,18 +30,28 @@ def parse_sets(items: list[str], nodes: list[str]) -> dict[str, dict[str, object
 
 def _episode(args: argparse.Namespace) -> Any:
     """The ``--episode SPLIT/ID`` to run, or None; its goal becomes ``--goal`` when none is
-    given (raises UserError for an unknown one)."""
+    given, and a ``--goal`` of another object replaces the episode's (the same house and
+    start; raises UserError for an unknown episode, or a goal its house cannot run)."""
     name = getattr(args, "episode", None)
     if not name:
         return None
-    from esc.sim.episodes import EpisodeError, find_episode
+    from esc.sim.episodes import EpisodeError, find_episode, with_goal
 
     try:
         _, ep = find_episode(name)
     except EpisodeError as exc:
         raise UserError(f"--episode {name!r}: {exc}") from None
+    args.episode_goal = ""
     if args.goal and args.goal.strip().lower() != ep.goal:
-        raise UserError(f"--goal {args.goal!r} is not episode {name}'s goal ({ep.goal!r})")
+        from esc.sim.generate import generate_house
+        from esc.sim.navgrid import NavGrid
+
+        house = generate_house(ep.house_seed, profile=ep.house_profile)
+        try:
+            ep = with_goal(ep, args.goal, house, NavGrid.from_house(house))
+        except EpisodeError as exc:
+            raise UserError(f"--goal {args.goal!r} with --episode {name}: {exc}") from None
+        args.episode_goal = ep.goal
     args.goal = ep.goal
     return ep
 
@@ -72,7 +82,8 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
     argvs = []
     sets = parse_sets(getattr(args, "set", []) or [], [spec.name for spec in launch.GRAPH])
     ep = (None if episode is None else
-          (args.episode.partition("/")[0], episode.episode_id, episode.house_seed))
+          (args.episode.partition("/")[0], args.episode.partition("/")[2],
+           episode.house_seed))  # the split's own id (a --goal of another object aside)
     try:
         chosen = launch.select_nodes(getattr(args, "nodes", None) or "all")
     except ValueError as exc:
@@ -85,7 +96,8 @@ def run_graph(args: argparse.Namespace) -> dict[str, Any]:
         if spec.name not in chosen:
             continue
         overrides = launch.graph_overrides(spec, seed=args.seed, lockstep=args.lockstep,
-                                           episode=ep, managed=True)
+                                           episode=ep, managed=True,
+                                           episode_goal=getattr(args, "episode_goal", ""))
         overrides.update(sets.get(spec.name, {}))
         files = [params]
         if overrides:

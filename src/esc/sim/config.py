@@ -74,6 +74,9 @@ class SimConfig:
                              "camera mount on /tf_static (needs tf2_msgs).")
     episode_split: str = param("", "Split of the episode to start with (empty: none).")
     episode_id: str = param("", "Episode to start with, from episode_split.")
+    episode_goal: str = param("", "Goal of that episode instead of its own (empty: its own): "
+                              "the same house and start, episode <id>:<goal>, d0 the geodesic "
+                              "distance to that goal's view points.")
     max_steps: int = param(500, "Steps after which an episode ends unsuccessfully.", min=1,
                            max=100000)
     budget_from: str = param("first_action", "Realtime: when an episode's steps start to "

@@ -22,6 +22,7 @@ Two dataset versions, one per house profile (:data:`esc.sim.house.PROFILES`):
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import re
@@ -215,6 +216,25 @@ def find_episode(name: str) -> tuple[str, Episode]:
         raise EpisodeError(f"split {split!r} has no episode {episode_id!r} (esc episodes "
                            f"--split {split} --list)")
     return split, ep
+
+
+def with_goal(ep: Episode, goal: str, house: House, nav: NavGrid) -> Episode:
+    """Episode ``ep`` with another goal: the same house and start, id ``<id>:<goal>``, d0 the
+    geodesic distance (m) from the start to that goal's nearest view point.
+
+    :raises EpisodeError: the house has no reachable ``goal``.
+    """
+    goal = goal.strip().lower()
+    try:
+        field = GoalField(house, nav, goal)
+    except ValueError as exc:
+        raise EpisodeError(f"episode {ep.episode_id} with goal {goal!r}: {exc}") from None
+    i, j = nav.to_cell(ep.start[0], ep.start[1])
+    d0 = float(field.distance[int(i), int(j)])
+    if not math.isfinite(d0):
+        raise EpisodeError(f"episode {ep.episode_id}: no {goal} can be reached from its start")
+    return dataclasses.replace(ep, episode_id=f"{ep.episode_id}:{goal}", goal=goal,
+                               d0_m=round(d0, 4))
 
 
 def check_episode(ep: Episode, house: House, nav: NavGrid) -> GoalField:

@@ -20,7 +20,7 @@ import numpy.typing as npt
 
 from esc.decode import MAX_COORD_M
 from esc.sim.config import SimConfig
-from esc.sim.episodes import Episode, EpisodeError, check_episode, load_split
+from esc.sim.episodes import Episode, EpisodeError, check_episode, load_split, with_goal
 from esc.sim.generate import generate_house
 from esc.sim.metrics import EpisodeMeter, EpisodeResult, StepInfo, goal_pixel_fraction
 from esc.sim.navgrid import NavGrid
@@ -110,8 +110,12 @@ class Referee:
             if self._on_new_house is not None:
                 self._on_new_house()
 
-    def start_episode(self, split: str, episode_id: str) -> tuple[bool, str]:
+    def start_episode(self, split: str, episode_id: str, goal: str = "") -> tuple[bool, str]:
         """Start episode ``episode_id`` of ``split``: its house, its start pose, a new meter.
+
+        ``goal`` (non-empty, not the episode's own): the same house and start with another
+        goal, episode ``<id>:<goal>``, its d0 the geodesic distance from the start to that
+        goal's view points (:func:`esc.sim.episodes.with_goal`).
 
         :return: ``(True, "episode ...: find a <goal> (d0 ... m)")``, or ``(False, reason)``
             for an unknown split or episode or one this generator cannot run (the running
@@ -122,6 +126,8 @@ class Referee:
             if ep is None:
                 return False, f"split {split!r} has no episode {episode_id!r}"
             self._rebuild(ep.house_seed, ep.house_profile)
+            if goal and goal != ep.goal:
+                ep = with_goal(ep, goal, self.world.house, self.world.nav)
             field = check_episode(ep, self.world.house, self.world.nav)
         except EpisodeError as exc:
             return False, str(exc)
