@@ -312,6 +312,19 @@ def build_parser() -> argparse.ArgumentParser:
     _json_option(sp)
     sp.set_defaults(func="evaluate:cmd_report")
 
+    sp = sub.add_parser("compare", help="two runs of the same rows on the same episodes, side "
+                        "by side: SR and SPL by the paired bootstrap, planning failures and "
+                        "their causes, steps from the first detection to STOP")
+    sp.add_argument("--before", required=True, metavar="DIR",
+                    help="run folder: a ledger (docs/records/<run>) or esc eval's results")
+    sp.add_argument("--after", required=True, metavar="DIR", help="the same, for the other run")
+    sp.add_argument("--rows", required=True, type=lambda t: [m for m in t.split(",") if m],
+                    metavar="ROWS", help="comma-separated rows, e.g. gow,esc,esc@shuffled")
+    sp.add_argument("--view-distance", type=float, default=1.0, metavar="M",
+                    help="d_s of the after-run's stop rule (default: %(default)s)")
+    sp.add_argument("--out", metavar="FILE", help="also write the markdown here")
+    sp.set_defaults(func="evaluate:cmd_compare")
+
     bench = sub.add_parser("bench", help="measure speed (figures, not tests)")
     bsub2 = bench.add_subparsers(dest="bench_command", required=True, metavar="BENCH")
     sp = bsub2.add_parser("transport", help="image latency between processes, with and without "

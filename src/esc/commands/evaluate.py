@@ -234,3 +234,26 @@ def cmd_report(args: argparse.Namespace) -> int:
         emit_json({m: {"episodes": v["episodes"], "sr": v["sr"], "spl": v["spl"],
                        "softspl": v["softspl"]} for m, v in summary["methods"].items()})
     return 0
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    """Print (and with ``--out`` write) :func:`esc.eval.compare.compare` of two runs."""
+    from esc.eval.compare import compare, read_run
+
+    runs = []
+    for name in ("before", "after"):
+        folder = Path(getattr(args, name))
+        if not folder.is_dir():
+            raise UserError(f"--{name} {folder}: no such folder")
+        recs = {row: read_run(folder, row) for row in args.rows}
+        if not any(recs.values()):
+            raise UserError(f"--{name} {folder}: no records of {', '.join(args.rows)}")
+        runs.append(recs)
+    lines = [f"# {args.after} against {args.before}", "",
+             *compare(runs[0], runs[1], args.view_distance)]
+    text = "\n".join(lines) + "\n"
+    print(text, end="")
+    if args.out:
+        Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.out).write_text(text)
+    return 0

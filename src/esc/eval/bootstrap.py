@@ -112,6 +112,32 @@ def paired_bootstrap_ratio(a: Sequence[float] | npt.ArrayLike,
     return RelativeChange(estimate, float(lo), float(hi), n, note)
 
 
+def paired_bootstrap_difference(a: Sequence[float] | npt.ArrayLike,
+                                b: Sequence[float] | npt.ArrayLike, n_resamples: int = 2000,
+                                alpha: float = 0.05, seed: int = 0
+                                ) -> tuple[float, float, float]:
+    """``mean(a) - mean(b)`` on the same episodes, with its paired-bootstrap CI (episode
+    indices resampled jointly): ``(estimate, low, high)``, nan for no episodes.
+
+    :raises ValueError: when ``a`` and ``b`` differ in length.
+
+    >>> paired_bootstrap_difference([1.0, 1.0, 0.0], [0.0, 1.0, 0.0])[0]
+    0.3333333333333333
+    """
+    xa = np.asarray(a, dtype=float).ravel()
+    xb = np.asarray(b, dtype=float).ravel()
+    if xa.shape != xb.shape:
+        raise ValueError(f"paired samples differ in length: {xa.size} vs {xb.size}")
+    if xa.size == 0:
+        return math.nan, math.nan, math.nan
+    d = xa - xb
+    rng = np.random.default_rng(seed)
+    means = np.concatenate([d[idx].mean(axis=1)
+                            for idx in _resample_indices(rng, d.size, n_resamples)])
+    lo, hi = np.percentile(means, [100 * alpha / 2, 100 * (1 - alpha / 2)])
+    return float(d.mean()), float(lo), float(hi)
+
+
 def finite_or_none(x: float | None) -> float | None:
     """``None`` for nan/inf/None, else the float."""
     if x is None:

@@ -316,7 +316,8 @@ class InprocRunner:
             prior_changed_choice=[int(c.uniform_index != c.index) for c in agent.choices
                                   if c.uniform_index is not None],
             # Each frontier choice's grounding + PSL inference, ms (esc paper table5).
-            solve_ms=[round(c.solve_ms, 3) for c in agent.choices], hypotheses=hypotheses)
+            solve_ms=[round(c.solve_ms, 3) for c in agent.choices], hypotheses=hypotheses,
+            goal_first_step=agent.state.goal_first_step)
         out = rec.as_dict()
         out["failure"] = rec.failure = classify(out, house)
         return out

@@ -29,7 +29,7 @@ TIMINGS = ("wall_s", "solve_ms")
 
 # Keys of the JSON form that a runner may leave out (None), in their place in the order.
 OPTIONAL = ("frontier_object_distances_m", "action_space", "solver", "prior", "collisions",
-            "prior_changed_choice", "graph", "solve_ms", "hypotheses")
+            "prior_changed_choice", "graph", "solve_ms", "hypotheses", "goal_first_step")
 
 
 @dataclass
@@ -50,6 +50,8 @@ class EpisodeRecord:
         another frontier from the same groundings.
     :param graph: the node graph's mode (``ros-lockstep``, ``ros-realtime``); None in-process.
     :param solve_ms: each choice's grounding and PSL inference time (a timing).
+    :param goal_first_step: the control step at which the planner's semantic map first held
+        the goal (None: never, or not measured).
     :param hypotheses: the goal hypotheses of the view-point approach
         (:meth:`esc.planner.approach.Hypothesis.as_dict`, with ``true_goal``); None with
         ``approach: paper-v1``, which has none.
@@ -77,6 +79,7 @@ class EpisodeRecord:
     graph: str | None = None
     solve_ms: list[float] | None = None
     hypotheses: list[dict[str, Any]] | None = None
+    goal_first_step: int | None = None
 
     def as_dict(self) -> dict[str, Any]:
         """The JSON form: the result's metrics inline, unmeasured (None) fields left out."""
@@ -93,7 +96,8 @@ class EpisodeRecord:
             "chosen_frontiers": self.chosen_frontiers,
             "prior_changed_choice": self.prior_changed_choice,
             "trajectory": self.trajectory, "graph": self.graph, "wall_s": self.wall_s,
-            "solve_ms": self.solve_ms, "hypotheses": self.hypotheses, "failure": self.failure}
+            "solve_ms": self.solve_ms, "goal_first_step": self.goal_first_step,
+            "hypotheses": self.hypotheses, "failure": self.failure}
         return {k: v for k, v in d.items() if not (k in OPTIONAL and v is None)}
 
     @classmethod

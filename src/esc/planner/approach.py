@@ -84,10 +84,15 @@ class Pursuit:
     start_step: int
     end_step: int | None = None
     end: str = ""
+    stop_m: float | None = None  # reached: the mapped distance to the extent at the STOP
 
     def as_dict(self) -> dict[str, Any]:
         """Plain dict (episode records)."""
-        return {"start_step": self.start_step, "end_step": self.end_step, "end": self.end}
+        d: dict[str, Any] = {"start_step": self.start_step, "end_step": self.end_step,
+                             "end": self.end}
+        if self.stop_m is not None:
+            d["stop_m"] = round(self.stop_m, 3)
+        return d
 
 
 @dataclass
@@ -213,6 +218,12 @@ class ViewPoints:
         i, j = cell[0] - self.window[0], cell[1] - self.window[1]
         h, w = self.stand.shape
         return 0 <= i < h and 0 <= j < w and bool(self.stand[i, j])
+
+    def distance_at(self, cell: tuple[int, int]) -> float:
+        """The distance (m) from grid cell ``cell`` to the extent (inf outside the window)."""
+        i, j = cell[0] - self.window[0], cell[1] - self.window[1]
+        h, w = self.distance_m.shape
+        return float(self.distance_m[i, j]) if 0 <= i < h and 0 <= j < w else math.inf
 
     def facing(self, geometry: GridGeometry, xy: tuple[float, float]) -> float:
         """Yaw (rad, map frame) from ``xy`` towards the extent's cell nearest it."""
@@ -362,6 +373,7 @@ class Approach:
                 if abs(err) > r.face_tolerance_rad:
                     return ApproachStep(h, False, pts, err)
                 self.tracker.end(PursuitEnd.REACHED, step)
+                h.pursuits[-1].stop_m = pts.distance_at(here)
                 return ApproachStep(h, True, pts)
             start = h.pursuits[-1].start_step
             if pts.mapped_out:

@@ -14,10 +14,9 @@ to 30 degrees and a forward motion of up to 0.25 m in the same step:
    at least ``d_f`` away) and ``random-frontier``; drive there along the fast-marching
    distance field over the cells not within the robot radius (+ margin) of an obstacle
    (unknown cells count as traversable);
-3. **goal**: once the semantic map holds the goal, approach it (``approach``): by default
-   pursue one goal hypothesis to a view point of its mapped extent and STOP there, or drop it
-   when it is unreachable and search on (:mod:`esc.planner.approach`); ``paper-v1``: drive to
-   the cells within ``goal_stop_radius_m`` of the best instance's centre and STOP there;
+3. **goal**: once the semantic map holds the goal, approach it (:mod:`esc.planner.approach`:
+   to a view point of a persistent hypothesis, else search on; ``paper-v1``: STOP within
+   ``goal_stop_radius_m`` of the best instance's centre);
 4. **far goal**: a goal detected beyond the depth range (no instance in the map, appendix A.4's
    long-distance rule) is a bearing: drive a few metres towards it and look again;
 5. **stuck**: a forward step that moves less than half its length counts as blocked;
@@ -137,6 +136,7 @@ class AgentState:
     progress_step: int = 0
     goal_detected: bool = False
     goal_xy: tuple[float, float] | None = None
+    goal_first_step: int | None = None  # the step at which the map first held the goal
 
 
 def agent_seed(goal: str, start_pose: tuple[float, float, float], seed: int = 0) -> int:
@@ -303,6 +303,7 @@ class Agent:
         if best is not None:
             s.goal_detected = True
             s.goal_xy = (best.x, best.y)
+            s.goal_first_step = s.goal_first_step or s.steps
 
     def approach_target(self, pose: tuple[float, float, float], view: MapView,
                          may_stop: bool) -> Action | None:
@@ -313,7 +314,8 @@ class Agent:
         assert a is not None
         d = a.step(pose, view.grid, view.sight, view.geometry, view.objects, s.steps,
                    s.progress_step, may_stop)
-        s.goal_detected = s.goal_detected or bool(a.tracker.hypotheses)
+        if a.tracker.hypotheses and not s.goal_detected:
+            s.goal_detected, s.goal_first_step = True, s.steps
         h = d.hypothesis
         if h is None:
             if s.target is not None and s.target.kind == "goal":
@@ -333,7 +335,7 @@ class Agent:
         start = h.pursuits[-1].start_step
         if s.target is None or s.target.kind != "goal" or s.target.since_step != start:
             s.target = _Target("goal", h.xy, start, self.config.goal_budget_steps)
-        s.target.xy = h.xy
+        s.target.xy = h.xy  # the instance's centre as the map now has it
         return None
 
     def _target_done(self, pose: tuple[float, float, float], view: MapView) -> bool:
