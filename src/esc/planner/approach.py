@@ -23,7 +23,8 @@ Hypotheses persist (:class:`HypothesisTracker`): the instance being pursued stay
 until it is reached or found unreachable (no view point, its approach budget spent, or no
 progress); another instance takes over only when its score beats the pursued one's by
 ``hypothesis_switch_margin``. A hypothesis found unreachable is not pursued again, and the
-search goes on: the next hypothesis, then frontiers.
+search goes on: the next hypothesis, then frontiers; once no frontier is left, the dropped
+hypotheses get one more try each (the map has grown since), and only then does the search end.
 
 ``approach: paper-v1`` keeps the first behaviour instead (:mod:`esc.planner.policy`: the
 best-scoring instance of each frame, the cells within ``goal_stop_radius_m`` of its centre,
@@ -115,6 +116,7 @@ class Hypothesis:
     pursuits: list[Pursuit] = field(default_factory=list)
     closed: str = ""
     true_goal: bool | None = None
+    reopened: bool = False  # opened once more when nothing was left to explore
 
     def as_dict(self) -> dict[str, Any]:
         """Plain dict (episode records)."""
@@ -123,7 +125,7 @@ class Hypothesis:
                 "first_step": self.first_step,
                 "first_distance_m": round(self.first_distance_m, 3),
                 "true_goal": self.true_goal, "closed": self.closed,
-                "pursuits": [p.as_dict() for p in self.pursuits]}
+                "reopened": self.reopened, "pursuits": [p.as_dict() for p in self.pursuits]}
 
 
 class HypothesisTracker:
@@ -184,6 +186,17 @@ class HypothesisTracker:
         if how in CLOSING:
             a.closed = str(how)
         self.active = None
+
+    def reopen(self) -> bool:
+        """Nothing is left to explore: open once more the hypotheses dropped for their budget,
+        for no progress or for no reachable view point (the map has grown since), each at most
+        once. True when one was opened."""
+        again = [h for h in self.hypotheses.values()
+                 if h.closed in (PursuitEnd.BUDGET, PursuitEnd.STUCK, PursuitEnd.NO_VIEW_POINT)
+                 and not h.reopened]
+        for h in again:
+            h.closed, h.reopened = "", True
+        return bool(again)
 
     def records(self) -> list[dict[str, Any]]:
         """Every hypothesis, in the order first seen (episode records)."""

@@ -264,6 +264,8 @@ class Agent:
             if self.on_choice is not None:
                 self.on_choice(self, pose, view)
             choice = self.choose_frontier(pose, view)
+            if choice is None and self.approach is not None and self.approach.tracker.reopen():
+                return self.decide(pose, view, far_goal_bearing)  # a dropped hypothesis again
             if choice is None:
                 return None, Action(stop=True, phase="done", reason=StopReason.NO_FRONTIER)
             c = self.config
