@@ -58,3 +58,12 @@ def test_compare_pairs_the_same_episodes_and_flags_what_the_issue_forbids() -> N
                for ln in lines)
     assert steps_to_stop(rec("x", True, 1.0, goal_first_step=None)) is None
     assert stops_outside(rec("x", True, 1.0, hypotheses=inside), 1.0) == []
+
+
+def test_identical_counts_records_equal_on_the_fields_both_hold() -> None:
+    from esc.eval.compare import identical
+
+    old = {"gow": {"1": rec("1", True, 0.5, wall_s=3.0), "2": rec("2", True, 0.5)}}
+    new = {"gow": {"1": rec("1", True, 0.5, wall_s=9.0, goal_first_step=4),  # new field, timing
+                   "2": rec("2", True, 0.25)}}
+    assert identical(old, new) == ["- gow: 1 of 2 identical; differing: 2 (spl)"]

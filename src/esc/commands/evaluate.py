@@ -238,7 +238,7 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 def cmd_compare(args: argparse.Namespace) -> int:
     """Print (and with ``--out`` write) :func:`esc.eval.compare.compare` of two runs."""
-    from esc.eval.compare import compare, read_run
+    from esc.eval.compare import compare, identical, read_run
 
     runs = []
     for name in ("before", "after"):
@@ -250,7 +250,9 @@ def cmd_compare(args: argparse.Namespace) -> int:
             raise UserError(f"--{name} {folder}: no records of {', '.join(args.rows)}")
         runs.append(recs)
     lines = [f"# {args.after} against {args.before}", "",
-             *compare(runs[0], runs[1], args.view_distance)]
+             *compare(runs[0], runs[1], args.view_distance), "",
+             "Records the same field by field (the fields both hold, timings aside):", "",
+             *identical(runs[0], runs[1])]
     text = "\n".join(lines) + "\n"
     print(text, end="")
     if args.out:

@@ -128,3 +128,29 @@ def compare(before: Mapping[str, Mapping[str, Record]],
                  + (", ".join(f"{row} {reason!r} {n}" for (row, reason), n in
                               sorted(other.items())) or "none") + ".")
     return lines
+
+
+def identical(before: Mapping[str, Mapping[str, Record]],
+              after: Mapping[str, Mapping[str, Record]]) -> list[str]:
+    """Per row, how many paired records are the same field by field: every field both hold
+    (a field the older records lack, such as ``goal_first_step``, is new, not changed), the
+    timings aside (:func:`esc.eval.record.differing_fields`). Markdown lines."""
+    from esc.eval.record import TIMINGS, differing_fields
+
+    lines = []
+    for row, a_recs in after.items():
+        b_recs = before.get(row, {})
+        ids = sorted(set(a_recs) & set(b_recs))
+        differ = {}
+        for i in ids:
+            a, b = a_recs[i], b_recs[i]
+            shared = set(a) & set(b)
+            diff = differing_fields({k: a[k] for k in shared}, {k: b[k] for k in shared},
+                                    TIMINGS)
+            if diff:
+                differ[i] = diff
+        lines.append(f"- {row}: {len(ids) - len(differ)} of {len(ids)} identical"
+                     + ("; differing: " + "; ".join(f"{i} ({', '.join(d[:5])})"
+                                                  for i, d in list(differ.items())[:10])
+                        if differ else ""))
+    return lines
