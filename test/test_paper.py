@@ -83,7 +83,8 @@ def test_report_only_reads_the_committed_ledger_too(tmp_path: Path) -> None:
     for ep, spl in ((a, 0.25), (b, 0.5)):
         ledger.put({"episode_id": ep, "method": "esc@oracle", "success": True, "spl": spl})
     args = argparse.Namespace(split="smoke", every=1, episodes=None, out=str(tmp_path / "out"),
-                              noise="paper", report_only=True, ledger=str(tmp_path / "records"))
+                              noise="paper", report_only=True, ledger=str(tmp_path / "records"),
+                              approach="paper-v1")  # the committed ledgers' approach
     folder = _eval(args, ("esc@oracle",), "onehot")
     assert not folder.exists()
     got = _records(folder, ("esc@oracle", "gow"), args)
@@ -122,10 +123,11 @@ def test_table2_splits_the_failures_and_names_an_unknown_row(tmp_path: Path) -> 
                     "spl": 0.5 * (failure is None), "softspl": 0.5, "failure": failure})
     args = argparse.Namespace(split="smoke", every=1, episodes=None, out=str(tmp_path / "out"),
                               noise="paper", report_only=True, ledger=str(tmp_path / "records"),
-                              rows=["gow"], diagnostics=False, size="320x240", table="table2")
+                              rows=["gow"], diagnostics=False, size="320x240", table="table2",
+                              approach="paper-v1")
     lines = table2(args)
     assert "- GoW (no commonsense, closest frontier): 50.0 / 0.0 / 0.0" in lines, lines
-    assert f"--rows gow --ledger {tmp_path / 'records'}`." in lines[2]  # the command shown
+    assert f"--rows gow --ledger {tmp_path / 'records'} --approach paper-v1`." in lines[2]
     with pytest.raises(UserError, match=r"no table 2 row esc\+truth-rooms .*need --diagnostics"):
         table2(argparse.Namespace(**{**vars(args), "rows": ["gow", "esc+truth-rooms"]}))
 
@@ -146,7 +148,7 @@ def test_paper_table5_runs_end_to_end_on_smoke(tmp_path: Path) -> None:
         assert "inferences" in cells[6]
     assert "| 27.8 | 13.7 | 24.1 | 0.25 |" in table  # the paper's one-hot row beside ours
     runs = sorted(p.name for p in (out / "runs").iterdir())
-    assert runs == ["smoke-paper-admm", "smoke-paper-onehot"]
+    assert runs == ["smoke-paper-admm-view-point", "smoke-paper-onehot-view-point"]
     again = esc_cli(*args, timeout=300)
     assert again.returncode == 0 and "resuming: 2 of 2" in again.stdout  # nothing re-run
     only = esc_cli("paper", "table5", "--split", "smoke", "--every", "2", "--episodes", "2",

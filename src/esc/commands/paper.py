@@ -194,13 +194,15 @@ def _header(args: argparse.Namespace, title: str) -> list[str]:
     first = f", first {args.episodes}" if args.episodes else ""
     return [f"# {title}", "", f"Ours: split `{args.split}`{every}{first}, in-process graph, "
             f"{args.size}, detector noise `{_noise(args)}`, Habitat's discrete actions, "
+            f"approach `{getattr(args, 'approach', 'view-point')}`, "
             "500-step budget; means with bootstrap 95% CIs (2,000 resamples). Command: `esc "
             f"paper {args.table} --split {args.split} --noise {_noise(args)}"
             + (f" --every {args.every}" if args.every > 1 else "")
             + (f" --episodes {args.episodes}" if args.episodes else "")
             + (" --diagnostics" if getattr(args, "diagnostics", False) else "")
             + (f" --rows {','.join(args.rows)}" if getattr(args, "rows", None) else "")
-            + (f" --ledger {args.ledger}" if getattr(args, "ledger", None) else "") + "`.", ""]
+            + (f" --ledger {args.ledger}" if getattr(args, "ledger", None) else "")
+            + f" --approach {getattr(args, 'approach', 'view-point')}`.", ""]
 
 
 def table2(args: argparse.Namespace) -> list[str]:
