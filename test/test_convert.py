@@ -174,10 +174,12 @@ def test_semantic_map_and_frontier_messages_of_the_mapping_node() -> None:
     from esc.mapping.semantic import SemanticMap
 
     sem = SemanticMap((4, 4), 0.05, (-0.1, -0.1))
-    sem.add_object("chair", 0.7, (0.02, 0.04, 0.3))
+    sem.add_object("chair", 0.7, (0.02, 0.04, 0.3), np.array([10, 11, 14]))
     grid_msg = convert.grid_to_msg(np.zeros((4, 4), np.int8), 0.05, (-0.1, -0.1),
                                    convert.ns_to_time(5), "map")
-    msg = convert.semantic_map_msg(sem, grid_msg)
+    sight = np.zeros((4, 4), bool)
+    sight[0, :] = True  # a wall along the first row
+    msg = convert.semantic_map_msg(sem, grid_msg, sight)
     assert msg.header.frame_id == "map" and msg.info.width == 4
     assert [(o.label, o.observations) for o in msg.objects] == [("chair", 1)]
     assert (msg.objects[0].position.x, msg.objects[0].position.z) == (0.02, 0.3)
@@ -189,6 +191,11 @@ def test_semantic_map_and_frontier_messages_of_the_mapping_node() -> None:
     assert math.isnan(arr.frontiers[0].total_loss) and arr.frontiers[0].size_cells == 12
     view = convert.planner_view(grid_msg, msg, arr)  # and back: the planner's decoding
     assert [f.id for f in view.frontiers] == [0, 1] and view.objects[0].label == "chair"
+    assert (view.objects[0].id, view.objects[0].cells) == (1, (10, 11, 14))  # its extent
+    assert view.sight is not None and view.sight.tolist() == sight.tolist()
+    msg.sight_blocked = b"\x01" * 5  # a layer of another size is refused, not misread
+    with pytest.raises(convert.ConversionError, match="sight layer of 5 cells for a 4x4"):
+        convert.planner_view(grid_msg, msg, arr)
     markers = convert.frontier_markers(fronts, grid_msg.header).markers
     assert markers[0].action == markers[0].DELETEALL and markers[0].ns == "frontiers"
     assert [round(m.scale.x, 6) for m in markers[1:]] == [0.22, 0.6]  # 0.1 + 0.01/cell, capped
