@@ -420,8 +420,9 @@ class Agent:
         points = self.approach.points if self.approach is not None and stop_at_goal else None
         field_, window = self._distance_field(pose, view, t, stop_at_goal, points)
         here = value_at(field_, window, view.geometry, pose[:2])
-        if points is not None:
-            if not math.isfinite(here):
+        if points is not None:  # no path: inf even at the edge of the robot's inflation band
+            edge = c.robot_radius_m + c.inflation_margin_m + view.resolution_m
+            if not math.isfinite(value_at(field_, window, view.geometry, pose[:2], edge)):
                 assert self.approach is not None
                 self.approach.unreachable(s.steps)
                 s.target = None
