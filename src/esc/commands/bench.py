@@ -194,12 +194,17 @@ def cmd_bench_mapping(args: argparse.Namespace) -> int:
     res["object_footprint_error_m_median"] = (round(float(np.median(surface)), 3)
                                               if surface else None)
     res["instances_per_true_object"] = round(acc.objects_mapped / max(acc.objects_seen, 1), 2)
+    spill = acc.extent_spill_m
+    res["extent_spill_m_median"] = round(float(np.median(spill)), 3) if spill else None
+    res["extent_spill_m_p90"] = round(float(np.percentile(spill, 90)), 3) if spill else None
     res["room_accuracy"] = round(acc.rooms_correct / max(acc.rooms_labelled, 1), 4)
     print(f"over {len(acc.free_iou)} houses: free-space IoU median {res['free_iou']}; object "
           f"error median {res['object_error_m_median']} m to the centre, "
           f"{res['object_footprint_error_m_median']} m to the footprint "
-          f"({res['instances_per_true_object']} instances per true object); room accuracy "
-          f"{res['room_accuracy']}", flush=True)
+          f"({res['instances_per_true_object']} instances per true object); extent spill "
+          f"(95th percentile of an instance's cells beyond its object's footprint) median "
+          f"{res['extent_spill_m_median']} m, p90 {res['extent_spill_m_p90']} m; room "
+          f"accuracy {res['room_accuracy']}", flush=True)
     if args.json:
         emit_json(res)
     return 0

@@ -116,6 +116,7 @@ class MappingAccuracy:
     free_iou: dict[int, float] = field(default_factory=dict)
     object_errors_m: list[float] = field(default_factory=list)
     object_surface_errors_m: list[float] = field(default_factory=list)
+    extent_spill_m: list[float] = field(default_factory=list)
     rooms_correct: int = 0
     rooms_labelled: int = 0
     objects_seen: int = 0
@@ -136,6 +137,7 @@ def mapping_accuracy(seeds: list[int], width: int, height: int,
         acc.free_iou[seed] = r.free_iou
         acc.object_errors_m += r.object_errors_m
         acc.object_surface_errors_m += r.object_surface_errors_m
+        acc.extent_spill_m += r.extent_spill_m
         acc.rooms_correct += r.room_correct_cells
         acc.rooms_labelled += r.room_labelled_cells
         acc.objects_seen += r.objects_true_seen

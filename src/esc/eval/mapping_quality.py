@@ -12,7 +12,10 @@ every frame (all catalogue categories as the object prompt, the paper's room pro
 threshold) and fuses its detections into a semantic map as ``mapping_node`` does. Object error:
 for each mapped instance, the horizontal distance from its position to the centre of the
 nearest true object of its category (and, since a box centre's depth lands on the object's
-visible surface, to the nearest point of that object's footprint). Room accuracy: of the mapped
+visible surface, to the nearest point of that object's footprint). Extent spill: for each mapped
+instance with an extent (the cells the planner's stop rule measures from), the 95th percentile
+over its cells of the distance from the cell's centre to that object's footprint: how much
+nearer than the true object the rule may think the robot is. Room accuracy: of the mapped
 free cells that carry a room label, the fraction whose label is the type of the room that
 truly contains the cell (hallways, which are not in the prompt, count against it).
 """
@@ -53,6 +56,7 @@ class SweepResult:
     free_recall: float
     object_errors_m: list[float] = dataclasses.field(default_factory=list)
     object_surface_errors_m: list[float] = dataclasses.field(default_factory=list)
+    extent_spill_m: list[float] = dataclasses.field(default_factory=list)
     objects_true_seen: int = 0
     objects_mapped: int = 0
     room_labelled_cells: int = 0
@@ -137,6 +141,15 @@ def _score_semantics(result: SweepResult, house: House, truth: NavGrid, sem: Sem
         result.object_surface_errors_m.append(min(
             math.hypot(max(b[0] - x, 0.0, x - b[2]), max(b[1] - y, 0.0, y - b[3]))
             for _, b in cands))
+        if inst.cells:
+            cols = sem.cells[1]
+            flat = np.array(sorted(inst.cells))
+            cx, cy = sem.geometry.centres(flat // cols, flat % cols)
+            b = min((b for _, b in cands), key=lambda b: math.hypot(
+                max(b[0] - x, 0.0, x - b[2]), max(b[1] - y, 0.0, y - b[3])))
+            d = np.hypot(np.maximum(np.maximum(b[0] - cx, 0.0), cx - b[2]),
+                         np.maximum(np.maximum(b[1] - cy, 0.0), cy - b[3]))
+            result.extent_spill_m.append(float(np.percentile(d, 95)))
     result.objects_true_seen = len(seen - {0})
     result.objects_mapped = len(sem.instances)
     rows, cols = truth.inside.shape
