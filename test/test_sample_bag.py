@@ -81,3 +81,14 @@ def test_demo_picture_from_the_sample_bag(tmp_path: Path) -> None:
     result = report(BAG, tmp_path, {"goal": "toilet", "nodes": {}, "status": {}})
     assert (tmp_path / "demo.png").stat().st_size > 10_000
     assert result["steps"] > 50 and result["topic_counts"]["/esc/detections/objects"] > 10
+
+
+def test_a_bag_recorded_before_a_message_gained_fields_still_decodes() -> None:
+    """bags/sample was recorded before SemanticMap gained ``sight_blocked`` and ObjectInstance
+    ``cells`` (issue 32): its reader's typestore decodes it with the definitions it stored."""
+    with BagReader(BAG) as reader:
+        store = reader.typestore()
+        maps = [store.deserialize_cdr(m.data, m.msgtype)
+                for m in reader.messages(["/esc/semantic_map"])]
+    assert maps and maps[-1].objects
+    assert not hasattr(maps[-1], "sight_blocked") and not hasattr(maps[-1].objects[0], "cells")

@@ -22,7 +22,7 @@ import numpy.typing as npt
 
 from esc import decode
 from esc.bag import BagReader
-from esc.bag.types import ensure_type, typestore
+from esc.bag.types import ensure_type
 from esc.gridcells import GridGeometry
 
 Image = npt.NDArray[np.uint8]
@@ -606,10 +606,10 @@ def report(bag: Path, out: Path, summary: dict[str, Any]) -> dict[str, Any]:
         softspl, steps, path_length_m, d0_m, distance_to_goal_m, reason``).
     :return: the printed figures as a dict (for ``--json``).
     """
-    store = typestore()
     run = _Run()
     stamps: set[int] = set()
     with BagReader(bag) as reader:
+        store = reader.typestore()  # the definitions it was recorded with
         info = reader.info()
         run.start_ns = info.start_ns
         wanted = [t for t in TOPICS if t in reader.topics]

@@ -26,9 +26,10 @@ from rosbags.rosbag2 import (
     Writer,
     WriterError,
 )
+from rosbags.typesys.store import Typestore
 
 from esc.bag.errors import BagError
-from esc.bag.types import ensure_type, typestore
+from esc.bag.types import ensure_type, recorded_typestore, typestore
 from esc.topics import Durability, QosSpec, Reliability
 
 COMPRESSIONS = ("none", "zstd")
@@ -212,6 +213,14 @@ class BagReader:
     def topics(self) -> dict[str, str]:
         """Topic name → message type."""
         return {c.topic: c.msgtype for c in self._reader.connections}
+
+    def typestore(self) -> Typestore:
+        """A typestore that decodes this bag's messages with the definitions it stored
+        (:func:`esc.bag.types.recorded_typestore`): an older recording still reads after a
+        message of ours gained a field."""
+        return recorded_typestore(
+            (c.msgtype, c.msgdef.data) for c in self._reader.connections
+            if c.msgdef is not None and getattr(c.msgdef.format, "name", "") == "MSG")
 
     def offered_qos(self, topic: str) -> list[Qos]:
         """The QoS profiles recorded for ``topic``'s publishers."""

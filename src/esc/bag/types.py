@@ -8,6 +8,7 @@ schema of every type it meets.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -44,6 +45,28 @@ def typestore(extra_packages: tuple[str, ...] = ("esc_interfaces",)) -> Typestor
     store = get_typestore(Stores.ROS2_JAZZY)
     for pkg in extra_packages:
         _register_package(store, pkg)
+    return store
+
+
+def recorded_typestore(definitions: Iterable[tuple[str, str]]) -> Typestore:
+    """A typestore for reading a recorded bag: the Jazzy standard messages, then each
+    ``(msgtype, definition)`` the bag stored (``ros2msg`` text, nested types included), so a
+    bag recorded before a message of ours gained a field still decodes as it was written.
+    A stored definition that disagrees with a standard message's is left out (the standard
+    one decodes it); types with no stored definition come from the ament index on demand
+    (:func:`ensure_type`)."""
+    from rosbags.typesys.base import TypesysError
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    for msgtype, text in definitions:
+        if not text or msgtype in store.fielddefs:
+            continue
+        types = get_types_from_msg(text, msgtype)
+        for name, desc in types.items():
+            try:
+                store.register({name: desc})
+            except TypesysError:
+                continue  # a standard type defined otherwise: keep the standard one
     return store
 
 
