@@ -123,9 +123,16 @@ def test_parse_sets() -> None:
         "sim_bridge_node": {"mode": "lockstep"}}
     for bad, why in (("perception_node.threshold", "NODE.PARAM=VALUE"),
                      ("threshold=0.5", "NODE.PARAM=VALUE"),
-                     ("camera_node.fps=5", "no node 'camera_node'")):
+                     ("camera_node.fps=5", "no node 'camera_node'"),
+                     # a name the node does not declare: rclpy would drop it silently
+                     ("perception_node.noise=perfect",
+                      r"perception_node has no parameter 'noise' \(did you mean sim.noise")):
         with pytest.raises(UserError, match=why):
             parse_sets([bad], nodes)
+    # a backend's own parameters and the common ones are known
+    assert parse_sets(["perception_node.sim.noise=perfect", "sim_bridge_node.use_sim_time=1"],
+                      nodes) == {"perception_node": {"sim.noise": "perfect"},
+                                 "sim_bridge_node": {"use_sim_time": 1}}
 
 
 def test_info_json() -> None:

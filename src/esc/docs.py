@@ -21,6 +21,27 @@ NODE_CONFIGS: dict[str, type] = {
 }
 
 
+# Parameters every node of the graph declares besides its config's (rclpy's clock; the
+# lifecycle mixin's autostart, esc.ros.lifecycle).
+COMMON_PARAMETERS = frozenset({"use_sim_time", "autostart"})
+
+
+def node_parameters(node: str) -> frozenset[str] | None:
+    """Every parameter name ``node`` can declare: its config's fields, each configured
+    backend's (``<backend>.<field>``) and :data:`COMMON_PARAMETERS`; None for a node this
+    table does not know."""
+    cls = NODE_CONFIGS.get(node)
+    if cls is None:
+        return None
+    names = {name for name, *_ in fields_of(cls)} | COMMON_PARAMETERS
+    found = settings_field(cls)
+    if found is not None:
+        for entry in found[1].configured():
+            assert entry.config is not None
+            names |= {entry.prefix + name for name, *_ in fields_of(entry.config)}
+    return frozenset(names)
+
+
 def _fmt(value: object) -> str:
     if isinstance(value, tuple):
         text = ", ".join(map(str, value))

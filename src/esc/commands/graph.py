@@ -16,6 +16,8 @@ def parse_sets(items: list[str], nodes: list[str]) -> dict[str, dict[str, object
     """``NODE.PARAM=VALUE`` overrides by node; raises UserError with the reason."""
     import yaml
 
+    from esc.docs import node_parameters
+
     out: dict[str, dict[str, object]] = {}
     for item in items:
         key, sep, value = item.partition("=")
@@ -24,6 +26,14 @@ def parse_sets(items: list[str], nodes: list[str]) -> dict[str, dict[str, object
             raise UserError(f"--set {item!r}: expected NODE.PARAM=VALUE")
         if node not in nodes:
             raise UserError(f"--set {item!r}: no node {node!r} (nodes: {', '.join(nodes)})")
+        known = node_parameters(node)
+        if known is not None and name not in known:  # rclpy would ignore it without a word
+            import difflib
+
+            near = difflib.get_close_matches(name, sorted(known), n=3)
+            raise UserError(f"--set {item!r}: {node} has no parameter {name!r}"
+                            + (f" (did you mean {', '.join(near)}?)" if near else
+                               " (esc info --params lists them)"))
         out.setdefault(node, {})[name] = yaml.safe_load(value) if value else ""
     return out
 
