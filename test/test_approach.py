@@ -197,3 +197,21 @@ def test_paper_v1_by_name_gives_the_old_actions() -> None:
 OLD_ACTIONS: list[tuple[int, str]] = (
     [(2, "")] * 13 + [(1, "")] * 4 + [(3, "")] + [(1, "")] * 8 + [(3, ""), (1, ""),
                                                                  (0, "at the goal")])
+
+
+def test_where_no_view_point_keeps_the_margin_the_view_distance_itself_is_used() -> None:
+    """A cushion at the back of a deep sofa: the nearest cells the robot fits in are 0.83 m
+    from its extent, beyond view_distance_m - stop_margin_m (0.75 m) but within d_s (1.0 m).
+    The margin is kept where the map allows; here the view points within d_s are used, and the
+    robot stops there instead of dropping the hypothesis."""
+    grid, sight, geometry, _ = sofa_room()
+    deep = SemanticObject("cushion", 0.8, 3.0, 3.8, 7, cells_of(geometry, 2.8, 3.7, 3.2, 3.9))
+    h = Hypothesis(7, "cushion", 0.8, (3.0, 3.8), deep.cells, 0, 1.0)
+    kept = view_points(grid, sight, geometry, h, 0.75, 0.18)
+    assert not kept.viewable and kept.mapped_out  # with the margin alone: unreachable
+    both = view_points(grid, sight, geometry, h, 0.75, 0.18, view_m=1.0)
+    assert both.viewable and not both.mapped_out
+    agent = Agent(PlannerConfig(method="gow", action_space="discrete"), "cushion", {}, {})
+    pose, acts = run(agent, grid, sight, (1.0, 1.0, 0.0), [deep], 400)
+    assert acts[-1].stop and acts[-1].reason == "at the goal", acts[-1]
+    assert 0.75 < math.dist(pose[:2], (min(max(pose[0], 2.8), 3.2), 3.7)) <= 1.0 + RES

@@ -96,3 +96,25 @@ def test_an_instance_extent_is_the_box_at_the_objects_own_depth() -> None:
     ys = -2.5 + (ii + 0.5) * 0.05
     half = 6 * 2.0 / k.fx  # 6 px either side of the axis at 2 m
     assert ys.min() >= -half - 0.1 and ys.max() <= half + 0.1
+
+
+def test_an_extent_is_taken_at_the_objects_front_when_the_box_centre_sees_through_it() -> None:
+    """A chair's box: its back and legs at 2 m frame a gap through which the box centre sees
+    the wall at 3 m. The instance's position follows the box centre (the paper's rule); its
+    extent is taken at the front of what the box holds above the floor, the chair's cells."""
+    from esc.camera import CameraIntrinsics
+    from esc.mapping.projection import map_T_camera
+    from esc.mapping.semantic import fuse_detections
+    from esc.perception.detection import Detection
+
+    k = CameraIntrinsics.from_hfov(64, 48, 79.0)
+    depth = np.full((48, 64), 3.0, np.float32)  # the wall
+    depth[16:34, 24:28] = depth[16:34, 36:40] = depth[16:20, 24:40] = 2.0  # the chair's frame
+    t = map_T_camera(0.0, 0.0, 0.0, 0.88)
+    m = SemanticMap((100, 100), 0.05, (0.0, -2.5))
+    box = (32.0, 25.0, 16.0, 18.0)
+    assert fuse_detections(m, [Detection("chair", 0.8, box)], False, depth, k, t, 5.0) == 1
+    inst = m.instances[0]
+    assert inst.position[0] > 2.5  # the box centre's depth: the wall behind
+    _, jj = np.divmod(np.array(sorted(inst.cells)), 100)
+    assert np.all(np.abs(0.0 + (jj + 0.5) * 0.05 - 2.0) <= 0.1)  # the extent: the chair

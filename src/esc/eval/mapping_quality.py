@@ -14,8 +14,9 @@ for each mapped instance, the horizontal distance from its position to the centr
 nearest true object of its category (and, since a box centre's depth lands on the object's
 visible surface, to the nearest point of that object's footprint). Extent spill: for each mapped
 instance with an extent (the cells the planner's stop rule measures from), the 95th percentile
-over its cells of the distance from the cell's centre to that object's footprint: how much
-nearer than the true object the rule may think the robot is. Room accuracy: of the mapped
+over its cells of the distance from the cell's centre to the nearest footprint of a true object
+of its category: how much nearer than any such object the stop rule may think the robot is
+(an instance fused from two chairs spills nothing). Room accuracy: of the mapped
 free cells that carry a room label, the fraction whose label is the type of the room that
 truly contains the cell (hallways, which are not in the prompt, count against it).
 """
@@ -145,10 +146,9 @@ def _score_semantics(result: SweepResult, house: House, truth: NavGrid, sem: Sem
             cols = sem.cells[1]
             flat = np.array(sorted(inst.cells))
             cx, cy = sem.geometry.centres(flat // cols, flat % cols)
-            b = min((b for _, b in cands), key=lambda b: math.hypot(
-                max(b[0] - x, 0.0, x - b[2]), max(b[1] - y, 0.0, y - b[3])))
-            d = np.hypot(np.maximum(np.maximum(b[0] - cx, 0.0), cx - b[2]),
-                         np.maximum(np.maximum(b[1] - cy, 0.0), cy - b[3]))
+            d = np.min([np.hypot(np.maximum(np.maximum(b[0] - cx, 0.0), cx - b[2]),
+                                 np.maximum(np.maximum(b[1] - cy, 0.0), cy - b[3]))
+                        for _, b in cands], axis=0)
             result.extent_spill_m.append(float(np.percentile(d, 95)))
     result.objects_true_seen = len(seen - {0})
     result.objects_mapped = len(sem.instances)

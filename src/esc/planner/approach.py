@@ -8,7 +8,9 @@ measured on its maps:
 - **extent**: a hypothesis is one goal instance of the semantic map, with the cells its
   detections covered (:attr:`esc.planner.groundings.SemanticObject.cells`), not its centre;
 - **view point**: a free cell, clear of obstacles by the robot radius, within
-  ``view_distance_m - stop_margin_m`` of the extent, with a line of sight over the map to the
+  ``view_distance_m - stop_margin_m`` of the extent (within ``view_distance_m`` itself where
+  the map holds no such cell: the margin is kept where it can be), with a line of sight over
+  the map to the
   extent's nearest cell: the ray crosses no cell where the camera saw structure above its own
   height (``MapView.sight``: walls, tall furniture; a sofa, a bed or a table is lower and does
   not hide what is on it);
@@ -264,7 +266,7 @@ def extent_cells(h: Hypothesis, geometry: GridGeometry) -> tuple[npt.NDArray[np.
 
 def view_points(grid: npt.NDArray[np.int8], sight: npt.NDArray[np.bool_] | None,
                 geometry: GridGeometry, h: Hypothesis, reach_m: float,
-                clearance_m: float) -> ViewPoints:
+                clearance_m: float, view_m: float | None = None) -> ViewPoints:
     """The view points of hypothesis ``h`` (see the module's rules).
 
     :param grid: the occupancy grid (0 free, 100 occupied, -1 unknown).
@@ -275,11 +277,15 @@ def view_points(grid: npt.NDArray[np.int8], sight: npt.NDArray[np.bool_] | None,
     :param clearance_m: the robot radius, metres: a view point must leave the robot room
         to stand there (the driving field reaches one in the planning margin's band through
         the free cells next to it).
+    :param view_m: ``view_distance_m``, d_s itself (None: ``reach_m``): where no view point
+        the robot fits in is mapped within ``reach_m``, those within ``view_m`` are the view
+        points (and the stop rule's reach) instead; the margin is kept where the map allows.
     """
     res = geometry.resolution_m
     rows, cols = grid.shape
+    outer = reach_m if view_m is None else max(view_m, reach_m)
     ei, ej = extent_cells(h, geometry)
-    pad = math.ceil((reach_m + clearance_m) / res) + 2
+    pad = math.ceil((outer + clearance_m) / res) + 2
     i0, j0 = max(int(ei.min()) - pad, 0), max(int(ej.min()) - pad, 0)
     i1, j1 = min(int(ei.max()) + pad + 1, rows), min(int(ej.max()) + pad + 1, cols)
     sub = grid[i0:i1, j0:j1]
@@ -289,12 +295,12 @@ def view_points(grid: npt.NDArray[np.int8], sight: npt.NDArray[np.bool_] | None,
     block &= ~mine  # the object's own cells do not hide it
     dist, idx = ndimage.distance_transform_edt(~mine, return_indices=True)
     dist_m = dist * res
-    near = dist_m <= reach_m
+    near = dist_m <= outer
     # Line of sight from each cell in reach to its nearest extent cell, sampled every half
     # cell (as esc.sim.navgrid.view_points does on the simulator's side).
     ci, cj = np.nonzero(near & ~mine)
     ti, tj = idx[0][ci, cj], idx[1][ci, cj]
-    n = max(math.ceil(reach_m / (res / 2)) + 2, 2)
+    n = max(math.ceil(outer / (res / 2)) + 2, 2)
     t = np.linspace(0.0, 1.0, n)[None, :]
     pi = np.rint(ci[:, None] + (ti - ci)[:, None] * t).astype(np.int64)
     pj = np.rint(cj[:, None] + (tj - cj)[:, None] * t).astype(np.int64)
@@ -302,9 +308,12 @@ def view_points(grid: npt.NDArray[np.int8], sight: npt.NDArray[np.bool_] | None,
     seen = np.zeros(sub.shape, bool)
     seen[ci[~blocked], cj[~blocked]] = True
     seen |= near & mine  # standing over the object's own cell
-    stand = seen & (sub != OCCUPIED)
     fits = ~inflate(sub == OCCUPIED, clearance_m, res)
-    points = stand & (sub == FREE) & fits
+    for within in dict.fromkeys((reach_m, outer)):  # the margin kept first, then d_s
+        stand = seen & (sub != OCCUPIED) & (dist_m <= within)
+        points = stand & (sub == FREE) & fits
+        if points.any():
+            break
     unknown = near & (sub == UNKNOWN) & fits
     sources = points if points.any() else unknown
     nearest = np.stack([idx[0] + i0, idx[1] + j0]).astype(np.int64)
@@ -318,6 +327,8 @@ class ApproachRule:
 
     :param reach_m: ``view_distance_m - stop_margin_m``: the stop rule's distance, metres.
     :param clearance_m: the robot radius, metres.
+    :param view_m: ``view_distance_m`` (d_s): the stop rule's distance where no view point
+        within ``reach_m`` is mapped.
     :param switch_margin: ``hypothesis_switch_margin``.
     :param budget_steps: ``goal_budget_steps``: steps one pursuit may take.
     :param stuck_steps: ``stuck_steps``: steps without progress before a pursuit is dropped.
@@ -331,6 +342,7 @@ class ApproachRule:
     budget_steps: int
     stuck_steps: int
     face_tolerance_rad: float
+    view_m: float | None = None
 
 
 @dataclass(frozen=True)
@@ -379,7 +391,7 @@ class Approach:
             if h is None:
                 self.points = None
                 return ApproachStep(None)
-            pts = view_points(grid, sight, geometry, h, r.reach_m, r.clearance_m)
+            pts = view_points(grid, sight, geometry, h, r.reach_m, r.clearance_m, r.view_m)
             self.points = pts
             if may_stop and pts.holds_at(here):
                 err = math.remainder(pts.facing(geometry, pose[:2]) - pose[2], math.tau)

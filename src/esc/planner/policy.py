@@ -199,7 +199,7 @@ class Agent:
         self.approach = None if config.approach == "paper-v1" else Approach(goal, ApproachRule(
             config.view_distance_m - config.stop_margin_m, config.robot_radius_m,
             config.hypothesis_switch_margin, config.goal_budget_steps, config.stuck_steps,
-            math.radians(config.heading_tolerance_deg)))
+            math.radians(config.heading_tolerance_deg), config.view_distance_m))
 
     # -- the step --------------------------------------------------------------------------
     def step(self, pose: tuple[float, float, float], view: MapView,
