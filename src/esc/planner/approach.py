@@ -234,6 +234,12 @@ class ViewPoints:
         h, w = self.stand.shape
         return 0 <= i < h and 0 <= j < w and bool(self.stand[i, j])
 
+    def is_source(self, cell: tuple[int, int]) -> bool:
+        """Whether grid cell ``cell`` is one of the approach's field sources."""
+        i, j = cell[0] - self.window[0], cell[1] - self.window[1]
+        h, w = self.sources.shape
+        return 0 <= i < h and 0 <= j < w and bool(self.sources[i, j])
+
     def distance_at(self, cell: tuple[int, int]) -> float:
         """The distance (m) from grid cell ``cell`` to the extent (inf outside the window)."""
         i, j = cell[0] - self.window[0], cell[1] - self.window[1]

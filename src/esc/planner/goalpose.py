@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from esc.mapping.grid import FREE
+from esc.planner.approach import PursuitEnd
 from esc.planner.outcome import StopReason
 from esc.planner.policy import Action, Agent, FrontierChoice, MapView
 
@@ -71,6 +72,9 @@ class GoalPoseDriver:
         self._look_since = 0
         self._target: tuple[float, float, float] | None = None
         self._give_up = False  # the other stack cannot reach the goal's approach pose
+        # view-point approach: (pursuit, pose) of the approach pose sent for it
+        self._approach_pose: tuple[tuple[int | None, int], tuple[float, float, float]] | None \
+            = None
 
     def _emit(self, target: tuple[float, float, float], phase: str,
               choice: FrontierChoice | None = None) -> NavStep:
@@ -108,19 +112,30 @@ class GoalPoseDriver:
             else:
                 self._look = []
         choice, stop = a.decide(pose, view, far_goal_bearing)
-        if stop is not None and not stop.stop and a.approach is not None and \
-                a.approach.points is not None:  # at a view point: face the object, then STOP
-            return self._emit((pose[0], pose[1], a.approach.points.facing(view.geometry,
-                                                                          pose[:2])), "goal")
+        if stop is not None and not stop.stop and a.approach is not None:
+            # At a view point, the stop rule asks to face the object first: the other stack
+            # brought the robot there on an approach pose that faces it, so STOP (an in-place
+            # goal per step would replace the stack's goal every step and never be reached).
+            a.approach.tracker.end(PursuitEnd.REACHED, s.steps)
+            return NavStep(None, False, True, StopReason.AT_GOAL, "goal")
         if stop is not None:
             return NavStep(None, False, True, stop.reason, stop.phase)
         t = s.target
         assert t is not None
         if t.kind == "goal" and a.approach is not None:
-            # decide() has stopped already where the stop rule holds
+            # decide() has stopped already where the stop rule holds. The approach pose stays
+            # while it is a view point of the same pursuit: a pose recomputed from each step's
+            # robot position would replace the other stack's goal every step.
+            key = (a.approach.tracker.active.key if a.approach.tracker.active else None,
+                   t.since_step)
+            kept = self._approach_pose
+            if kept is not None and kept[0] == key and a.approach.points is not None and \
+                    a.approach.points.is_source(view.geometry.cell(kept[1][0], kept[1][1])):
+                return self._emit(kept[1], "goal")
             target = a.approach.approach_pose(view.geometry, pose[:2])
             if target is None:
                 target = (t.xy[0], t.xy[1], math.atan2(t.xy[1] - pose[1], t.xy[0] - pose[0]))
+            self._approach_pose = (key, target)
             return self._emit(target, "goal")
         if t.kind == "goal":
             if math.dist(pose[:2], t.xy) <= c.goal_stop_radius_m:

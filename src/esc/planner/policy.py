@@ -254,7 +254,10 @@ class Agent:
                     s.target = _Target("goal", s.goal_xy, s.steps,
                                        self.config.goal_budget_steps)
                 return None, None
-        if far_goal_bearing is not None and (s.target is None or s.target.kind != "far_goal"):
+        # The far-goal rule is for a goal the map does not hold (a dropped hypothesis is held).
+        held = self.approach is not None and bool(self.approach.tracker.hypotheses)
+        if far_goal_bearing is not None and not held and (
+                s.target is None or s.target.kind != "far_goal"):
             a, d = pose[2] + far_goal_bearing, self.config.far_goal_distance_m
             xy = (pose[0] + d * math.cos(a), pose[1] + d * math.sin(a))
             s.target = _Target("far_goal", xy, s.steps, self.config.far_goal_budget_steps)
