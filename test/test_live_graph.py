@@ -325,8 +325,13 @@ def test_navigate_to_pose_drives_a_smoke_episode_through_the_action(
     results = [ln for ln in lines if ln.startswith(("NavigateToPose succeeded: the next "
                                                     "decision", "NavigateToPose aborted"))]
     # (A result that comes after the planner replaced its goal is dropped: at most as many.)
-    assert results and len(results) <= sum(o in ("succeeded", "aborted")
-                                           for o in nav2.outcomes), (results, nav2.outcomes)
+    assert len(results) <= sum(o in ("succeeded", "aborted") for o in nav2.outcomes), \
+        (results, nav2.outcomes)
+    # No result at all only when the search ended at the goal first: the sink is in view from
+    # the start (no in-place turns), and the view-point approach STOPs on entering the stop
+    # zone, before NavigateToPose reaches the view point it was sent (its goal is canceled).
+    # Acting on an aborted result is test_navigate_to_pose_marks_an_aborted_frontier_unreachable.
+    assert results or "STOP: at the goal" in lines, (results, nav2.outcomes, lines[-10:])
     assert not _messages(tmp_path / "bag", "/esc/action")  # Nav2 drove, not the planner
     # Replaced goals were canceled by the planner itself, never reported as the search's end.
     assert not any("canceled by another client" in ln for ln in lines)
